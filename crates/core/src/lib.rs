@@ -1,0 +1,19 @@
+#![doc = include_str!("../README.md")]
+#![no_std]
+#![forbid(unsafe_code)]
+#![deny(missing_docs)]
+
+#[cfg(any(test, feature = "std"))]
+extern crate std;
+
+pub mod error;
+pub mod fisher;
+pub mod mixture;
+pub mod scalar;
+pub mod special;
+pub mod uniform_gauss;
+
+pub use error::{Error, Reason};
+pub use mixture::{GaussMixture, MixDerivs};
+pub use scalar::Real;
+pub use uniform_gauss::{UgDerivs, UniformGauss};

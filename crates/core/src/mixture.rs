@@ -1,0 +1,294 @@
+//! The Gaussian-mixture ("polygaussian") error law of an angle encoder.
+//!
+//! `g(x) = sum_j rho_j N(x; mu_j, sigma_j^2)`, `j = 1..len <= R` (the capacity `R` is a const
+//! generic, so a mixture lives on the stack). At run time the shape is fixed and an overall
+//! scale `lambda` may be estimated: `f(e; lambda) = g(e / lambda) / lambda`. With
+//! `l = ln lambda`, `x = e / lambda`, and responsibilities `r_j(x)`:
+//!
+//! ```text
+//! (ln g)'(x)  = -sum_j r_j k_j,               k_j = (x - mu_j) / sigma_j^2
+//! (ln g)''(x) = -sum_j r_j / sigma_j^2 + Var_r(k)
+//! d ln f / de = (ln g)'(x) / lambda,          d ln f / dl = -1 - x (ln g)'(x)
+//! d2 / de2    = (ln g)''(x) / lambda^2,       d2 / dl2    = x^2 (ln g)'' + x (ln g)'
+//! d2 / de dl  = -(x (ln g)'' + (ln g)') / lambda
+//! ```
+//!
+//! `ln g` by log-sum-exp (no underflow however far `x` lies), and `Var_r(k)` in two passes
+//! (no cancellation of `E[k^2]` against `E[k]^2` in the tails).
+
+use crate::Real;
+use crate::error::{Error, Reason, finite, positive};
+use crate::special::LN_SQRT_2PI;
+
+/// A Gaussian mixture with at most `R` components.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GaussMixture<T, const R: usize> {
+    len: usize,
+    weights: [T; R],
+    means: [T; R],
+    sigmas: [T; R],
+    /// `ln rho_j - ln sigma_j - ln sqrt(2 pi)`.
+    ln_norm: [T; R],
+    inv_var: [T; R],
+}
+
+/// `ln f` of a mixture and its derivatives in `e` and `l = ln lambda`.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct MixDerivs<T> {
+    /// `ln f(e; lambda)`.
+    pub ln_f: T,
+    /// `d ln f / de`.
+    pub d_e: T,
+    /// `d ln f / d ln lambda`.
+    pub d_l: T,
+    /// `d2 ln f / de2`.
+    pub d_ee: T,
+    /// `d2 ln f / de d ln lambda`.
+    pub d_el: T,
+    /// `d2 ln f / d (ln lambda)^2`.
+    pub d_ll: T,
+}
+
+/// Relative tolerance on the sum of the weights.
+const WEIGHT_SUM_TOL: f64 = 1e-6;
+
+impl<T: Real, const R: usize> GaussMixture<T, R> {
+    /// A mixture from its weights, means and standard deviations (equal lengths, 1 to `R`).
+    ///
+    /// # Errors
+    /// `LengthMismatch` for unequal lengths; `InvalidParameter` with `name` `"weights"`
+    /// (`Empty`, `TooMany`, `NotFinite`, `NotPositive`: drop zero-weight components,
+    /// `NotNormalised`: the sum differs from 1 by more than 1e-6), `"means"` (`NotFinite`) or
+    /// `"sigmas"` (`NotFinite`, `NotPositive`).
+    pub fn new(weights: &[T], means: &[T], sigmas: &[T]) -> Result<Self, Error> {
+        if means.len() != weights.len() {
+            return Err(Error::LengthMismatch { expected: weights.len(), got: means.len() });
+        }
+        if sigmas.len() != weights.len() {
+            return Err(Error::LengthMismatch { expected: weights.len(), got: sigmas.len() });
+        }
+        if weights.is_empty() {
+            return Err(Error::invalid("weights", Reason::Empty));
+        }
+        if weights.len() > R {
+            return Err(Error::invalid("weights", Reason::TooMany));
+        }
+        let mut sum = T::zero();
+        for &w in weights {
+            sum += positive("weights", w)?;
+        }
+        if (sum - T::one()).abs() > T::cst(WEIGHT_SUM_TOL) {
+            return Err(Error::invalid("weights", Reason::NotNormalised));
+        }
+        let mut m = Self {
+            len: weights.len(),
+            weights: [T::zero(); R],
+            means: [T::zero(); R],
+            sigmas: [T::one(); R],
+            ln_norm: [-T::INF; R],
+            inv_var: [T::one(); R],
+        };
+        for j in 0..m.len {
+            let mu = finite("means", means[j])?;
+            let s = positive("sigmas", sigmas[j])?;
+            // renormalise exactly so ln f integrates to 1 at working precision
+            let w = weights[j] / sum;
+            m.weights[j] = w;
+            m.means[j] = mu;
+            m.sigmas[j] = s;
+            m.ln_norm[j] = w.ln() - s.ln() - T::cst(LN_SQRT_2PI);
+            m.inv_var[j] = (s * s).recip();
+        }
+        Ok(m)
+    }
+
+    /// A single Gaussian `N(0, sigma^2)`.
+    pub fn gaussian(sigma: T) -> Result<Self, Error> {
+        Self::new(&[T::one()], &[T::zero()], &[sigma])
+    }
+
+    /// Number of components.
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// Always false: a mixture has at least one component.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// The weights.
+    pub fn weights(&self) -> &[T] {
+        &self.weights[..self.len]
+    }
+
+    /// The means.
+    pub fn means(&self) -> &[T] {
+        &self.means[..self.len]
+    }
+
+    /// The standard deviations.
+    pub fn sigmas(&self) -> &[T] {
+        &self.sigmas[..self.len]
+    }
+
+    /// The mixture's mean `sum rho_j mu_j`.
+    pub fn mean(&self) -> T {
+        let mut m = T::zero();
+        for j in 0..self.len {
+            m += self.weights[j] * self.means[j];
+        }
+        m
+    }
+
+    /// The mixture's variance.
+    pub fn variance(&self) -> T {
+        let mean = self.mean();
+        let mut v = T::zero();
+        for j in 0..self.len {
+            let d = self.means[j] - mean;
+            v += self.weights[j] * (self.sigmas[j] * self.sigmas[j] + d * d);
+        }
+        v
+    }
+
+    /// Log-terms `ln rho_j + ln N(x; mu_j, sigma_j)` and their maximum.
+    #[inline]
+    fn log_terms(&self, x: T) -> ([T; R], T) {
+        let mut lt = [-T::INF; R];
+        let mut mx = -T::INF;
+        for j in 0..self.len {
+            let d = x - self.means[j];
+            let v = self.ln_norm[j] - T::cst(0.5) * d * d * self.inv_var[j];
+            lt[j] = v;
+            if v > mx {
+                mx = v;
+            }
+        }
+        (lt, mx)
+    }
+
+    /// `ln g(x)` of the unscaled mixture. NaN for NaN `x`.
+    pub fn ln_g(&self, x: T) -> T {
+        if x.is_nan() {
+            return T::NAN;
+        }
+        let (lt, mx) = self.log_terms(x);
+        if !mx.finite() {
+            return mx;
+        }
+        let mut s = T::zero();
+        for &v in &lt[..self.len] {
+            s += (v - mx).exp();
+        }
+        mx + s.ln()
+    }
+
+    /// `ln f(e; lambda) = ln g(e / lambda) - ln lambda`. NaN for NaN `e` or a `lambda` that is
+    /// not positive and finite.
+    pub fn ln_pdf(&self, e: T, lambda: T) -> T {
+        if !(lambda > T::zero()) || !lambda.finite() {
+            return T::NAN;
+        }
+        self.ln_g(e / lambda) - lambda.ln()
+    }
+
+    /// `(ln g(x), (ln g)'(x), (ln g)''(x))`.
+    pub fn ln_g_derivs(&self, x: T) -> (T, T, T) {
+        if x.is_nan() {
+            return (T::NAN, T::NAN, T::NAN);
+        }
+        let (lt, mx) = self.log_terms(x);
+        if !mx.finite() {
+            return (mx, T::NAN, T::NAN);
+        }
+        let mut r = [T::zero(); R];
+        let mut s = T::zero();
+        for j in 0..self.len {
+            r[j] = (lt[j] - mx).exp();
+            s += r[j];
+        }
+        let inv = s.recip();
+        let mut kbar = T::zero();
+        let mut prec = T::zero();
+        let mut k = [T::zero(); R];
+        for j in 0..self.len {
+            r[j] *= inv;
+            k[j] = (x - self.means[j]) * self.inv_var[j];
+            kbar += r[j] * k[j];
+            prec += r[j] * self.inv_var[j];
+        }
+        let mut var_k = T::zero();
+        for j in 0..self.len {
+            let d = k[j] - kbar;
+            var_k += r[j] * d * d;
+        }
+        (mx + s.ln(), -kbar, var_k - prec)
+    }
+
+    /// `ln f(e; lambda)` with its derivatives in `e` and `ln lambda`.
+    pub fn derivs(&self, e: T, lambda: T) -> MixDerivs<T> {
+        if !(lambda > T::zero()) || !lambda.finite() || e.is_nan() {
+            let n = T::NAN;
+            return MixDerivs { ln_f: n, d_e: n, d_l: n, d_ee: n, d_el: n, d_ll: n };
+        }
+        let inv_l = lambda.recip();
+        let x = e * inv_l;
+        let (lg, g1, g2) = self.ln_g_derivs(x);
+        MixDerivs {
+            ln_f: lg - lambda.ln(),
+            d_e: g1 * inv_l,
+            d_l: -T::one() - x * g1,
+            d_ee: g2 * inv_l * inv_l,
+            d_el: -(x * g2 + g1) * inv_l,
+            d_ll: x * x * g2 + x * g1,
+        }
+    }
+
+    /// Fisher information per sample for the location of the unscaled mixture (`lambda = 1`);
+    /// divide by `lambda^2` for a scaled one. See [`fisher::mixture_location`](crate::fisher::mixture_location).
+    pub fn location_information(&self) -> T {
+        crate::fisher::mixture_location(self)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn validates() {
+        type M = GaussMixture<f64, 3>;
+        assert!(M::new(&[1.0], &[0.0], &[1.0]).is_ok());
+        assert!(matches!(
+            M::new(&[], &[], &[]),
+            Err(Error::InvalidParameter { name: "weights", .. })
+        ));
+        assert!(M::new(&[0.5, 0.5], &[0.0], &[1.0, 1.0]).is_err());
+        assert!(M::new(&[0.5, 0.6], &[0.0, 1.0], &[1.0, 1.0]).is_err());
+        assert!(M::new(&[1.0, 0.0], &[0.0, 1.0], &[1.0, 1.0]).is_err());
+        assert!(M::new(&[1.0], &[0.0], &[0.0]).is_err());
+        assert!(M::new(&[1.0], &[f64::NAN], &[1.0]).is_err());
+        assert!(M::new(&[0.25; 4], &[0.0; 4], &[1.0; 4]).is_err());
+    }
+
+    #[test]
+    fn single_component_is_the_normal_law() {
+        let m = GaussMixture::<f64, 1>::gaussian(2.0).unwrap();
+        for &e in &[-7.0, -1.0, 0.0, 0.5, 30.0] {
+            let d = m.derivs(e, 1.5);
+            let s = 3.0_f64;
+            let want = -0.5 * (e / s) * (e / s) - s.ln() - LN_SQRT_2PI;
+            assert!((d.ln_f - want).abs() < 1e-14 * want.abs().max(1.0));
+            assert!((d.d_e + e / (s * s)).abs() < 1e-14);
+            assert!((d.d_ee + 1.0 / (s * s)).abs() < 1e-14);
+        }
+    }
+
+    #[test]
+    fn far_tail_is_finite() {
+        let m = GaussMixture::<f64, 2>::new(&[0.3, 0.7], &[-1.0, 1.0], &[0.1, 0.5]).unwrap();
+        let d = m.derivs(1e6, 1.0);
+        assert!(d.ln_f.is_finite() && d.d_e.is_finite() && d.d_ll.is_finite());
+    }
+}

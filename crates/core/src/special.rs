@@ -1,0 +1,255 @@
+//! Special functions of the normal law, stable in the far tails.
+//!
+//! - `erf`, `erfc`: from the `libm` crate (through [`Real`]).
+//! - `erfcx(x) = exp(x^2) erfc(x)`: `exp(x^2)` is formed from an exact split of `x^2`
+//!   (Veltkamp), so the product keeps full relative precision; above
+//!   [`Real::ERFCX_ASYMPTOTIC`] the asymptotic series
+//!   `erfcx(x) = 1/(x sqrt(pi)) sum_k (-1)^k (2k-1)!! / (2x^2)^k` (ten terms) takes over.
+//! - `ln_ndtr(x) = ln Phi(x)`: `ln1p(-erfc(x/sqrt2)/2)` above 0, `ln(erfc(-x/sqrt2)/2)` on
+//!   `[-1, 0]`, and `ln(erfcx(-x/sqrt2)/2) - x^2/2` below -1 (no underflow down to -1e150).
+//! - `log1mexp(x) = ln(1 - e^x)` for `x <= 0`: `ln(-expm1 x)` above `-ln 2`, `ln1p(-e^x)`
+//!   below (Maechler's switch).
+//! - `ln_gauss_mass(a, b) = ln(Phi(b) - Phi(a))` for `a < b`: reflected so the interval's
+//!   centre is not positive, then `ln Phi(b) + log1mexp(ln Phi(a) - ln Phi(b))`; for a narrow
+//!   interval (half-width `w < 0.1` and `|centre| w < 1`) the difference cancels, and
+//!   `Phi(b) - Phi(a) = phi(c) w Int_{-1}^{1} exp(-c w t - w^2 t^2 / 2) dt` is summed by an
+//!   8-node Gauss-Legendre rule instead (exact to rounding there: the integrand's exponent is
+//!   below 1.005 in magnitude).
+//!
+//! Accuracy against 50-digit references: `docs/accuracy.md`.
+
+use crate::Real;
+
+/// `1 / sqrt(2)`.
+pub(crate) const FRAC_1_SQRT_2: f64 = core::f64::consts::FRAC_1_SQRT_2;
+/// `1 / sqrt(pi)`.
+pub(crate) const FRAC_1_SQRT_PI: f64 = 0.564_189_583_547_756_286_948_079_451_560_772_6;
+/// `ln sqrt(2 pi)`.
+pub(crate) const LN_SQRT_2PI: f64 = 0.918_938_533_204_672_741_780_329_736_405_617_6;
+
+/// Positive nodes and weights of the 8-point Gauss-Legendre rule on [-1, 1] (the rule is
+/// symmetric: each node `t` stands for `+t` and `-t`).
+pub(crate) const GL8: [(f64, f64); 4] = [
+    (0.183_434_642_495_649_804_94, 0.362_683_783_378_361_982_97),
+    (0.525_532_409_916_328_985_82, 0.313_706_645_877_887_287_34),
+    (0.796_666_477_413_626_739_59, 0.222_381_034_453_374_470_54),
+    (0.960_289_856_497_536_231_68, 0.101_228_536_290_376_259_15),
+];
+
+/// The error function.
+#[inline]
+pub fn erf<T: Real>(x: T) -> T {
+    x.erf()
+}
+
+/// The complementary error function `1 - erf(x)`.
+#[inline]
+pub fn erfc<T: Real>(x: T) -> T {
+    x.erfc()
+}
+
+/// `exp(x^2)` with the square split exactly into a head and a tail, so that the result has the
+/// relative precision of `exp` itself even where `x^2` is large.
+#[inline]
+fn exp_sq<T: Real>(x: T) -> T {
+    let ax = x.abs();
+    // Past this exp(x^2) overflows anyway; also keeps the split from overflowing.
+    if ax > T::cst(1e9) || !ax.finite() {
+        return if ax.is_nan() { T::NAN } else { T::INF };
+    }
+    let c = T::SPLITTER * ax;
+    let hi = c - (c - ax);
+    let lo = ax - hi;
+    let sq_hi = hi * hi;
+    let sq_lo = (hi + hi) * lo + lo * lo;
+    sq_hi.exp() * sq_lo.exp()
+}
+
+/// The scaled complementary error function `erfcx(x) = exp(x^2) erfc(x)`.
+///
+/// Accurate to a few ulp for `x >= 0`; for `x < 0` it is `2 exp(x^2) - erfcx(-x)`, which
+/// overflows to `+inf` once `exp(x^2)` does. NaN in, NaN out.
+pub fn erfcx<T: Real>(x: T) -> T {
+    if x.is_nan() {
+        return T::NAN;
+    }
+    if x < T::zero() {
+        let e = exp_sq(x);
+        return e + e - erfcx_nonneg(-x);
+    }
+    erfcx_nonneg(x)
+}
+
+#[inline]
+fn erfcx_nonneg<T: Real>(x: T) -> T {
+    if x < T::ERFCX_ASYMPTOTIC {
+        return exp_sq(x) * x.erfc();
+    }
+    // Asymptotic series; at the switch its tenth term is below 1e-13 (f32) / 1e-22 (f64).
+    let y = (T::cst(2.0) * x * x).recip();
+    let mut term = T::one();
+    let mut sum = T::one();
+    let mut k = 1.0;
+    while k <= 10.0 {
+        term *= -T::cst(2.0 * k - 1.0) * y;
+        sum += term;
+        k += 1.0;
+    }
+    sum * T::cst(FRAC_1_SQRT_PI) / x
+}
+
+/// `ln Phi(x)` split as `r - q` with `q = x^2/2` in the lower tail (`x < -1`) and `q = 0`
+/// elsewhere, so callers can cancel the quadratic parts of two logs exactly.
+#[inline]
+pub(crate) fn ln_ndtr_split<T: Real>(x: T) -> (T, T) {
+    let half = T::cst(0.5);
+    if x > T::zero() {
+        ((-half * (x * T::cst(FRAC_1_SQRT_2)).erfc()).ln_1p(), T::zero())
+    } else if x >= -T::one() {
+        ((half * (-x * T::cst(FRAC_1_SQRT_2)).erfc()).ln(), T::zero())
+    } else {
+        ((half * erfcx_nonneg(-x * T::cst(FRAC_1_SQRT_2))).ln(), half * x * x)
+    }
+}
+
+/// `ln Phi(x)`, the log of the standard normal CDF, accurate in the far lower tail
+/// (`ln Phi(-1e3) = -500006.9...` with full relative precision). NaN in, NaN out.
+#[inline]
+pub fn ln_ndtr<T: Real>(x: T) -> T {
+    if x.is_nan() {
+        return T::NAN;
+    }
+    let (r, q) = ln_ndtr_split(x);
+    r - q
+}
+
+/// `ln(1 - exp(x))` for `x <= 0` (`-inf` at 0, NaN above 0 or for NaN).
+#[inline]
+pub fn log1mexp<T: Real>(x: T) -> T {
+    if x > -T::ln_2() { (-x.exp_m1()).ln() } else { (-x.exp()).ln_1p() }
+}
+
+/// `ln phi(x)`, the log of the standard normal density.
+#[inline]
+pub fn ln_npdf<T: Real>(x: T) -> T {
+    -T::cst(0.5) * x * x - T::cst(LN_SQRT_2PI)
+}
+
+/// Moments of `t` on `[-1, 1]` under the weight `exp(-alpha t - w^2 t^2 / 2)`, by the 8-node
+/// Gauss-Legendre rule: returns `(ln I, mean, central 2nd, 3rd, 4th moments)`, where `I` is the
+/// integral of the weight. Used where `w` is small and `|alpha| <= ~1`.
+pub(crate) fn narrow_moments<T: Real>(alpha: T, w: T) -> (T, T, T, T, T) {
+    let hw2 = T::cst(0.5) * w * w;
+    // Weights relative to exp(|alpha|) keep every term <= 1 in magnitude.
+    let shift = alpha.abs();
+    let mut s0 = T::zero();
+    let mut s1 = T::zero();
+    let mut nodes = [(T::zero(), T::zero()); 8];
+    for (i, &(t, wt)) in GL8.iter().enumerate() {
+        let t = T::cst(t);
+        let wt = T::cst(wt);
+        let g = (-hw2 * t * t - shift).exp();
+        let ep = (-alpha * t).exp();
+        let em = (alpha * t).exp();
+        let fp = wt * g * ep;
+        let fm = wt * g * em;
+        nodes[2 * i] = (t, fp);
+        nodes[2 * i + 1] = (-t, fm);
+        s0 += fp + fm;
+        s1 += t * (fp - fm);
+    }
+    let mean = s1 / s0;
+    let mut c2 = T::zero();
+    let mut c3 = T::zero();
+    let mut c4 = T::zero();
+    for &(t, f) in &nodes {
+        let d = t - mean;
+        let d2 = d * d;
+        c2 += f * d2;
+        c3 += f * d2 * d;
+        c4 += f * d2 * d2;
+    }
+    (s0.ln() + shift, mean, c2 / s0, c3 / s0, c4 / s0)
+}
+
+/// `ln(Phi(b) - Phi(a))`, the log of the standard normal mass of `[a, b]`, for `a < b`.
+///
+/// Returns `-inf` when `a == b` (or both are infinite on the same side) and NaN when `a > b`
+/// or either is NaN. Accurate in both tails and for narrow intervals (see the module doc).
+pub fn ln_gauss_mass<T: Real>(a: T, b: T) -> T {
+    if a.is_nan() || b.is_nan() || a > b {
+        return T::NAN;
+    }
+    if a == b {
+        return -T::INF;
+    }
+    // Reflect so the centre is <= 0: the interval sits in the lower half, where ln Phi is
+    // accurate and Phi(b) is the larger term.
+    let (a, b) = if a + b > T::zero() { (-b, -a) } else { (a, b) };
+    let half = T::cst(0.5);
+    let w = half * (b - a);
+    let c = half * a + half * b;
+    if w.finite() && w < T::cst(0.1) && (c * w).abs() < T::one() {
+        let (ln_i, ..) = narrow_moments(c * w, w);
+        return ln_npdf(c) + w.ln() + ln_i;
+    }
+    let (ra, qa) = ln_ndtr_split(a);
+    let (rb, qb) = ln_ndtr_split(b);
+    // q_a - q_b = (a - b)(a + b)/2 when both are in the lower tail: no cancellation.
+    let dq = if qa > T::zero() && qb > T::zero() { half * (a - b) * (a + b) } else { qa - qb };
+    let delta = (ra - rb) - dq;
+    rb - qb + log1mexp(delta)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn erfcx_matches_direct_product_where_that_is_accurate() {
+        for &x in &[0.0, 0.3, 1.0, 2.5, 5.0] {
+            let direct = libm::exp(x * x) * libm::erfc(x);
+            assert!((erfcx(x) - direct).abs() <= 1e-14 * direct, "x={x}");
+        }
+    }
+
+    #[test]
+    fn erfcx_is_continuous_at_the_asymptotic_switch() {
+        let below = erfcx(26.0_f64 - 1e-12);
+        let above = erfcx(26.0_f64);
+        assert!(((below - above) / above).abs() < 1e-13);
+        let below = erfcx(9.0_f32 - 1e-6);
+        let above = erfcx(9.0_f32);
+        assert!(((below - above) / above).abs() < 1e-5);
+    }
+
+    #[test]
+    fn ln_ndtr_far_tail_is_finite_and_matches_asymptote() {
+        // ln Phi(x) ~ -x^2/2 - ln(-x sqrt(2 pi)) - 1/x^2 for x -> -inf
+        let x = -1.0e3_f64;
+        let asym = -0.5 * x * x - (-x).ln() - LN_SQRT_2PI - 1.0 / (x * x);
+        assert!((ln_ndtr(x) - asym).abs() < 1e-9);
+        assert!(ln_ndtr(-1.0e30_f64).is_finite());
+        assert_eq!(ln_ndtr(f64::INFINITY), 0.0);
+    }
+
+    #[test]
+    fn log1mexp_branches_agree_at_the_switch() {
+        let x = -core::f64::consts::LN_2;
+        let a = (-(x.exp_m1())).ln();
+        let b = (-(x.exp())).ln_1p();
+        assert!((log1mexp(x) - a).abs() < 1e-15 && (a - b).abs() < 1e-15);
+        assert_eq!(log1mexp(0.0_f64), f64::NEG_INFINITY);
+        assert!(log1mexp(1.0_f64).is_nan());
+    }
+
+    #[test]
+    fn gauss_mass_is_symmetric_and_handles_degenerate_intervals() {
+        let m1 = ln_gauss_mass(-0.3_f64, 2.0);
+        let m2 = ln_gauss_mass(-2.0_f64, 0.3);
+        assert!((m1 - m2).abs() < 1e-15);
+        assert_eq!(ln_gauss_mass(1.0_f64, 1.0), f64::NEG_INFINITY);
+        assert!(ln_gauss_mass(2.0_f64, 1.0).is_nan());
+        assert!((ln_gauss_mass(f64::NEG_INFINITY, f64::INFINITY)).abs() < 1e-16);
+    }
+}

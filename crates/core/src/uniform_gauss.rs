@@ -1,0 +1,240 @@
+//! The uniform + Gaussian error law of a digital gyro or accelerometer.
+//!
+//! `e = u + n`, `u ~ U(-d, d)` (half the output step), `n ~ N(0, sigma^2)`. With `z = e/sigma`,
+//! `h = d/sigma`:
+//!
+//! ```text
+//! f(e; sigma) = [Phi(z + h) - Phi(z - h)] / (2d)
+//! ```
+//!
+//! Every derivative is a moment of the *posterior* of the normalised Gaussian part
+//! `w = (e - u)/sigma`, which is a standard normal truncated to `[z - h, z + h]`
+//! (`s = ln sigma`):
+//!
+//! ```text
+//! d ln f / de      = -E[w] / sigma
+//! d ln f / ds      =  E[w^2] - 1
+//! d2 ln f / de2    = (Var w - 1) / sigma^2
+//! d2 ln f / de ds  = (2 E[w] - Cov(w, w^2)) / sigma
+//! d2 ln f / ds2    =  Var(w^2) - 2 E[w^2]
+//! ```
+//!
+//! Numerics (METHOD.md section 6). `f` is even in `e`, so with `u = |z|` the mass is that of
+//! `[-u - h, h - u]`. Wide intervals go through [`ln_ndtr`](crate::special::ln_ndtr) split into its
+//! quadratic and scaled parts (the `x^2/2` terms of the two logs cancel exactly, and
+//! `ln(phi(u - h)/P)` is formed without them); the truncated-normal moments use
+//! `-expm1(-2uh)` in place of `1 - phi(u+h)/phi(u-h)`. Narrow intervals (`h < 0.1`, `u h < 1`)
+//! use the 8-node Gauss-Legendre form of METHOD.md, whose central moments come out directly
+//! with no cancellation.
+
+use crate::Real;
+use crate::error::{Error, positive};
+use crate::special::{LN_SQRT_2PI, ln_ndtr_split, log1mexp, narrow_moments};
+
+/// The uniform(+-d) + Gaussian(sigma) law with known half-width `d`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct UniformGauss<T> {
+    d: T,
+    ln_2d: T,
+}
+
+/// `ln f` and its first and second derivatives in `e` and in `s = ln sigma`.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct UgDerivs<T> {
+    /// `ln f(e; sigma)`.
+    pub ln_f: T,
+    /// `d ln f / de`.
+    pub d_e: T,
+    /// `d ln f / d ln sigma`.
+    pub d_s: T,
+    /// `d2 ln f / de2`.
+    pub d_ee: T,
+    /// `d2 ln f / de d ln sigma`.
+    pub d_es: T,
+    /// `d2 ln f / d (ln sigma)^2`.
+    pub d_ss: T,
+}
+
+/// Moments of `w` for `z = u >= 0`: `(ln P, m1, m2, var w, cov(w, w^2), var w^2)`.
+struct Moments<T> {
+    ln_p: T,
+    m1: T,
+    m2: T,
+    var_w: T,
+    cov_w_w2: T,
+    var_w2: T,
+}
+
+impl<T: Real> UniformGauss<T> {
+    /// The law with half-width `d` (half the quantisation step).
+    ///
+    /// # Errors
+    /// `InvalidParameter { name: "half_width" }` unless `d` is finite and positive.
+    pub fn new(d: T) -> Result<Self, Error> {
+        let d = positive("half_width", d)?;
+        Ok(Self { d, ln_2d: (d + d).ln() })
+    }
+
+    /// The half-width `d`.
+    pub fn half_width(&self) -> T {
+        self.d
+    }
+
+    /// `ln f(e; sigma)`. NaN for NaN `e` or a `sigma` that is not positive and finite.
+    pub fn ln_pdf(&self, e: T, sigma: T) -> T {
+        if !(sigma > T::zero()) || !sigma.finite() || e.is_nan() {
+            return T::NAN;
+        }
+        self.ln_mass(e.abs(), sigma) - self.ln_2d
+    }
+
+    /// `ln P = ln(Phi(z + h) - Phi(z - h))` for `ae = |e|`, the value alone.
+    #[inline]
+    fn ln_mass(&self, ae: T, sigma: T) -> T {
+        let u = ae / sigma;
+        let h = self.d / sigma;
+        if h < T::cst(0.1) && u * h < T::one() {
+            let (ln_i, ..) = narrow_moments(u * h, h);
+            return -T::cst(0.5) * u * u - T::cst(LN_SQRT_2PI) + h.ln() + ln_i;
+        }
+        let a = -(ae + self.d) / sigma;
+        let b = (self.d - ae) / sigma;
+        let (ra, qa) = ln_ndtr_split(a);
+        let (rb, qb) = ln_ndtr_split(b);
+        let dq = if qa > T::zero() && qb > T::zero() { T::cst(2.0) * u * h } else { qa - qb };
+        rb - qb + log1mexp((ra - rb) - dq)
+    }
+
+    fn moments(&self, ae: T, sigma: T) -> Moments<T> {
+        let u = ae / sigma;
+        let h = self.d / sigma;
+        let uh = u * h;
+        let half = T::cst(0.5);
+        if h < T::cst(0.1) && uh < T::one() {
+            let (ln_i, t1, c2, c3, c4) = narrow_moments(uh, h);
+            let ln_p = -half * u * u - T::cst(LN_SQRT_2PI) + h.ln() + ln_i;
+            // w = u + h t
+            let m1 = u + h * t1;
+            let h2 = h * h;
+            let var_w = h2 * c2;
+            let m2 = m1 * m1 + var_w;
+            let cov_w_w2 = T::cst(2.0) * m1 * var_w + h2 * h * c3;
+            let var_w2 = T::cst(4.0) * m1 * m1 * var_w
+                + T::cst(4.0) * m1 * h2 * h * c3
+                + h2 * h2 * (c4 - c2 * c2).max(T::zero());
+            return Moments { ln_p, m1, m2, var_w, cov_w_w2, var_w2 };
+        }
+        // w is N(0,1) truncated to [alpha, beta] = [u - h, u + h].
+        let alpha = (ae - self.d) / sigma;
+        let beta = (ae + self.d) / sigma;
+        let (ra, qa) = ln_ndtr_split(-beta);
+        let (rb, qb) = ln_ndtr_split(-alpha);
+        let dq = if qa > T::zero() && qb > T::zero() { T::cst(2.0) * uh } else { qa - qb };
+        let l1 = log1mexp((ra - rb) - dq);
+        let ln_p = rb - qb + l1;
+        // ln rho = ln phi(alpha) - ln P; phi's alpha^2/2 equals qb when qb is in use.
+        let ln_rho = if qb > T::zero() {
+            -T::cst(LN_SQRT_2PI) - rb - l1
+        } else {
+            -half * alpha * alpha - T::cst(LN_SQRT_2PI) - ln_p
+        };
+        let rho = ln_rho.exp();
+        let two_uh = uh + uh;
+        let big_e = (-two_uh).exp();
+        let em = -(-two_uh).exp_m1();
+        // alpha^k - beta^k E without the cancellation of the two terms
+        let d1 = u * em - h * (T::one() + big_e);
+        let d2 = -T::cst(2.0) * two_uh + beta * beta * em;
+        let d3 = -T::cst(2.0) * h * (T::cst(3.0) * u * u + h * h) + beta * beta * beta * em;
+        let m1 = rho * em;
+        let m2 = T::one() + rho * d1;
+        let m3 = T::cst(2.0) * m1 + rho * d2;
+        let m4 = T::cst(3.0) * m2 + rho * d3;
+        let var_w = (m2 - m1 * m1).max(T::zero()).min(T::one());
+        let cov_w_w2 = m3 - m1 * m2;
+        let var_w2 = (m4 - m2 * m2).max(T::zero());
+        Moments { ln_p, m1, m2, var_w, cov_w_w2, var_w2 }
+    }
+
+    /// `ln f` with its first and second derivatives in `e` and `ln sigma`.
+    ///
+    /// All fields are NaN for NaN `e` or a `sigma` that is not positive and finite.
+    pub fn derivs(&self, e: T, sigma: T) -> UgDerivs<T> {
+        if !(sigma > T::zero()) || !sigma.finite() || e.is_nan() {
+            let n = T::NAN;
+            return UgDerivs { ln_f: n, d_e: n, d_s: n, d_ee: n, d_es: n, d_ss: n };
+        }
+        let m = self.moments(e.abs(), sigma);
+        let sign = if e < T::zero() { -T::one() } else { T::one() };
+        let inv_s = sigma.recip();
+        UgDerivs {
+            ln_f: m.ln_p - self.ln_2d,
+            d_e: -sign * m.m1 * inv_s,
+            d_s: m.m2 - T::one(),
+            d_ee: (m.var_w - T::one()) * inv_s * inv_s,
+            d_es: sign * (T::cst(2.0) * m.m1 - m.cov_w_w2) * inv_s,
+            d_ss: m.var_w2 - T::cst(2.0) * m.m2,
+        }
+    }
+
+    /// Fisher information per sample for the location, `J(d/sigma) / sigma^2`
+    /// (see [`fisher::uniform_gauss_location`](crate::fisher::uniform_gauss_location)).
+    pub fn fisher_information(&self, sigma: T) -> T {
+        crate::fisher::uniform_gauss_location(self.d / sigma) / (sigma * sigma)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rejects_bad_half_width() {
+        assert!(UniformGauss::new(0.0_f64).is_err());
+        assert!(UniformGauss::new(-1.0_f64).is_err());
+        assert!(UniformGauss::new(f64::NAN).is_err());
+        assert!(UniformGauss::new(f64::INFINITY).is_err());
+    }
+
+    #[test]
+    fn density_integrates_to_one() {
+        // Simpson over a range wide enough for every tail.
+        for &(d, s) in &[(1.0_f64, 0.01), (1.0, 1.0), (0.001, 1.0), (2.0, 0.3)] {
+            let ug = UniformGauss::new(d).unwrap();
+            let lim = d + 12.0 * s;
+            let n = 20000;
+            let hstep = 2.0 * lim / f64::from(n);
+            let mut acc = 0.0;
+            for i in 0..=n {
+                let x = -lim + f64::from(i) * hstep;
+                let w = if i == 0 || i == n {
+                    1.0
+                } else if i % 2 == 1 {
+                    4.0
+                } else {
+                    2.0
+                };
+                acc += w * ug.ln_pdf(x, s).exp();
+            }
+            acc *= hstep / 3.0;
+            assert!((acc - 1.0).abs() < 1e-6, "d={d} s={s} integral={acc}");
+        }
+    }
+
+    #[test]
+    fn branches_meet_at_the_narrow_switch() {
+        let ug = UniformGauss::new(1.0_f64).unwrap();
+        // h = 0.1 exactly at sigma = 10: just below and just above the switch.
+        for &e in &[0.0, 3.0, 50.0, 99.0] {
+            let (s_lo, s_hi) = (10.0 * (1.0 + 1e-12), 10.0 * (1.0 - 1e-12));
+            let lo = ug.derivs(e, s_lo);
+            let hi = ug.derivs(e, s_hi);
+            // first-order change across the tiny step in ln sigma, then the branch mismatch
+            let ds = s_lo.ln() - s_hi.ln();
+            let tol = |x: f64| 1e-12 * x.abs().max(1.0);
+            assert!((lo.ln_f - hi.ln_f - lo.d_s * ds).abs() < tol(lo.ln_f), "e={e}");
+            assert!((lo.d_s - hi.d_s - lo.d_ss * ds).abs() < 1e-9, "e={e} {lo:?} {hi:?}");
+            assert!((lo.d_ee - hi.d_ee).abs() < 1e-9 * lo.d_ee.abs().max(1e-2), "e={e}");
+        }
+    }
+}
