@@ -17,3 +17,10 @@ pub use error::{Error, Reason};
 pub use mixture::{GaussMixture, MixDerivs};
 pub use scalar::Real;
 pub use uniform_gauss::{UgDerivs, UniformGauss};
+
+pub mod baselines;
+pub mod fusion;
+pub mod kalman;
+
+pub use fusion::{Candidate, Fused, Systematic, fuse};
+pub use kalman::KalmanCv;

@@ -157,10 +157,11 @@ impl<T: Real, const R: usize> GaussMixture<T, R> {
     fn log_terms(&self, x: T) -> ([T; R], T) {
         let mut lt = [-T::INF; R];
         let mut mx = -T::INF;
-        for j in 0..self.len {
-            let d = x - self.means[j];
-            let v = self.ln_norm[j] - T::cst(0.5) * d * d * self.inv_var[j];
-            lt[j] = v;
+        let comps = self.means.iter().zip(&self.ln_norm).zip(&self.inv_var).take(self.len);
+        for (slot, ((&mu, &ln_norm), &iv)) in lt.iter_mut().zip(comps) {
+            let d = x - mu;
+            let v = ln_norm - T::cst(0.5) * d * d * iv;
+            *slot = v;
             if v > mx {
                 mx = v;
             }
