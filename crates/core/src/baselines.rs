@@ -12,9 +12,9 @@
 //!    [`two_point_rate`] (encoder: `(theta_N - theta_1) / (t_N - t_1)`).
 //! 4. The constant-velocity Kalman filter is in [`kalman`](crate::kalman).
 
+use crate::Real;
 use crate::error::{Error, Reason, finite, positive};
 use crate::fusion::Candidate;
-use crate::Real;
 
 /// Switching by speed range.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -167,7 +167,13 @@ pub fn ls_slope<T: Real>(t: &[T], theta: &[T]) -> Result<(T, T, T, T), Error> {
 /// # Errors
 /// `InvalidParameter` for non-finite inputs or a non-positive `angle_var`;
 /// `NonIncreasingTime { index: 1 }` unless `t1 > t0`.
-pub fn two_point_rate<T: Real>(t0: T, theta0: T, t1: T, theta1: T, angle_var: T) -> Result<(T, T), Error> {
+pub fn two_point_rate<T: Real>(
+    t0: T,
+    theta0: T,
+    t1: T,
+    theta1: T,
+    angle_var: T,
+) -> Result<(T, T), Error> {
     for (name, v) in [("t0", t0), ("theta0", theta0), ("t1", t1), ("theta1", theta1)] {
         finite(name, v)?;
     }

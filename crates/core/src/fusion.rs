@@ -18,8 +18,8 @@
 //! `chi2 = sum p_k (omega_k - omega)^2` is the consistency statistic of the used sensors
 //! (chi-square with `used - 1` degrees of freedom when the variances are right).
 
-use crate::error::{Error, Reason, finite};
 use crate::Real;
+use crate::error::{Error, Reason, finite};
 
 /// A sensor's systematic error budget, in rate units.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -146,7 +146,9 @@ fn weighted<T: Real, const K: usize>(
 ///
 /// # Errors
 /// `Degenerate { what: "no usable sensor" }` when no candidate has a finite total variance.
-pub fn fuse<T: Real, const K: usize>(cands: &[Option<Candidate<T>>; K]) -> Result<Fused<T, K>, Error> {
+pub fn fuse<T: Real, const K: usize>(
+    cands: &[Option<Candidate<T>>; K],
+) -> Result<Fused<T, K>, Error> {
     let mut cur = weighted(cands, None);
     for _ in 0..PASSES {
         if let Some((rate, ..)) = cur {
@@ -193,7 +195,8 @@ mod tests {
         let f = fuse(&[Some(gyro), Some(enc)]).unwrap();
         // gyro's total variance 1e-6 + (1e-4 * 100)^2 = 1.0001e-4 ~ encoder's: about equal
         assert!((f.weights[0] - 0.5).abs() < 0.01, "{:?}", f.weights);
-        let f0 = fuse(&[Some(Candidate { systematic: Systematic::none(), ..gyro }), Some(enc)]).unwrap();
+        let f0 =
+            fuse(&[Some(Candidate { systematic: Systematic::none(), ..gyro }), Some(enc)]).unwrap();
         assert!(f0.weights[0] > 0.98);
     }
 

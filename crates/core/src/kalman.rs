@@ -13,8 +13,8 @@
 
 use nalgebra::{Matrix2, RowVector2, Vector2};
 
-use crate::error::{Error, Reason, finite, positive};
 use crate::Real;
+use crate::error::{Error, Reason, finite, positive};
 
 /// The filter's state, covariance and tuning.
 #[derive(Clone, Copy, Debug, PartialEq)]

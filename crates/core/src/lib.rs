@@ -18,7 +18,10 @@ pub use mixture::{GaussMixture, MixDerivs};
 pub use scalar::Real;
 pub use uniform_gauss::{UgDerivs, UniformGauss};
 
+pub mod allan;
 pub mod baselines;
+pub mod calibration;
+pub mod em;
 pub mod fusion;
 pub mod kalman;
 
