@@ -113,11 +113,12 @@ pub fn allan_readout<T: Real>(tau: &[T], adev: &[T]) -> Result<AllanReadout<T>, 
             continue;
         };
         let slope = (s1 / s0).ln() / (t1 / t0).ln();
-        if slope >= T::cst(-0.75) && slope <= T::cst(-0.25) {
-            if let (Some(&t), Some(&s)) = (tau.get(i), adev.get(i)) {
-                acc += s.ln() + T::cst(0.5) * t.ln();
-                cnt += T::one();
-            }
+        if slope >= T::cst(-0.75)
+            && slope <= T::cst(-0.25)
+            && let (Some(&t), Some(&s)) = (tau.get(i), adev.get(i))
+        {
+            acc += s.ln() + T::cst(0.5) * t.ln();
+            cnt += T::one();
         }
     }
     let arw = if cnt > T::zero() { (acc / cnt).exp() } else { T::NAN };

@@ -104,7 +104,7 @@ fn weight<T: Real>(c: Option<&[T]>, i: usize) -> T {
 
 /// Log-likelihood of the standardised data and, optionally, one EM step's new parameters.
 fn step<T: Real, const R: usize>(
-    z: impl Iterator<Item = (T, T)> + Clone,
+    z: &(impl Iterator<Item = (T, T)> + Clone),
     p: &Params<T, R>,
     n: T,
     var_floor: T,
@@ -233,7 +233,7 @@ pub fn fit_mixture<T: Real, const R: usize>(
         let mut converged = false;
         let mut ll = -T::INF;
         while it < opts.max_iter {
-            let (l, next) = step(z.clone(), &p, n, var_floor);
+            let (l, next) = step(&z, &p, n, var_floor);
             it += 1;
             if !l.finite() {
                 break;
