@@ -9,9 +9,9 @@
 //!   `exp(-100)`. So `J = 2 Int_{max(0, h-10)}^{h+10}` on 20 panels (each at most one
 //!   standard deviation wide). Limits: `J -> 1` as `h -> 0` and `J -> 0.903197 / h` as
 //!   `h -> inf` (the two Gaussian edges alone carry the information).
-//! - Gaussian mixture: the integral over `[min(mu_j - 12 sigma_j), max(mu_j + 12 sigma_j)]`
-//!   on panels half the smallest `sigma_j` wide (at most 4096 panels; a mixture whose span is
-//!   wider than 2048 of its narrowest sigmas is integrated more coarsely).
+//! - Gaussian mixture: over the union of the windows `mu_j +- 12 sigma_j`, on panels no wider
+//!   than half the `sigma_j` of any window they lie in (at most `49 R` panels; see
+//!   [`mixture_location`]), so a tight core inside wide outliers is resolved on both scales.
 
 use crate::Real;
 use crate::mixture::GaussMixture;
@@ -52,25 +52,54 @@ pub fn uniform_gauss_location<T: Real>(h: T) -> T {
     integral + integral
 }
 
+/// Half-width of each component's integration window, in its standard deviations.
+const MIX_WINDOW: f64 = 12.0;
+/// Panel width inside a window, in the component's standard deviations.
+const MIX_STEP: f64 = 0.5;
+
 /// Location information per sample of the unscaled mixture,
 /// `Int ((ln g)'(x))^2 g(x) dx`.
+///
+/// One 8-node Gauss-Legendre panel between each pair of consecutive points of the union of the
+/// component grids `mu_j + k sigma_j / 2`, `k = -24..24`: a sweep that finds the next grid
+/// point above the current one (no sorting, no storage, at most `49 R` panels), so every
+/// component is resolved on its own scale however different the scales are, and the gaps
+/// between windows (where the integrand is below `exp(-72)` of its peak) take one panel each.
 pub fn mixture_location<T: Real, const R: usize>(m: &GaussMixture<T, R>) -> T {
-    let twelve = T::cst(12.0);
-    let mut lo = T::INF;
-    let mut hi = -T::INF;
-    let mut smin = T::INF;
-    for (&mu, &s) in m.means().iter().zip(m.sigmas()) {
-        lo = lo.min(mu - twelve * s);
-        hi = hi.max(mu + twelve * s);
-        smin = smin.min(s);
+    let (means, sigmas) = (m.means(), m.sigmas());
+    let kmax = T::cst(MIX_WINDOW / MIX_STEP);
+    let mut x = T::INF;
+    for (&mu, &s) in means.iter().zip(sigmas) {
+        x = x.min(mu - T::cst(MIX_WINDOW) * s);
     }
-    let span = (hi - lo) / (T::cst(0.5) * smin);
-    let panels =
-        if span.finite() && span < T::cst(4096.0) { span.to_f64() as usize + 1 } else { 4096 };
-    composite(lo, hi, panels, |x| {
+    let f = |x: T| {
         let (lg, g1, _) = m.ln_g_derivs(x);
         g1 * g1 * lg.exp()
-    })
+    };
+    let steps = (2 * (MIX_WINDOW / MIX_STEP) as usize + 1) * means.len();
+    let mut total = T::zero();
+    for _ in 0..steps {
+        // the smallest grid point strictly above x
+        let mut next = T::INF;
+        for (&mu, &s) in means.iter().zip(sigmas) {
+            let g = T::cst(MIX_STEP) * s;
+            let mut k = (((x - mu) / g).floor() + T::one()).max(-kmax);
+            let mut p = mu + k * g;
+            if !(p > x) {
+                k += T::one();
+                p = mu + k * g;
+            }
+            if k <= kmax && p > x {
+                next = next.min(p);
+            }
+        }
+        if !next.finite() {
+            break;
+        }
+        total += composite(x, next, 1, f);
+        x = next;
+    }
+    total
 }
 
 #[cfg(test)]

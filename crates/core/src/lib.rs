@@ -27,3 +27,21 @@ pub mod kalman;
 
 pub use fusion::{Candidate, Fused, Systematic, fuse};
 pub use kalman::KalmanCv;
+
+pub mod centripetal;
+pub mod encoder;
+pub mod estimate;
+pub mod gyro;
+pub mod location;
+pub mod solver;
+pub mod tangential;
+pub mod window;
+
+pub use centripetal::{Centripetal, CentripetalEstimate};
+pub use encoder::{Encoder, EncoderEstimate, EncoderSample};
+pub use estimate::{Estimate, FitOptions, Flags, Method, NoiseScale, RateEstimate, VarianceSource};
+pub use gyro::Gyro;
+pub use location::{Start, UniformGaussLocation};
+pub use solver::{Options, Problem, Report, Solution, Termination};
+pub use tangential::{RateIntegrator, Tangential};
+pub use window::Window;

@@ -18,7 +18,7 @@
 
 use crate::Real;
 use crate::error::{Error, Reason, finite, positive};
-use crate::special::LN_SQRT_2PI;
+use crate::special::{LN_SQRT_2PI, veltkamp_split};
 
 /// A Gaussian mixture with at most `R` components.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -29,7 +29,11 @@ pub struct GaussMixture<T, const R: usize> {
     sigmas: [T; R],
     /// `ln rho_j - ln sigma_j - ln sqrt(2 pi)`.
     ln_norm: [T; R],
+    inv_sigma: [T; R],
     inv_var: [T; R],
+    /// Veltkamp split of each mean, for the exact product `lambda mu_j`.
+    mu_hi: [T; R],
+    mu_lo: [T; R],
 }
 
 /// `ln f` of a mixture and its derivatives in `e` and `l = ln lambda`.
@@ -86,7 +90,10 @@ impl<T: Real, const R: usize> GaussMixture<T, R> {
             means: [T::zero(); R],
             sigmas: [T::one(); R],
             ln_norm: [-T::INF; R],
+            inv_sigma: [T::one(); R],
             inv_var: [T::one(); R],
+            mu_hi: [T::zero(); R],
+            mu_lo: [T::zero(); R],
         };
         for j in 0..m.len {
             let mu = finite("means", means[j])?;
@@ -97,7 +104,9 @@ impl<T: Real, const R: usize> GaussMixture<T, R> {
             m.means[j] = mu;
             m.sigmas[j] = s;
             m.ln_norm[j] = w.ln() - s.ln() - T::cst(LN_SQRT_2PI);
-            m.inv_var[j] = (s * s).recip();
+            m.inv_sigma[j] = s.recip();
+            m.inv_var[j] = m.inv_sigma[j] * m.inv_sigma[j];
+            (m.mu_hi[j], m.mu_lo[j]) = veltkamp_split(mu);
         }
         Ok(m)
     }
@@ -152,16 +161,43 @@ impl<T: Real, const R: usize> GaussMixture<T, R> {
         v
     }
 
-    /// Log-terms `ln rho_j + ln N(x; mu_j, sigma_j)` and their maximum.
+    /// Standardised offsets `t_j = (x - mu_j) / sigma_j` of a point of the unscaled mixture.
     #[inline]
-    fn log_terms(&self, x: T) -> ([T; R], T) {
+    fn offsets(&self, x: T) -> [T; R] {
+        let mut t = [T::zero(); R];
+        let comps = self.means.iter().zip(&self.inv_sigma).take(self.len);
+        for (tj, (&mu, &inv_s)) in t.iter_mut().zip(comps) {
+            *tj = (x - mu) * inv_s;
+        }
+        t
+    }
+
+    /// `t_j = (e / lambda - mu_j) / sigma_j` with `e - lambda mu_j` formed from the exact product
+    /// `lambda mu_j` (Dekker's two-product on Veltkamp splits): forming `e / lambda` first would
+    /// cost `|mu_j| / sigma_j` ulp of `t_j` near a far-off mean.
+    #[inline]
+    fn scaled_offsets(&self, e: T, lambda: T, inv_l: T) -> [T; R] {
+        let (l_hi, l_lo) = veltkamp_split(lambda);
+        let mut t = [T::zero(); R];
+        let splits = self.mu_hi.iter().zip(&self.mu_lo);
+        let comps = self.means.iter().zip(&self.inv_sigma).zip(splits).take(self.len);
+        for (tj, ((&mu, &inv_s), (&m_hi, &m_lo))) in t.iter_mut().zip(comps) {
+            let p = lambda * mu;
+            let err = ((l_hi * m_hi - p) + l_hi * m_lo + l_lo * m_hi) + l_lo * m_lo;
+            let off = if err.finite() { (e - p) - err } else { e - p };
+            *tj = off * inv_l * inv_s;
+        }
+        t
+    }
+
+    /// Log-terms `ln rho_j + ln N(x; mu_j, sigma_j)` from the offsets, and their maximum.
+    #[inline]
+    fn log_terms(&self, t: &[T; R]) -> ([T; R], T) {
         let mut lt = [-T::INF; R];
         let mut mx = -T::INF;
-        let comps = self.means.iter().zip(&self.ln_norm).zip(&self.inv_var).take(self.len);
-        for (slot, ((&mu, &ln_norm), &iv)) in lt.iter_mut().zip(comps) {
-            let d = x - mu;
-            let v = ln_norm - T::cst(0.5) * d * d * iv;
-            *slot = v;
+        for j in 0..self.len {
+            let v = self.ln_norm[j] - T::cst(0.5) * t[j] * t[j];
+            lt[j] = v;
             if v > mx {
                 mx = v;
             }
@@ -169,12 +205,10 @@ impl<T: Real, const R: usize> GaussMixture<T, R> {
         (lt, mx)
     }
 
-    /// `ln g(x)` of the unscaled mixture. NaN for NaN `x`.
-    pub fn ln_g(&self, x: T) -> T {
-        if x.is_nan() {
-            return T::NAN;
-        }
-        let (lt, mx) = self.log_terms(x);
+    /// `ln g` by log-sum-exp from the offsets.
+    #[inline]
+    fn ln_sum(&self, t: &[T; R]) -> T {
+        let (lt, mx) = self.log_terms(t);
         if !mx.finite() {
             return mx;
         }
@@ -185,21 +219,9 @@ impl<T: Real, const R: usize> GaussMixture<T, R> {
         mx + s.ln()
     }
 
-    /// `ln f(e; lambda) = ln g(e / lambda) - ln lambda`. NaN for NaN `e` or a `lambda` that is
-    /// not positive and finite.
-    pub fn ln_pdf(&self, e: T, lambda: T) -> T {
-        if !(lambda > T::zero()) || !lambda.finite() {
-            return T::NAN;
-        }
-        self.ln_g(e / lambda) - lambda.ln()
-    }
-
-    /// `(ln g(x), (ln g)'(x), (ln g)''(x))`.
-    pub fn ln_g_derivs(&self, x: T) -> (T, T, T) {
-        if x.is_nan() {
-            return (T::NAN, T::NAN, T::NAN);
-        }
-        let (lt, mx) = self.log_terms(x);
+    /// `(ln g, (ln g)', (ln g)'')` from the offsets.
+    fn ln_sum_derivs(&self, t: &[T; R]) -> (T, T, T) {
+        let (lt, mx) = self.log_terms(t);
         if !mx.finite() {
             return (mx, T::NAN, T::NAN);
         }
@@ -215,16 +237,46 @@ impl<T: Real, const R: usize> GaussMixture<T, R> {
         let mut k = [T::zero(); R];
         for j in 0..self.len {
             r[j] *= inv;
-            k[j] = (x - self.means[j]) * self.inv_var[j];
-            kbar += r[j] * k[j];
-            prec += r[j] * self.inv_var[j];
+            // a component with no responsibility left adds nothing (and its k_j may be infinite)
+            if r[j] > T::zero() {
+                k[j] = t[j] * self.inv_sigma[j];
+                kbar += r[j] * k[j];
+                prec += r[j] * self.inv_var[j];
+            }
         }
         let mut var_k = T::zero();
         for j in 0..self.len {
-            let d = k[j] - kbar;
-            var_k += r[j] * d * d;
+            if r[j] > T::zero() {
+                let d = k[j] - kbar;
+                var_k += r[j] * d * d;
+            }
         }
         (mx + s.ln(), -kbar, var_k - prec)
+    }
+
+    /// `ln g(x)` of the unscaled mixture. NaN for NaN `x`.
+    pub fn ln_g(&self, x: T) -> T {
+        if x.is_nan() {
+            return T::NAN;
+        }
+        self.ln_sum(&self.offsets(x))
+    }
+
+    /// `ln f(e; lambda) = ln g(e / lambda) - ln lambda`. NaN for NaN `e` or a `lambda` that is
+    /// not positive and finite.
+    pub fn ln_pdf(&self, e: T, lambda: T) -> T {
+        if !(lambda > T::zero()) || !lambda.finite() || e.is_nan() {
+            return T::NAN;
+        }
+        self.ln_sum(&self.scaled_offsets(e, lambda, lambda.recip())) - lambda.ln()
+    }
+
+    /// `(ln g(x), (ln g)'(x), (ln g)''(x))`.
+    pub fn ln_g_derivs(&self, x: T) -> (T, T, T) {
+        if x.is_nan() {
+            return (T::NAN, T::NAN, T::NAN);
+        }
+        self.ln_sum_derivs(&self.offsets(x))
     }
 
     /// `ln f(e; lambda)` with its derivatives in `e` and `ln lambda`.
@@ -235,14 +287,16 @@ impl<T: Real, const R: usize> GaussMixture<T, R> {
         }
         let inv_l = lambda.recip();
         let x = e * inv_l;
-        let (lg, g1, g2) = self.ln_g_derivs(x);
+        let (lg, g1, g2) = self.ln_sum_derivs(&self.scaled_offsets(e, lambda, inv_l));
+        // x^2 g'' + x g' as x (x g'' + g'): x^2 alone may overflow where the sum does not
+        let xg2_g1 = x * g2 + g1;
         MixDerivs {
             ln_f: lg - lambda.ln(),
             d_e: g1 * inv_l,
             d_l: -T::one() - x * g1,
             d_ee: g2 * inv_l * inv_l,
-            d_el: -(x * g2 + g1) * inv_l,
-            d_ll: x * x * g2 + x * g1,
+            d_el: -xg2_g1 * inv_l,
+            d_ll: x * xg2_g1,
         }
     }
 

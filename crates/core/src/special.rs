@@ -5,8 +5,10 @@
 //!   (Veltkamp), so the product keeps full relative precision; above
 //!   [`Real::ERFCX_ASYMPTOTIC`] the asymptotic series
 //!   `erfcx(x) = 1/(x sqrt(pi)) sum_k (-1)^k (2k-1)!! / (2x^2)^k` (ten terms) takes over.
-//! - `ln_ndtr(x) = ln Phi(x)`: `ln1p(-erfc(x/sqrt2)/2)` above 0, `ln(erfc(-x/sqrt2)/2)` on
-//!   `[-1, 0]`, and `ln(erfcx(-x/sqrt2)/2) - x^2/2` below -1 (no underflow down to -1e150).
+//! - `ln_ndtr(x) = ln Phi(x)`: `ln1p(-erfcx(x/sqrt2) exp(-x^2/2) / 2)` above 0 (with
+//!   `exp(-x^2/2)` from the exact split, so the upper tail keeps its relative precision),
+//!   `ln(erfc(-x/sqrt2)/2)` on `[-1, 0]`, and `ln(erfcx(-x/sqrt2)/2) - x^2/2` below -1 (no
+//!   underflow down to -1e150).
 //! - `log1mexp(x) = ln(1 - e^x)` for `x <= 0`: `ln(-expm1 x)` above `-ln 2`, `ln1p(-e^x)`
 //!   below (Maechler's switch).
 //! - `ln_gauss_mass(a, b) = ln(Phi(b) - Phi(a))` for `a < b`: reflected so the interval's
@@ -48,6 +50,20 @@ pub fn erfc<T: Real>(x: T) -> T {
     x.erfc()
 }
 
+/// Veltkamp's split `a = hi + lo` with `hi` holding the upper half of the mantissa, so that a
+/// product of two `hi` parts is exact (Dekker's two-product). Values too large to split
+/// (`|a| > HUGE / SPLITTER / 2`, and non-finite ones) come back as `(a, 0)`, which makes the
+/// two-product's error term 0 instead of NaN.
+#[inline]
+pub(crate) fn veltkamp_split<T: Real>(a: T) -> (T, T) {
+    if !(a.abs() <= T::HUGE / T::SPLITTER * T::cst(0.5)) {
+        return (a, T::zero());
+    }
+    let c = T::SPLITTER * a;
+    let hi = c - (c - a);
+    (hi, a - hi)
+}
+
 /// `exp(x^2)` with the square split exactly into a head and a tail, so that the result has the
 /// relative precision of `exp` itself even where `x^2` is large.
 #[inline]
@@ -61,8 +77,35 @@ fn exp_sq<T: Real>(x: T) -> T {
     let hi = c - (c - ax);
     let lo = ax - hi;
     let sq_hi = hi * hi;
+    // exp(sq_hi) overflows; testing here also keeps inf * exp(sq_lo) from meeting a sq_lo so
+    // large and negative (it grows like x^2 2^-p/2) that exp(sq_lo) is 0 and the product NaN.
+    if sq_hi > T::cst(1e3) {
+        return T::INF;
+    }
     let sq_lo = (hi + hi) * lo + lo * lo;
     sq_hi.exp() * sq_lo.exp()
+}
+
+/// `exp(-x^2 / 2)` from the same exact split of `x^2` (halving is exact), so that it keeps
+/// the relative precision of `exp` where `x^2 / 2` is large. Underflows to 0 past `|x| ~ 38.6`
+/// (f64) or `~ 14` (f32).
+#[inline]
+fn exp_neg_half_sq<T: Real>(x: T) -> T {
+    let ax = x.abs();
+    if ax > T::cst(1e9) || !ax.finite() {
+        return if ax.is_nan() { T::NAN } else { T::zero() };
+    }
+    let c = T::SPLITTER * ax;
+    let hi = c - (c - ax);
+    let lo = ax - hi;
+    let half = T::cst(0.5);
+    let sq_hi = half * (hi * hi);
+    // underflows (and keeps 0 * exp(-sq_lo) from becoming 0 * inf, as in `exp_sq`)
+    if sq_hi > T::cst(1e3) {
+        return T::zero();
+    }
+    let sq_lo = half * ((hi + hi) * lo + lo * lo);
+    (-sq_hi).exp() * (-sq_lo).exp()
 }
 
 /// The scaled complementary error function `erfcx(x) = exp(x^2) erfc(x)`.
@@ -104,7 +147,11 @@ fn erfcx_nonneg<T: Real>(x: T) -> T {
 pub(crate) fn ln_ndtr_split<T: Real>(x: T) -> (T, T) {
     let half = T::cst(0.5);
     if x > T::zero() {
-        ((-half * (x * T::cst(FRAC_1_SQRT_2)).erfc()).ln_1p(), T::zero())
+        // ln(1 - Q(x)) with Q(x) = erfcx(x/sqrt2) exp(-x^2/2) / 2: erfcx is well conditioned
+        // (relative condition number <= 1), where erfc(x/sqrt2) would turn the rounding of
+        // x/sqrt2 into a relative error of x^2 ulp (1e-13 at x = 37).
+        let q = half * erfcx_nonneg(x * T::cst(FRAC_1_SQRT_2)) * exp_neg_half_sq(x);
+        ((-q).ln_1p(), T::zero())
     } else if x >= -T::one() {
         ((half * (-x * T::cst(FRAC_1_SQRT_2)).erfc()).ln(), T::zero())
     } else {

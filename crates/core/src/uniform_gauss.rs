@@ -22,10 +22,22 @@
 //! Numerics (METHOD.md section 6). `f` is even in `e`, so with `u = |z|` the mass is that of
 //! `[-u - h, h - u]`. Wide intervals go through [`ln_ndtr`](crate::special::ln_ndtr) split into its
 //! quadratic and scaled parts (the `x^2/2` terms of the two logs cancel exactly, and
-//! `ln(phi(u - h)/P)` is formed without them); the truncated-normal moments use
-//! `-expm1(-2uh)` in place of `1 - phi(u+h)/phi(u-h)`. Narrow intervals (`h < 0.1`, `u h < 1`)
-//! use the 8-node Gauss-Legendre form of METHOD.md, whose central moments come out directly
-//! with no cancellation.
+//! `ln(phi(u - h)/P)` is formed without them). The truncated-normal moments, with
+//! `alpha = u - h`, `beta = u + h`:
+//!
+//! - narrow intervals (`h < 0.1`, `u h < 1`): the 8-node Gauss-Legendre form of METHOD.md,
+//!   whose central moments come out directly with no cancellation;
+//! - `alpha <= 8` (the centre, the edges, the near tail): raw moments from Stein's recursion
+//!   `E w^k = (k-1) E w^(k-2) + (alpha^(k-1) phi(alpha) - beta^(k-1) phi(beta)) / P`, with
+//!   `-expm1(-2uh)` in place of `1 - phi(beta)/phi(alpha)` near the centre; every term is at
+//!   most O(alpha^4) <= 4096, so the central moments lose at most ~12 bits, absolutely;
+//! - `alpha > 8` (the far tail, and every wide interval with `h < 0.1`): the moments of the
+//!   scaled offset `t = alpha (w - alpha)`, O(1) however large alpha is, from the Laplace
+//!   continued fraction of the Mills ratio (see `tail_moments`). Raw moments about 0 would
+//!   cancel there (`Var w^2 = E w^4 - (E w^2)^2` loses `alpha^2` ulp: 1e-4 relative at
+//!   `|z| = 1e6`, `h = 1e-6`) and overflow with `alpha^4`.
+//!
+//! Accuracy against 50-digit references: `docs/accuracy.md` (`tests/kernel_vectors.rs`).
 
 use crate::Real;
 use crate::error::{Error, positive};
@@ -130,26 +142,45 @@ impl<T: Real> UniformGauss<T> {
         let (ra, qa) = ln_ndtr_split(-beta);
         let (rb, qb) = ln_ndtr_split(-alpha);
         let dq = if qa > T::zero() && qb > T::zero() { T::cst(2.0) * uh } else { qa - qb };
-        let l1 = log1mexp((ra - rb) - dq);
+        // delta = ln Q(beta) - ln Q(alpha), Q the upper tail
+        let delta = (ra - rb) - dq;
+        let l1 = log1mexp(delta);
         let ln_p = rb - qb + l1;
+        if alpha > T::cst(TAIL_ALPHA) {
+            return tail_moments(alpha, beta, (self.d + self.d) / sigma, delta, ln_p);
+        }
         // ln rho = ln phi(alpha) - ln P; phi's alpha^2/2 equals qb when qb is in use.
         let ln_rho = if qb > T::zero() {
             -T::cst(LN_SQRT_2PI) - rb - l1
         } else {
             -half * alpha * alpha - T::cst(LN_SQRT_2PI) - ln_p
         };
+        // Raw moments by E[w^k] = (k-1) E[w^(k-2)] + rho alpha^(k-1) - q beta^(k-1), with
+        // rho = phi(alpha)/P, q = phi(beta)/P = rho E: every term is O(alpha^k) here (alpha <= 8).
         let rho = ln_rho.exp();
         let two_uh = uh + uh;
         let big_e = (-two_uh).exp();
         let em = -(-two_uh).exp_m1();
-        // alpha^k - beta^k E without the cancellation of the two terms
-        let d1 = u * em - h * (T::one() + big_e);
-        let d2 = -T::cst(2.0) * two_uh + beta * beta * em;
-        let d3 = -T::cst(2.0) * h * (T::cst(3.0) * u * u + h * h) + beta * beta * beta * em;
+        let q = rho * big_e;
         let m1 = rho * em;
-        let m2 = T::one() + rho * d1;
-        let m3 = T::cst(2.0) * m1 + rho * d2;
-        let m4 = T::cst(3.0) * m2 + rho * d3;
+        let m2 = T::one() + rho * (alpha - big_e * beta);
+        // alpha^k - beta^k E: near E = 1 (centre of the law, u h small) through the exact
+        // alpha^k - beta^k and 1 - E = em, so the odd moments keep their relative precision;
+        // elsewhere directly, multiplied out from rho and q so that beta^k never overflows.
+        let (b2, b3) = if big_e >= half && beta <= T::cst(40.0) {
+            let four = T::cst(4.0);
+            (
+                rho * (beta * beta * em - four * uh),
+                rho * (beta * beta * beta * em - T::cst(2.0) * h * (T::cst(3.0) * u * u + h * h)),
+            )
+        } else {
+            (
+                rho * alpha * alpha - q * beta * beta,
+                rho * alpha * alpha * alpha - q * beta * beta * beta,
+            )
+        };
+        let m3 = T::cst(2.0) * m1 + b2;
+        let m4 = T::cst(3.0) * m2 + b3;
         let var_w = (m2 - m1 * m1).max(T::zero()).min(T::one());
         let cov_w_w2 = m3 - m1 * m2;
         let var_w2 = (m4 - m2 * m2).max(T::zero());
@@ -182,6 +213,86 @@ impl<T: Real> UniformGauss<T> {
     pub fn fisher_information(&self, sigma: T) -> T {
         crate::fisher::uniform_gauss_location(self.d / sigma) / (sigma * sigma)
     }
+}
+
+/// Above this `alpha = |z| - h` the moments are taken about `alpha` (see [`tail_moments`]):
+/// the raw moments about 0 would cancel to `alpha^4 eps` and overflow with `alpha^4`.
+const TAIL_ALPHA: f64 = 8.0;
+
+/// `E[t^k]`, `k = 1..4`, of `t = x (w - x)` for `w ~ N(0, 1)` truncated to `[x, inf)`, `x >= 8`.
+///
+/// The ratios `r_k = E[t^k] / E[t^(k-1)]` satisfy `r_k = k / (1 + r_(k+1) / x^2)` (Stein's
+/// identity; this is the Laplace continued fraction of the Mills ratio, scaled so that every
+/// `r_k` is O(k)). Evaluated backwards from the recursion's fixed point at depth 24 (12 in
+/// f32): relative error below 2e-16 for `x >= 8`. All terms are positive, so nothing cancels,
+/// and `x^2` overflowing only makes `t` exponential (`r_k = k`).
+fn tail_raw_moments<T: Real>(x: T) -> [T; 4] {
+    let y = (x * x).recip();
+    let depth: usize = if T::EPS > T::cst(1e-10) { 12 } else { 24 };
+    let kp1 = T::count(depth + 1);
+    let mut r = (kp1 + kp1) / (T::one() + (T::one() + T::cst(4.0) * y * kp1).sqrt());
+    let mut rs = [T::zero(); 4];
+    for k in (1..=depth).rev() {
+        r = T::count(k) / (T::one() + y * r);
+        if k <= 4 {
+            rs[k - 1] = r;
+        }
+    }
+    let n2 = rs[0] * rs[1];
+    let n3 = n2 * rs[2];
+    [rs[0], n2, n3, n3 * rs[3]]
+}
+
+/// Moments of `w ~ N(0, 1)` truncated to `[alpha, beta]` for `alpha > TAIL_ALPHA`, through the
+/// scaled offset `t = alpha (w - alpha)` (O(1) whatever alpha): the one-sided moments of `t`
+/// from `alpha`, minus those from `beta` weighted by `theta = Q(beta)/Q(alpha) = exp(delta)`,
+/// over `1 - theta`; then central moments of `t`, and back to `w = alpha + t / alpha`. Here
+/// `theta <= exp(-alpha L) <= e^-1.6` (`L = beta - alpha = 2h`, and `h >= 0.1` or `u h >= 1` on
+/// the wide branch), so the division by `1 - theta` cannot amplify errors.
+fn tail_moments<T: Real>(alpha: T, beta: T, big_l: T, delta: T, ln_p: T) -> Moments<T> {
+    let mut n = tail_raw_moments(alpha);
+    let theta = delta.exp();
+    if theta > T::zero() {
+        // E[t^k | w > beta] with t = alpha L + (alpha/beta) t', t' = beta (w - beta)
+        let nb = tail_raw_moments(beta);
+        let r = alpha / beta;
+        let a1 = r * nb[0];
+        let a2 = r * r * nb[1];
+        let a3 = r * r * r * nb[2];
+        let a4 = r * r * r * r * nb[3];
+        let t1 = alpha * big_l;
+        let t2 = t1 * t1;
+        let t3 = t2 * t1;
+        let (c3, c4, c6) = (T::cst(3.0), T::cst(4.0), T::cst(6.0));
+        let mk = [
+            t1 + a1,
+            t2 + T::cst(2.0) * t1 * a1 + a2,
+            t3 + c3 * t2 * a1 + c3 * t1 * a2 + a3,
+            t3 * t1 + c4 * t3 * a1 + c6 * t2 * a2 + c4 * t1 * a3 + a4,
+        ];
+        let inv = (-delta.exp_m1()).recip();
+        for (nk, mk) in n.iter_mut().zip(mk) {
+            *nk = (*nk - theta * mk) * inv;
+        }
+    }
+    let mu = n[0];
+    let mu2 = mu * mu;
+    let c2 = (n[1] - mu2).max(T::zero());
+    let c3 = n[2] - T::cst(3.0) * mu * n[1] + T::cst(2.0) * mu2 * mu;
+    let c4 = (n[3] - T::cst(4.0) * mu * n[2] + T::cst(6.0) * mu2 * n[1] - T::cst(3.0) * mu2 * mu2)
+        .max(T::zero());
+    // w = alpha + s t, s = 1/alpha; products arranged so that alpha^2 never multiplies s^2
+    let s = alpha.recip();
+    let s2 = s * s;
+    let m1 = alpha + mu * s;
+    let ms = m1 * s;
+    let var_w = c2 * s2;
+    let cov_w_w2 = c3 * s2 * s + T::cst(2.0) * ms * c2 * s;
+    let var_w2 = (c4 - c2 * c2).max(T::zero()) * s2 * s2
+        + T::cst(4.0) * ms * c3 * s2
+        + T::cst(4.0) * ms * ms * c2;
+    let m2 = m1 * m1 + var_w;
+    Moments { ln_p, m1, m2, var_w, cov_w_w2, var_w2 }
 }
 
 #[cfg(test)]

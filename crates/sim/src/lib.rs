@@ -49,17 +49,23 @@
 #![deny(missing_docs)]
 
 pub mod accelerometer;
+pub mod bound;
+pub mod calibration;
 pub mod config;
 pub mod digital;
 pub mod encoder;
+pub mod experiment;
 pub mod gyro;
 pub mod motion;
+pub mod pipeline;
 pub mod plot;
 pub mod profile;
 pub mod recording;
+pub mod report;
 pub mod rng;
 mod simulate;
 pub mod stand;
+pub mod summary;
 
 pub use config::{ConfigError, FieldError};
 pub use motion::{Motion, Trajectory};

@@ -6,8 +6,8 @@
 //! unit and reason. Its key figures:
 //!
 //! ```text
-//! encoder   C = 32768 lines x 256 = 2^23 counts/rev (0.155 arcsec/count), harmonics 0.5" + 0.2",
-//!           interpolation error 0.05", noise 0.01", jitter 20 ns, 1 kHz
+//! encoder   C = 32768 lines x 32 = 2^20 counts/rev (1.236 arcsec/count), harmonics 0.5" + 0.2",
+//!           interpolation error 0.05", noise 0.2", jitter 5 ns, 1 kHz
 //! gyro      sigma = 2e-5 rad/s, 2d = 1.2e-4 rad/s  ->  d/sigma = 3; range 20 rad/s; 1 kHz
 //! accel.    R = 0.25 m, sigma = 2e-4 m/s^2, 2d = 1e-4 m/s^2  ->  d/sigma = 0.25; range 150 m/s^2
 //! ```
@@ -52,15 +52,15 @@ impl Default for StandProfile {
             radius: 0.25,
             encoder: EncoderSpec {
                 lines: 32768,
-                interpolation: 256,
+                interpolation: 32,
                 count_offset: 2_147_483_648,
                 harmonics: vec![
                     Harmonic { order: 1, amplitude_arcsec: 0.5 },
                     Harmonic { order: 2, amplitude_arcsec: 0.2 },
                 ],
                 interpolation_error_arcsec: 0.05,
-                noise_arcsec: 0.01,
-                jitter_s: 2.0e-8,
+                noise_arcsec: 0.2,
+                jitter_s: 5.0e-9,
                 sample_rate_hz: 1000.0,
             },
             gyro: GyroSpec {
@@ -278,7 +278,7 @@ mod tests {
         let p = StandProfile::default();
         assert!((p.gyro.d_over_sigma() - 3.0).abs() < 1e-12);
         assert!((p.centripetal.d_over_sigma() - 0.25).abs() < 1e-12);
-        assert_eq!(p.encoder.counts_per_revolution(), 1 << 23);
+        assert_eq!(p.encoder.counts_per_revolution(), 1 << 20);
         // ranges cover 1000 deg/s
         let omega = 1000f64.to_radians();
         assert!(p.gyro.range > omega);

@@ -117,7 +117,7 @@ fn record_is_trial_zero() {
     sim.window_into(&sim.instance(0), 0, 0.0, 1.0, &mut window);
     assert!(same_bits(&recording, &window));
     assert_eq!(recording.profile, "default");
-    assert_eq!(recording.counts_per_revolution, 1 << 23);
+    assert_eq!(recording.counts_per_revolution, 1 << 20);
     assert!(sim.record(0.0).is_err());
     assert!(sim.record(f64::NAN).is_err());
 }
@@ -155,7 +155,8 @@ fn seeded_values_are_pinned() {
     assert_eq!(centripetal, PINNED_CENTRIPETAL);
 }
 
-const PINNED_ENCODER: [i64; 3] = [2150405346, 2150405350, 2150405364];
+// encoder re-pinned when the default encoder became 2^20 counts/rev with 0.2" noise
+const PINNED_ENCODER: [i64; 3] = [2147848860, 2147848861, 2147848862];
 const PINNED_GYRO: [u64; 3] = [0, 4574397654664640956, 4578832079001735041];
 const PINNED_CENTRIPETAL: [u64; 3] =
     [4556014321273684781, 4558673246493684322, 4560517920901055277];

@@ -143,9 +143,10 @@ fn encoder_count_is_the_rounded_angle() {
         let expected = (theta * cpr / TAU).round() as i64 + profile.encoder.count_offset;
         assert_eq!(count, expected, "t = {t}");
     }
-    // 85 rad is 13.5 revolutions: counts well beyond 2^31 + 2^23
+    // 85 rad is 13.5 revolutions: counts well beyond 2^31 + 13 revolutions
     let last = *window.encoder.values().last().unwrap();
-    assert!(last > profile.encoder.count_offset + 13 * (1 << 23));
+    let cpr_i = profile.encoder.counts_per_revolution() as i64;
+    assert!(last > profile.encoder.count_offset + 13 * cpr_i);
 }
 
 /// With systematic errors on (noise and jitter off), count * q - theta follows the drawn error

@@ -1,0 +1,370 @@
+//! Efficiency of the per-sensor ML estimators against the Cramér-Rao bound, by seeded Monte
+//! Carlo, with the solver's iteration counts; writes `docs/efficiency.md`.
+//!
+//! ```text
+//! cargo run -p ratefuse-core --release --example efficiency_table [-- --reps 2000 --out docs/efficiency.md]
+//! ```
+//!
+//! Gyro: `y = M omega + b + U(-d, d) + N(0, sigma^2)` with `h = d / sigma`, `sigma` estimated
+//! (and, in its own column, known). Encoder: counts `round(c0 + omega K t + e)` with `e` from a
+//! 3-component mixture, times on a 10 kHz grid, `c0` near `2^31`. Each replicate estimates one
+//! window from the standard start, then the window advanced by 5 % of its length (at least one
+//! sample) from the first estimate (the warm start of a sliding window). A second table gives
+//! the warm-start iterations against the hop, from one sample to disjoint windows.
+
+#[path = "../tests/estimation/mod.rs"]
+mod estimation;
+
+use std::fmt::Write as _;
+use std::time::Instant;
+
+use estimation::{encoder, encoder_mixture, mean, mse, rng, uniform_gauss};
+use ratefuse_core::{Encoder, Gyro, NoiseScale};
+
+const D: f64 = 0.5;
+const M: f64 = 2.0;
+const B: f64 = 0.3;
+const OMEGA: f64 = 1.7;
+
+struct Cell {
+    label: String,
+    n: usize,
+    free: f64,
+    calibrated: f64,
+    known: f64,
+    classical: f64,
+    calib_free: f64,
+    calib_calibrated: f64,
+    iterations: f64,
+    evaluations: f64,
+    warm_iterations: f64,
+    warm_evaluations: f64,
+    fallback: f64,
+    not_converged: f64,
+}
+
+/// Accumulates one estimator variant over the replicates.
+#[derive(Default)]
+struct Acc {
+    values: Vec<f64>,
+    variances: Vec<f64>,
+}
+
+impl Acc {
+    fn push(&mut self, value: f64, variance: f64) {
+        self.values.push(value);
+        self.variances.push(variance);
+    }
+    fn ratio(&self, crlb: f64) -> f64 {
+        mse(&self.values, OMEGA) / crlb
+    }
+    fn calibration(&self) -> f64 {
+        mean(&self.variances) / mse(&self.values, OMEGA)
+    }
+}
+
+/// Iteration and fallback counts of the free-scale fits.
+#[derive(Default)]
+struct Counts {
+    it: f64,
+    ev: f64,
+    wit: f64,
+    wev: f64,
+    fallback: usize,
+    not_converged: usize,
+}
+
+impl Counts {
+    fn add(&mut self, first: &ratefuse_core::Estimate<f64>, warm: &ratefuse_core::Estimate<f64>) {
+        self.it += first.report.iterations as f64;
+        self.ev += first.report.evaluations as f64;
+        self.wit += warm.report.iterations as f64;
+        self.wev += warm.report.evaluations as f64;
+        if first.flags.fallback() {
+            self.fallback += 1;
+        } else if !first.report.converged() {
+            self.not_converged += 1;
+        }
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn cell(label: String, n: usize, reps: usize, crlb: f64, free: &Acc, cal: &Acc, known: &Acc, classical: &[f64], c: &Counts) -> Cell {
+    let r = reps as f64;
+    Cell {
+        label,
+        n,
+        free: free.ratio(crlb),
+        calibrated: cal.ratio(crlb),
+        known: known.ratio(crlb),
+        classical: mse(classical, OMEGA) / crlb,
+        calib_free: free.calibration(),
+        calib_calibrated: cal.calibration(),
+        iterations: c.it / r,
+        evaluations: c.ev / r,
+        warm_iterations: c.wit / r,
+        warm_evaluations: c.wev / r,
+        fallback: c.fallback as f64 / r,
+        not_converged: c.not_converged as f64 / r,
+    }
+}
+
+/// The hop of the main table's warm start: 5 % of the window, at least one sample.
+fn main_hop(n: usize) -> usize {
+    (n / 20).max(1)
+}
+
+fn gyro_cell(n: usize, h: f64, reps: usize, seed: u64) -> Cell {
+    let sigma = D / h;
+    let gyro = Gyro::new(D, M, B).unwrap();
+    let calibrated = gyro.with_noise(NoiseScale::Calibrated(sigma)).unwrap();
+    let known = gyro.with_noise(NoiseScale::Known(sigma)).unwrap();
+    let crlb = gyro.crlb(sigma, n);
+    let hop = main_hop(n);
+    let mut r = rng(seed);
+    let (mut f, mut c, mut k, mut means) = (Acc::default(), Acc::default(), Acc::default(), vec![]);
+    let mut counts = Counts::default();
+    for _ in 0..reps {
+        let y = uniform_gauss(&mut r, n + hop, M * OMEGA + B, D, sigma);
+        let w1 = &y[..n];
+        let e = gyro.estimate(w1, None).unwrap();
+        f.push(e.value, e.variance);
+        let w = gyro.estimate(&y[hop..], Some(&e)).unwrap();
+        counts.add(&e, &w);
+        let ec = calibrated.estimate(w1, None).unwrap();
+        c.push(ec.value, ec.variance);
+        let ek = known.estimate(w1, None).unwrap();
+        k.push(ek.value, ek.variance);
+        means.push((mean(w1) - B) / M);
+    }
+    cell(format!("gyro h = {h}"), n, reps, crlb, &f, &c, &k, &means, &counts)
+}
+
+/// Least-squares slope of counts on times (relative to the first sample).
+fn ls_slope(times: &[f64], counts: &[i64]) -> f64 {
+    let c0 = counts[0];
+    let c: Vec<f64> = counts.iter().map(|&c| (c - c0) as f64).collect();
+    let tb = mean(times);
+    let cb = mean(&c);
+    let num: f64 = times.iter().zip(&c).map(|(t, c)| (t - tb) * (c - cb)).sum();
+    let den: f64 = times.iter().map(|t| (t - tb) * (t - tb)).sum();
+    num / den
+}
+
+const K: f64 = 1.0e6; // counts per rad
+const PERIOD: f64 = 1.0e-6; // s per tick
+const STEP: i64 = 100; // ticks between samples: 10 kHz
+
+/// Mean warm-start iterations (and passes) on the window advanced by `hop` samples.
+fn warm_by_hop(sensor: &str, n: usize, h: f64, hop: usize, reps: usize, seed: u64) -> (f64, f64) {
+    let mut r = rng(seed);
+    let (mut it, mut ev, mut k) = (0.0, 0.0, 0.0);
+    for _ in 0..reps {
+        let report = if sensor == "gyro" {
+            let gyro = Gyro::new(D, M, B).unwrap();
+            let y = uniform_gauss(&mut r, n + hop, M * OMEGA + B, D, D / h);
+            let e = gyro.estimate(&y[..n], None).unwrap();
+            if e.flags.fallback() {
+                continue;
+            }
+            gyro.estimate(&y[hop..], Some(&e)).unwrap().report
+        } else {
+            let mix = encoder_mixture();
+            let enc = Encoder::new(mix, K).unwrap();
+            let count0 = (1i64 << 31) - 1_000_000;
+            let w = encoder(&mut r, &mix, n + hop, 0, STEP, 0, PERIOD, count0, OMEGA * K, 1.0);
+            let e = enc.estimate_ticks(&w.ticks[..n], PERIOD, &w.counts[..n], None).unwrap();
+            let (t2, c2) = (&w.ticks[hop..], &w.counts[hop..]);
+            enc.estimate_ticks(t2, PERIOD, c2, Some(&e)).unwrap().rate.report
+        };
+        it += report.iterations as f64;
+        ev += report.evaluations as f64;
+        k += 1.0;
+    }
+    (it / k, ev / k)
+}
+
+fn encoder_cell(n: usize, reps: usize, seed: u64) -> Cell {
+    let mix = encoder_mixture();
+    let calibrated = Encoder::new(mix, K).unwrap();
+    let free = calibrated.with_noise(NoiseScale::Estimated).unwrap();
+    let known = calibrated.with_noise(NoiseScale::Known(1.0)).unwrap();
+    let hop = main_hop(n);
+    let mut r = rng(seed);
+    let (mut f, mut c, mut k, mut ls) = (Acc::default(), Acc::default(), Acc::default(), vec![]);
+    let mut counts = Counts::default();
+    let mut crlb = 0.0;
+    for _ in 0..reps {
+        let count0 = (1i64 << 31) - 1_000_000;
+        let w = encoder(&mut r, &mix, n + hop, 7_000_000_000, STEP, 0, PERIOD, count0, OMEGA * K, 1.0);
+        let (t1, c1) = (&w.ticks[..n], &w.counts[..n]);
+        if crlb == 0.0 {
+            crlb = calibrated.crlb(1.0, &w.times[..n]);
+        }
+        let e = free.estimate_ticks(t1, PERIOD, c1, None).unwrap();
+        f.push(e.rate.value, e.rate.variance);
+        let e2 = free.estimate_ticks(&w.ticks[hop..], PERIOD, &w.counts[hop..], Some(&e)).unwrap();
+        counts.add(&e.rate, &e2.rate);
+        let ec = calibrated.estimate_ticks(t1, PERIOD, c1, None).unwrap();
+        c.push(ec.rate.value, ec.rate.variance);
+        let ek = known.estimate_ticks(t1, PERIOD, c1, None).unwrap();
+        k.push(ek.rate.value, ek.rate.variance);
+        ls.push(ls_slope(&w.times[..n], c1) / K);
+    }
+    cell("encoder, 3-component mixture".into(), n, reps, crlb, &f, &c, &k, &ls, &counts)
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let mut reps = 2000;
+    let mut out = concat!(env!("CARGO_MANIFEST_DIR"), "/../../docs/efficiency.md").to_string();
+    let mut i = 1;
+    while i < args.len() {
+        match args[i].as_str() {
+            "--reps" => {
+                reps = args.get(i + 1).and_then(|s| s.parse().ok()).expect("--reps N");
+                i += 1;
+            }
+            "--out" => {
+                out = args.get(i + 1).expect("--out PATH").clone();
+                i += 1;
+            }
+            other => panic!("unknown argument {other}"),
+        }
+        i += 1;
+    }
+    let start = Instant::now();
+    let mut cells = Vec::new();
+    let mut seed = 20_250_000;
+    for &h in &[0.01, 1.0, 10.0, 100.0] {
+        for &n in &[10, 100, 1000] {
+            seed += 1;
+            let c = gyro_cell(n, h, reps, seed);
+            eprintln!("{} N={} ML/CRLB={:.3} iters={:.2}/{:.2}", c.label, c.n, c.free, c.iterations, c.warm_iterations);
+            cells.push(c);
+        }
+    }
+    for &n in &[10, 100, 1000] {
+        seed += 1;
+        let c = encoder_cell(n, reps, seed);
+        eprintln!("{} N={} ML/CRLB={:.3} iters={:.2}/{:.2}", c.label, c.n, c.free, c.iterations, c.warm_iterations);
+        cells.push(c);
+    }
+    let hop_rows: [(&str, usize, f64); 6] = [
+        ("gyro", 100, 10.0),
+        ("gyro", 1000, 10.0),
+        ("gyro", 100, 100.0),
+        ("gyro", 1000, 100.0),
+        ("encoder", 100, 0.0),
+        ("encoder", 1000, 0.0),
+    ];
+    let hop_reps = (reps / 4).max(50);
+    let mut hop_table = Vec::new();
+    for &(sensor, n, h) in &hop_rows {
+        let hops = [1, n / 100, n / 20, n / 10, n / 4, n];
+        let mut row = Vec::new();
+        for &hop in &hops {
+            seed += 1;
+            row.push(warm_by_hop(sensor, n, h, hop.max(1), hop_reps, seed));
+        }
+        eprintln!("{sensor} N={n} h={h}: {row:.2?}");
+        hop_table.push((sensor, n, h, row));
+    }
+    let secs = start.elapsed().as_secs_f64();
+
+    let mut md = String::new();
+    writeln!(md, "# Efficiency of the per-sensor ML estimators").unwrap();
+    writeln!(md).unwrap();
+    writeln!(
+        md,
+        "Seeded Monte Carlo, {reps} replicates per row (seeds 20250001.., xoshiro256++). Made by\n\n\
+         ```\ncargo run -p ratefuse-core --release --example efficiency_table\n```\n\n\
+         ({secs:.0} s on the build machine, one thread)."
+    )
+    .unwrap();
+    writeln!(md).unwrap();
+    writeln!(
+        md,
+        "- **ratio** = mean squared error of the rate over the replicates / Cramér-Rao bound \
+         (`sigma^2 / (N J(h) M^2)` for the gyro, `lambda^2 / (I_mix sum (t - tbar)^2 K^2)` for the \
+         encoder slope; the intercept and the scale are orthogonal to the slope once the times are \
+         centred). With {reps} replicates a ratio carries a sampling error of about \
+         {:.1} % (`sqrt(2/reps)`).\n\
+         - **ML, scale free** fits the rate with the noise scale (`ln sigma`, `ln lambda`) from \
+         the standard start (pilot: mean or midrange with a moment `sigma` for the gyro, least \
+         squares for the encoder), nothing known about the scale; **ML, calibrated** is the same \
+         fit told the true scale as its calibrated value (used for collapsed or non-identifiable \
+         windows and for the variance of windows below 30 samples), the operating mode the core \
+         is meant for; **ML, known** fixes the scale; **classical** is the sample mean (gyro) or \
+         the least-squares slope (encoder).\n\
+         - **var. calib.** = mean reported variance / mean squared error (1 is honest).\n\
+         - **iters / passes**: mean Newton iterations (accepted steps) and likelihood passes of the \
+         free-scale fit from the standard start, then from a warm start (the previous estimate, \
+         on the window advanced by 5 % of its length, at least one sample).\n\
+         - **fallback**: fraction of free-scale windows where the joint fit collapsed or was not \
+         identifiable (gyro: range below 2d, so that the joint ML does not exist; see \
+         `location.rs`); **not conv.**: other windows where Newton stopped before its tolerance.",
+        100.0 * (2.0 / reps as f64).sqrt()
+    )
+    .unwrap();
+    writeln!(md).unwrap();
+    writeln!(
+        md,
+        "| sensor | N | ML, scale free | ML, calibrated | ML, known | classical | var. calib. (free / calibrated) | iters (std) | passes (std) | iters (warm) | passes (warm) | fallback | not conv. |"
+    )
+    .unwrap();
+    writeln!(md, "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|").unwrap();
+    for c in &cells {
+        writeln!(
+            md,
+            "| {} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.2} / {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.3} | {:.3} |",
+            c.label,
+            c.n,
+            c.free,
+            c.calibrated,
+            c.known,
+            c.classical,
+            c.calib_free,
+            c.calib_calibrated,
+            c.iterations,
+            c.evaluations,
+            c.warm_iterations,
+            c.warm_evaluations,
+            c.fallback,
+            c.not_converged
+        )
+        .unwrap();
+    }
+    writeln!(md).unwrap();
+    writeln!(
+        md,
+        "## Warm start against the hop\n\n\
+         Mean Newton iterations (passes in brackets) from the previous window's estimate on the \
+         window advanced by the hop, {hop_reps} replicates per cell (gyro windows whose first \
+         fit fell back are skipped). Newton's count is set by the distance of the start from \
+         the new optimum in standard errors, which grows like the square root of the hop; \
+         disjoint windows (hop = N) are no better than the pilot.\n"
+    )
+    .unwrap();
+    writeln!(md, "| sensor | N | 1 sample | 1 % | 5 % | 10 % | 25 % | disjoint |").unwrap();
+    writeln!(md, "|---|---:|---:|---:|---:|---:|---:|---:|").unwrap();
+    for (sensor, n, h, row) in &hop_table {
+        let label = if *sensor == "gyro" { format!("gyro h = {h}") } else { "encoder".to_string() };
+        let entries: Vec<String> = row.iter().map(|(i, e)| format!("{i:.2} ({e:.2})")).collect();
+        writeln!(md, "| {label} | {n} | {} |", entries.join(" | ")).unwrap();
+    }
+    let all_it = mean(&cells.iter().map(|c| c.iterations).collect::<Vec<_>>());
+    let all_wit = mean(&cells.iter().map(|c| c.warm_iterations).collect::<Vec<_>>());
+    writeln!(md).unwrap();
+    writeln!(
+        md,
+        "Mean over all rows: {all_it:.2} iterations from the standard start, {all_wit:.2} from a warm start."
+    )
+    .unwrap();
+    print!("{md}");
+    if let Some(dir) = std::path::Path::new(&out).parent() {
+        std::fs::create_dir_all(dir).unwrap();
+    }
+    std::fs::write(&out, md).unwrap();
+    eprintln!("wrote {out}");
+}

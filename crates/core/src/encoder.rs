@@ -1,0 +1,695 @@
+//! The optical angle encoder: the rate as the slope of an ML straight-line fit over a window.
+//!
+//! `c_i = theta0 + omega t_i + lambda e_i` (counts), `e` from the calibrated Gaussian mixture
+//! `g` (`f(e; lambda) = g(e / lambda) / lambda`), timestamps `t_i` strictly increasing but not
+//! necessarily uniform (METHOD.md section 3). `(theta0, omega, ln lambda)` are fitted jointly
+//! (or `(theta0, omega)` with `lambda` known), and
+//!
+//! ```text
+//! Cov(theta0, omega, ln lambda) = (-H)^{-1}     (observed information at the estimate)
+//! rate = omega / K,   Var(rate) = Var(omega) / K^2     (K counts per radian)
+//! ```
+//!
+//! Precision (the window must lose nothing to `f32` on an MCU, where absolute counts reach
+//! `2^31` and more):
+//!
+//! - counts are taken as `i64` and the first count is subtracted in integer arithmetic before
+//!   any conversion; times are taken relative to the first sample (in `T`, or exactly in
+//!   integer ticks with [`Encoder::estimate_ticks`]) and then centred on their mean and scaled
+//!   by half the window's span, `tau_i = (t_i - tbar) / t_half`;
+//! - a least-squares pilot `c = a + beta tau` is fitted first, and the ML parameters are
+//!   corrections to it in units of the pilot's noise scale `lambda_0`:
+//!   `theta = a + lambda_0 a'`, `beta = beta_ls + lambda_0 b'`, `lambda = lambda_0 e^{l'}`;
+//!   the residuals `(c_i - a - beta_ls tau_i) / lambda_0` are recomputed identically at every
+//!   pass, so rounding in them is a fixed perturbation of the data, not noise in the solver.
+//!   `f32` is exact while the window's count span stays below `2^24`.
+//!
+//! Collapse (`lambda -> 0`, only possible for degenerate windows such as exactly collinear
+//! counts) and a non-positive-definite information fall back to the fit with `lambda` fixed at
+//! its calibrated value, or, with [`NoiseScale::Estimated`], to the least-squares slope with the
+//! variance `max(s_r^2, 1/12) / sum (t_i - tbar)^2` (`s_r` the residual standard deviation,
+//! `1/12` the variance of rounding to whole counts).
+
+#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing))]
+
+use nalgebra::{SMatrix, SVector};
+
+use crate::Real;
+use crate::error::{Error, positive};
+use crate::estimate::{Estimate, FitOptions, Flags, NoiseScale, VarianceSource};
+use crate::location::solve;
+use crate::mixture::GaussMixture;
+use crate::solver::{Problem, Report, Solution, Termination};
+
+/// One encoder reading: a timestamp and an absolute count.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct EncoderSample<T> {
+    /// Time (s).
+    pub time: T,
+    /// Absolute count.
+    pub count: i64,
+}
+
+/// The encoder's rate estimator with a calibrated error mixture of at most `R` components.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Encoder<T, const R: usize> {
+    mixture: GaussMixture<T, R>,
+    counts_per_rad: T,
+    noise: NoiseScale<T>,
+    options: FitOptions<T>,
+    /// Location information of the unscaled mixture.
+    information: T,
+    mixture_mean: T,
+    mixture_sd: T,
+}
+
+/// The encoder's estimate: the rate, and the angle at the window's mean time.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EncoderEstimate<T> {
+    /// The rate (rad/s); `noise_scale` is `lambda` (1 when the calibration holds).
+    pub rate: Estimate<T>,
+    /// The angle (rad) at `time`, counted from the window's first count.
+    pub angle: T,
+    /// Its variance.
+    pub angle_variance: T,
+    /// The window's mean time, relative to its first sample (s).
+    pub time: T,
+    /// The window's first count (add `angle * K` to it for the absolute count at `time`).
+    pub first_count: i64,
+    /// The least-squares slope of the same window (rad/s), the classical estimate.
+    pub ls_rate: T,
+    /// The least-squares angle at `time` (rad, from the first count).
+    pub ls_angle: T,
+}
+
+/// The window after validation: relative, centred and scaled.
+#[derive(Clone, Copy)]
+struct Frame<T> {
+    n: usize,
+    tbar: T,
+    inv_th: T,
+    t_half: T,
+    a_ls: T,
+    b_ls: T,
+    lambda0: T,
+    inv_l0: T,
+    sum_tau2: T,
+    resid_var: T,
+}
+
+/// Minus the log-likelihood in `(a', b', l')` (`P = 3`) or `(a', b')` with `l'` fixed (`P = 2`).
+struct Line<'a, T: Real, const R: usize, F> {
+    data: &'a F,
+    mix: &'a GaussMixture<T, R>,
+    fr: Frame<T>,
+    fixed_l: T,
+    l_min: T,
+    l_max: T,
+}
+
+#[derive(Default)]
+struct Sums<T> {
+    f: T,
+    ga: T,
+    gb: T,
+    gl: T,
+    haa: T,
+    hab: T,
+    hbb: T,
+    hal: T,
+    hbl: T,
+    hll: T,
+}
+
+impl<T: Real, const R: usize, I, F> Line<'_, T, R, F>
+where
+    I: Iterator<Item = (T, T)>,
+    F: Fn() -> I,
+{
+    fn residual(&self, t: T, c: T) -> (T, T) {
+        let tau = (t - self.fr.tbar) * self.fr.inv_th;
+        let r = (c - self.fr.a_ls - self.fr.b_ls * tau) * self.fr.inv_l0;
+        (tau, r)
+    }
+
+    fn value_at(&self, a: T, b: T, l: T) -> T {
+        if !(l >= self.l_min && l <= self.l_max && a.finite() && b.finite()) {
+            return T::INF;
+        }
+        let lam = l.exp();
+        let mut f = T::zero();
+        for (t, c) in (self.data)() {
+            let (tau, r) = self.residual(t, c);
+            f -= self.mix.ln_pdf(r - a - b * tau, lam);
+        }
+        f
+    }
+
+    fn sums(&self, a: T, b: T, l: T) -> Option<Sums<T>> {
+        if !(l >= self.l_min && l <= self.l_max && a.finite() && b.finite()) {
+            return None;
+        }
+        let lam = l.exp();
+        let mut s = Sums::default();
+        for (t, c) in (self.data)() {
+            let (tau, r) = self.residual(t, c);
+            let d = self.mix.derivs(r - a - b * tau, lam);
+            s.f -= d.ln_f;
+            s.ga += d.d_e;
+            s.gb += tau * d.d_e;
+            s.gl -= d.d_l;
+            s.haa -= d.d_ee;
+            s.hab -= tau * d.d_ee;
+            s.hbb -= tau * tau * d.d_ee;
+            s.hal += d.d_el;
+            s.hbl += tau * d.d_el;
+            s.hll -= d.d_ll;
+        }
+        Some(s)
+    }
+}
+
+impl<T: Real, const R: usize, I, F> Problem<T, 3> for Line<'_, T, R, F>
+where
+    I: Iterator<Item = (T, T)>,
+    F: Fn() -> I,
+{
+    fn value(&self, p: &SVector<T, 3>) -> T {
+        self.value_at(p.x, p.y, p.z)
+    }
+
+    fn value_gradient_hessian(
+        &self,
+        p: &SVector<T, 3>,
+        g: &mut SVector<T, 3>,
+        h: &mut SMatrix<T, 3, 3>,
+    ) -> T {
+        let Some(s) = self.sums(p.x, p.y, p.z) else {
+            return T::INF;
+        };
+        *g = SVector::<T, 3>::new(s.ga, s.gb, s.gl);
+        *h = SMatrix::<T, 3, 3>::new(
+            s.haa, s.hab, s.hal, //
+            s.hab, s.hbb, s.hbl, //
+            s.hal, s.hbl, s.hll,
+        );
+        s.f
+    }
+}
+
+impl<T: Real, const R: usize, I, F> Problem<T, 2> for Line<'_, T, R, F>
+where
+    I: Iterator<Item = (T, T)>,
+    F: Fn() -> I,
+{
+    fn value(&self, p: &SVector<T, 2>) -> T {
+        self.value_at(p.x, p.y, self.fixed_l)
+    }
+
+    fn value_gradient_hessian(
+        &self,
+        p: &SVector<T, 2>,
+        g: &mut SVector<T, 2>,
+        h: &mut SMatrix<T, 2, 2>,
+    ) -> T {
+        let Some(s) = self.sums(p.x, p.y, self.fixed_l) else {
+            return T::INF;
+        };
+        *g = SVector::<T, 2>::new(s.ga, s.gb);
+        *h = SMatrix::<T, 2, 2>::new(s.haa, s.hab, s.hab, s.hbb);
+        s.f
+    }
+}
+
+/// Validated relative window: `(t_i - t_0, c_i - c_0)` pairs, converted.
+fn validate<T: Real>(
+    n: usize,
+    needed: usize,
+    mut pairs: impl Iterator<Item = Result<(T, i64), Error>>,
+) -> Result<(), Error> {
+    if n < needed {
+        return Err(Error::TooFewSamples { needed, got: n });
+    }
+    let mut prev: Option<T> = None;
+    for (index, p) in pairs.by_ref().enumerate() {
+        let (t, _) = p?;
+        if let Some(q) = prev
+            && !(t > q)
+        {
+            return Err(Error::NonIncreasingTime { index });
+        }
+        prev = Some(t);
+    }
+    Ok(())
+}
+
+fn rel_count(c: i64, c0: i64) -> Result<i64, Error> {
+    c.checked_sub(c0).ok_or(Error::Degenerate { what: "count differences overflow i64" })
+}
+
+fn count_to_real<T: Real>(c: i64) -> T {
+    T::cst(c as f64)
+}
+
+impl<T: Real, const R: usize> Encoder<T, R> {
+    /// An encoder with the calibrated error mixture (in counts) and `counts_per_rad` counts per
+    /// radian; `lambda` estimated, with the calibrated value 1 as the fallback.
+    ///
+    /// # Errors
+    /// `InvalidParameter { name: "counts_per_rad" }` unless finite and positive.
+    pub fn new(mixture: GaussMixture<T, R>, counts_per_rad: T) -> Result<Self, Error> {
+        let counts_per_rad = positive("counts_per_rad", counts_per_rad)?;
+        let information = mixture.location_information();
+        let mixture_sd = mixture.variance().sqrt();
+        if !(information.finite() && information > T::zero() && mixture_sd > T::zero()) {
+            return Err(Error::Degenerate { what: "the mixture's information is not finite" });
+        }
+        Ok(Self {
+            mixture,
+            counts_per_rad,
+            noise: NoiseScale::Calibrated(T::one()),
+            options: FitOptions::new(),
+            information,
+            mixture_mean: mixture.mean(),
+            mixture_sd,
+        })
+    }
+
+    /// How `lambda` is treated ([`NoiseScale::Calibrated`]`(1)` by default).
+    ///
+    /// # Errors
+    /// `InvalidParameter { name: "lambda" }` for a given `lambda` that is not finite and
+    /// positive.
+    pub fn with_noise(mut self, noise: NoiseScale<T>) -> Result<Self, Error> {
+        self.noise = noise.validated("lambda")?;
+        Ok(self)
+    }
+
+    /// The fit options.
+    #[must_use]
+    pub fn with_options(mut self, options: FitOptions<T>) -> Self {
+        self.options = options;
+        self
+    }
+
+    /// The mixture.
+    pub fn mixture(&self) -> &GaussMixture<T, R> {
+        &self.mixture
+    }
+
+    /// Counts per radian.
+    pub fn counts_per_rad(&self) -> T {
+        self.counts_per_rad
+    }
+
+    /// The mixture's location information per sample (at `lambda = 1`).
+    pub fn information(&self) -> T {
+        self.information
+    }
+
+    /// The Cramér-Rao bound on the variance of the rate (rad/s)^2 for the sample times `times`
+    /// at scale `lambda`: `lambda^2 / (I sum (t_i - tbar)^2) / K^2` (the slope's information
+    /// is orthogonal to the intercept's and the scale's once the times are centred).
+    pub fn crlb(&self, lambda: T, times: &[T]) -> T {
+        let n = T::count(times.len());
+        let first = times.first().copied().unwrap_or(T::zero());
+        let mean = times.iter().fold(T::zero(), |s, &t| s + (t - first)) / n;
+        let ss = times.iter().fold(T::zero(), |s, &t| {
+            let d = t - first - mean;
+            s + d * d
+        });
+        lambda * lambda / (self.information * ss) / (self.counts_per_rad * self.counts_per_rad)
+    }
+
+    fn needed(&self) -> usize {
+        if let NoiseScale::Known(_) = self.noise { 2 } else { 3 }
+    }
+
+    /// The rate from timestamps `times` (s; made relative to the first) and absolute `counts`.
+    ///
+    /// # Errors
+    /// `LengthMismatch`, `TooFewSamples` (3, or 2 with `lambda` known), `NonFiniteSample` for a
+    /// non-finite time, `NonIncreasingTime`, `Degenerate` when count differences overflow `i64`
+    /// or the time span is not representable.
+    pub fn estimate(
+        &self,
+        times: &[T],
+        counts: &[i64],
+        warm: Option<&EncoderEstimate<T>>,
+    ) -> Result<EncoderEstimate<T>, Error> {
+        if times.len() != counts.len() {
+            return Err(Error::LengthMismatch { expected: times.len(), got: counts.len() });
+        }
+        let n = times.len();
+        let (Some(&t0), Some(&c0)) = (times.first(), counts.first()) else {
+            return Err(Error::TooFewSamples { needed: self.needed(), got: 0 });
+        };
+        let pairs = times.iter().zip(counts).enumerate().map(|(i, (&t, &c))| {
+            if !t.finite() {
+                return Err(Error::NonFiniteSample { index: i });
+            }
+            let tr = t - t0;
+            if !tr.finite() {
+                return Err(Error::Degenerate { what: "the time span is not representable" });
+            }
+            rel_count(c, c0).map(|cr| (tr, cr))
+        });
+        validate(n, self.needed(), pairs)?;
+        let data = || {
+            times
+                .iter()
+                .zip(counts)
+                .map(move |(&t, &c)| (t - t0, count_to_real::<T>(c.wrapping_sub(c0))))
+        };
+        self.fit(&data, n, c0, warm)
+    }
+
+    /// The rate from a window of [`EncoderSample`]s.
+    ///
+    /// # Errors
+    /// As [`Encoder::estimate`].
+    pub fn estimate_samples(
+        &self,
+        samples: &[EncoderSample<T>],
+        warm: Option<&EncoderEstimate<T>>,
+    ) -> Result<EncoderEstimate<T>, Error> {
+        let n = samples.len();
+        let Some(&first) = samples.first() else {
+            return Err(Error::TooFewSamples { needed: self.needed(), got: 0 });
+        };
+        let (t0, c0) = (first.time, first.count);
+        let pairs = samples.iter().enumerate().map(|(i, s)| {
+            if !s.time.finite() {
+                return Err(Error::NonFiniteSample { index: i });
+            }
+            let tr = s.time - t0;
+            if !tr.finite() {
+                return Err(Error::Degenerate { what: "the time span is not representable" });
+            }
+            rel_count(s.count, c0).map(|cr| (tr, cr))
+        });
+        validate(n, self.needed(), pairs)?;
+        let data = || {
+            samples.iter().map(move |s| (s.time - t0, count_to_real::<T>(s.count.wrapping_sub(c0))))
+        };
+        self.fit(&data, n, c0, warm)
+    }
+
+    /// The rate from integer timestamps `ticks` of `tick_period` seconds and absolute `counts`:
+    /// both are made relative to the first sample in integer arithmetic, so nothing is lost to
+    /// large absolute values in either.
+    ///
+    /// # Errors
+    /// As [`Encoder::estimate`], and `InvalidParameter { name: "tick_period" }` unless finite
+    /// and positive.
+    pub fn estimate_ticks(
+        &self,
+        ticks: &[i64],
+        tick_period: T,
+        counts: &[i64],
+        warm: Option<&EncoderEstimate<T>>,
+    ) -> Result<EncoderEstimate<T>, Error> {
+        let period = positive("tick_period", tick_period)?;
+        if ticks.len() != counts.len() {
+            return Err(Error::LengthMismatch { expected: ticks.len(), got: counts.len() });
+        }
+        let n = ticks.len();
+        let (Some(&k0), Some(&c0)) = (ticks.first(), counts.first()) else {
+            return Err(Error::TooFewSamples { needed: self.needed(), got: 0 });
+        };
+        let pairs = ticks.iter().zip(counts).map(|(&k, &c)| {
+            let kr = k
+                .checked_sub(k0)
+                .ok_or(Error::Degenerate { what: "tick differences overflow i64" })?;
+            let tr = count_to_real::<T>(kr) * period;
+            if !tr.finite() {
+                return Err(Error::Degenerate { what: "the time span is not representable" });
+            }
+            rel_count(c, c0).map(|cr| (tr, cr))
+        });
+        validate(n, self.needed(), pairs)?;
+        let data = || {
+            ticks.iter().zip(counts).map(move |(&k, &c)| {
+                (count_to_real::<T>(k.wrapping_sub(k0)) * period, count_to_real::<T>(c.wrapping_sub(c0)))
+            })
+        };
+        self.fit(&data, n, c0, warm)
+    }
+
+    /// Least squares on the centred, scaled times: the frame of the ML fit.
+    fn frame<I, F>(&self, data: &F, n: usize) -> Result<Frame<T>, Error>
+    where
+        I: Iterator<Item = (T, T)>,
+        F: Fn() -> I,
+    {
+        let nf = T::count(n);
+        let (mut st, mut sc, mut t_last) = (T::zero(), T::zero(), T::zero());
+        for (t, c) in data() {
+            st += t;
+            sc += c;
+            t_last = t;
+        }
+        let tbar = st / nf;
+        let cbar = sc / nf;
+        let t_half = T::cst(0.5) * t_last;
+        let inv_th = t_half.recip();
+        if !(t_half > T::zero() && inv_th.finite() && tbar.finite() && cbar.finite()) {
+            return Err(Error::Degenerate { what: "the time span is not representable" });
+        }
+        let (mut stt, mut stc) = (T::zero(), T::zero());
+        for (t, c) in data() {
+            let tau = (t - tbar) * inv_th;
+            stt += tau * tau;
+            stc += tau * (c - cbar);
+        }
+        let b_ls = stc / stt;
+        let mut ss = T::zero();
+        for (t, c) in data() {
+            let tau = (t - tbar) * inv_th;
+            let r = c - cbar - b_ls * tau;
+            ss += r * r;
+        }
+        let dof = if n > 2 { T::count(n - 2) } else { T::one() };
+        let resid_var = ss / dof;
+        if !(b_ls.finite() && resid_var.finite() && stt > T::zero()) {
+            return Err(Error::Degenerate { what: "the window's counts are not representable" });
+        }
+        let lambda0 = if let NoiseScale::Known(l) = self.noise {
+            l
+        } else {
+            let l = resid_var.sqrt() / self.mixture_sd;
+            if l > T::zero() && l.finite() { l } else { self.noise.value().unwrap_or(T::one()) }
+        };
+        Ok(Frame {
+            n,
+            tbar,
+            inv_th,
+            t_half,
+            a_ls: cbar,
+            b_ls,
+            lambda0,
+            inv_l0: lambda0.recip(),
+            sum_tau2: stt,
+            resid_var,
+        })
+    }
+
+    fn fit<I, F>(
+        &self,
+        data: &F,
+        n: usize,
+        first_count: i64,
+        warm: Option<&EncoderEstimate<T>>,
+    ) -> Result<EncoderEstimate<T>, Error>
+    where
+        I: Iterator<Item = (T, T)>,
+        F: Fn() -> I,
+    {
+        let fr = self.frame(data, n)?;
+        let ratio = self.options.max_scale_ratio;
+        let problem = Line {
+            data,
+            mix: &self.mixture,
+            fr,
+            fixed_l: T::zero(),
+            l_min: -ratio.ln(),
+            l_max: ratio.ln(),
+        };
+        let k = self.counts_per_rad;
+        // Warm start: this window's LS pilot plus the previous window's ML - LS corrections
+        // (consecutive windows share most samples, so the corrections are close), and the
+        // previous scale.
+        let warm_start = warm.and_then(|w| {
+            let scale = k * fr.inv_l0;
+            let a = (w.angle - w.ls_angle) * scale;
+            let b = (w.rate.value - w.ls_rate) * scale * fr.t_half;
+            let l = (w.rate.noise_scale * fr.inv_l0).ln();
+            let l = if l.finite() && l > problem.l_min && l < problem.l_max {
+                l
+            } else {
+                T::zero()
+            };
+            if a.finite() && b.finite() { Some((a, b, l)) } else { None }
+        });
+        let flags = Flags { warm_start: warm_start.is_some(), ..Flags::default() };
+        let (a0, b0, l0) =
+            warm_start.unwrap_or((-self.mixture_mean, T::zero(), T::zero()));
+        if let NoiseScale::Known(_) = self.noise {
+            return self.fit_fixed(&problem, warm_start.map(|w| (w.0, w.1)), flags, first_count);
+        }
+        let sol = solve(&problem, &SVector::<T, 3>::new(a0, b0, l0), &self.options);
+        let fit = sol.ok().and_then(|sol: Solution<T, 3>| {
+            let h = sol.hessian?;
+            h.cholesky()?;
+            let cov = h.try_inverse()?;
+            let at_floor = sol.x.z < problem.l_min + T::ln_2();
+            let usable = matches!(
+                sol.report.termination,
+                Termination::Converged | Termination::LineSearchFailed | Termination::MaxIterations
+            ) && sol.report.decrement < T::one();
+            let fine = crate::solver::all_finite(&sol.x) && !at_floor && usable;
+            Some((sol, cov, at_floor, fine))
+        });
+        match fit {
+            Some((sol, cov, _, true)) => {
+                let l0 = fr.lambda0;
+                let lambda = l0 * sol.x.z.exp();
+                let (va, vb) = (cov.m11 * l0 * l0, cov.m22 * l0 * l0);
+                let mut est = self.assemble(&fr, sol.x.x, sol.x.y, va, vb, lambda, sol.report, flags, first_count);
+                if let (Some(lc), true) = (self.noise.value(), n < self.options.small_window) {
+                    let e = self.expected_slope_variance(&fr, lc);
+                    if e.finite() && e > est.rate.variance {
+                        est.rate.variance = e;
+                        est.rate.variance_source = VarianceSource::Expected;
+                    }
+                }
+                Self::checked(est)
+            }
+            other => {
+                let at_floor = other.as_ref().is_some_and(|f| f.2);
+                let flags = Flags { scale_collapsed: at_floor, not_identifiable: !at_floor, ..flags };
+                if self.noise.value().is_some() {
+                    self.fit_fixed(&problem, warm_start.map(|w| (w.0, w.1)), flags, first_count)
+                } else {
+                    Self::checked(self.least_squares(&fr, flags, first_count))
+                }
+            }
+        }
+    }
+
+    /// Variance (rad/s)^2 of the slope from the expected information at `lambda`.
+    fn expected_slope_variance(&self, fr: &Frame<T>, lambda: T) -> T {
+        let k = self.counts_per_rad;
+        lambda * lambda / (self.information * fr.sum_tau2) / (fr.t_half * fr.t_half) / (k * k)
+    }
+
+    /// The fit with `lambda` fixed at its known or calibrated value.
+    fn fit_fixed<I, F>(
+        &self,
+        problem: &Line<'_, T, R, F>,
+        start: Option<(T, T)>,
+        flags: Flags,
+        first_count: i64,
+    ) -> Result<EncoderEstimate<T>, Error>
+    where
+        I: Iterator<Item = (T, T)>,
+        F: Fn() -> I,
+    {
+        let fr = problem.fr;
+        let lambda = self.noise.value().unwrap_or(T::one());
+        let l = (lambda * fr.inv_l0).ln();
+        let flags = Flags { scale_fixed: true, ..flags };
+        if !l.finite() {
+            return Self::checked(self.least_squares(&fr, flags, first_count));
+        }
+        let fixed = Line { fixed_l: l, l_min: l - T::one(), l_max: l + T::one(), ..*problem };
+        let (a0, b0) = start.unwrap_or((-l.exp() * self.mixture_mean, T::zero()));
+        let Ok(sol) = solve(&fixed, &SVector::<T, 2>::new(a0, b0), &self.options) else {
+            return Self::checked(self.least_squares(&fr, flags, first_count));
+        };
+        let l0 = fr.lambda0;
+        let cov = sol.hessian.filter(|h| h.cholesky().is_some()).and_then(SMatrix::try_inverse);
+        let Some(cov) = cov.filter(|c| crate::solver::all_finite(c)) else {
+            return Self::checked(self.least_squares(&fr, flags, first_count));
+        };
+        let (va, vb) = (cov.m11 * l0 * l0, cov.m22 * l0 * l0);
+        let mut est = self.assemble(&fr, sol.x.x, sol.x.y, va, vb, lambda, sol.report, flags, first_count);
+        if fr.n < self.options.small_window {
+            let e = self.expected_slope_variance(&fr, lambda);
+            if e.finite() && e > est.rate.variance {
+                est.rate.variance = e;
+                est.rate.variance_source = VarianceSource::Expected;
+            }
+        }
+        Self::checked(est)
+    }
+
+    /// The least-squares closed form.
+    fn least_squares(&self, fr: &Frame<T>, flags: Flags, first_count: i64) -> EncoderEstimate<T> {
+        let k = self.counts_per_rad;
+        let v = fr.resid_var.max(T::cst(1.0 / 12.0));
+        let nf = T::count(fr.n);
+        let rate_var = v / fr.sum_tau2 / (fr.t_half * fr.t_half) / (k * k);
+        let rate = Estimate {
+            value: fr.b_ls * fr.inv_th / k,
+            variance: rate_var,
+            variance_source: VarianceSource::ClosedForm,
+            noise_scale: T::zero(),
+            log_likelihood: T::NAN,
+            samples: fr.n,
+            report: Report::not_run(),
+            flags,
+        };
+        EncoderEstimate {
+            rate: Estimate { log_likelihood: -T::INF, ..rate },
+            angle: fr.a_ls / k,
+            angle_variance: v / nf / (k * k),
+            time: fr.tbar,
+            first_count,
+            ls_rate: fr.b_ls * fr.inv_th / k,
+            ls_angle: fr.a_ls / k,
+        }
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn assemble(
+        &self,
+        fr: &Frame<T>,
+        a: T,
+        b: T,
+        var_a: T,
+        var_b: T,
+        lambda: T,
+        report: Report<T>,
+        flags: Flags,
+        first_count: i64,
+    ) -> EncoderEstimate<T> {
+        let k = self.counts_per_rad;
+        let l0 = fr.lambda0;
+        let slope = fr.b_ls + l0 * b;
+        let rate = Estimate {
+            value: slope * fr.inv_th / k,
+            variance: var_b / (fr.t_half * fr.t_half) / (k * k),
+            variance_source: VarianceSource::Observed,
+            noise_scale: lambda,
+            log_likelihood: -report.value - T::count(fr.n) * l0.ln(),
+            samples: fr.n,
+            report,
+            flags,
+        };
+        EncoderEstimate {
+            rate,
+            angle: (fr.a_ls + l0 * a) / k,
+            angle_variance: var_a / (k * k),
+            time: fr.tbar,
+            first_count,
+            ls_rate: fr.b_ls * fr.inv_th / k,
+            ls_angle: fr.a_ls / k,
+        }
+    }
+
+    fn checked(est: EncoderEstimate<T>) -> Result<EncoderEstimate<T>, Error> {
+        let rate = est.rate.checked()?;
+        Ok(EncoderEstimate { rate, ..est })
+    }
+}

@@ -1,0 +1,235 @@
+//! What every per-sensor estimator returns, and the options they share.
+//!
+//! An [`Estimate`] carries the value (a rate, or for the tangential sensor an angular
+//! acceleration), its variance, the fitted noise scale, the log-likelihood at the estimate, the
+//! solver's [`Report`], and [`Flags`] saying which path produced it. The variance is, by
+//! default, the observed Fisher information inverted and carried to the reported quantity by the
+//! delta method:
+//!
+//! ```text
+//! Cov(theta) = (-d2 L / d theta d theta^T)^{-1}   at the estimate
+//! y = M g(omega) + b + e   =>   Var(omega) = Var(mu) / (M g'(omega))^2
+//! ```
+//!
+//! [`VarianceSource`] says where it came from when it did not (expected information for small
+//! windows, a closed-form law for a collapsed or non-identifiable fit).
+
+#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing))]
+
+use crate::Real;
+use crate::error::{Error, Reason};
+use crate::solver::{Options, Report};
+
+/// How the noise scale (`sigma` of a uniform + Gaussian sensor, `lambda` of an encoder's
+/// mixture) is treated.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum NoiseScale<T> {
+    /// Estimated jointly with the rate; if the joint fit collapses or is not identifiable, the
+    /// estimator falls back to a closed form (see the estimator's docs).
+    Estimated,
+    /// Estimated jointly with the rate, with this value known from calibration: used in place of
+    /// the fit when the fit collapses or is not identifiable (a one-parameter ML), and for the
+    /// expected information of small windows.
+    Calibrated(T),
+    /// Known: only the rate (and the encoder's angle) is fitted, with the scale fixed.
+    Known(T),
+}
+
+impl<T: Real> NoiseScale<T> {
+    /// The calibrated or known value, if any.
+    pub fn value(&self) -> Option<T> {
+        match *self {
+            NoiseScale::Estimated => None,
+            NoiseScale::Calibrated(s) | NoiseScale::Known(s) => Some(s),
+        }
+    }
+
+    /// Checks that a given scale is finite and positive.
+    pub(crate) fn validated(self, name: &'static str) -> Result<Self, Error> {
+        if let Some(s) = self.value() {
+            if !s.finite() {
+                return Err(Error::invalid(name, Reason::NotFinite));
+            }
+            if s <= T::zero() {
+                return Err(Error::invalid(name, Reason::NotPositive));
+            }
+        }
+        Ok(self)
+    }
+}
+
+/// Which solver an estimator runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Method {
+    /// Damped Newton ([`newton`](crate::solver::newton)): the default, 3-4 passes from a pilot.
+    #[default]
+    Newton,
+    /// BFGS ([`bfgs`](crate::solver::bfgs)); one more pass at the end for the Hessian.
+    Bfgs,
+}
+
+/// Where an estimate's variance came from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum VarianceSource {
+    /// The observed Fisher information at the estimate.
+    Observed,
+    /// The expected (calibrated) Fisher information, which was the larger variance: used for
+    /// windows shorter than [`FitOptions::with_small_window`] when a calibrated scale is known.
+    Expected,
+    /// The law of the closed-form fallback (uniform errors for a collapsed noise scale, the
+    /// quantisation cell for a non-identifiable fit, least squares for the encoder).
+    ClosedForm,
+}
+
+/// How an estimate was obtained, beyond the solver's report.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[allow(clippy::struct_excessive_bools)]
+pub struct Flags {
+    /// The joint fit drove the noise scale to zero (or to its floor): the likelihood is flat in
+    /// the rate over an interval, so a closed form or a fixed-scale fit was used instead.
+    pub scale_collapsed: bool,
+    /// The window determines only a ridge of (location, scale) (noise within one or two
+    /// quantisation steps, or a near-singular observed information).
+    pub not_identifiable: bool,
+    /// The rate was fitted with the noise scale fixed (known, or calibrated after a fallback).
+    pub scale_fixed: bool,
+    /// The estimate carries (almost) no information about the rate: the centripetal sensor near
+    /// rest.
+    pub uninformative: bool,
+    /// The solver ran from the previous estimate (warm start).
+    pub warm_start: bool,
+}
+
+impl Flags {
+    /// `true` when a fallback path produced the estimate.
+    pub fn fallback(&self) -> bool {
+        self.scale_collapsed || self.not_identifiable
+    }
+}
+
+/// A per-sensor estimate with its variance and diagnostics.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Estimate<T> {
+    /// The estimate: the rate in rad/s (gyro, encoder, centripetal), the angular acceleration in
+    /// rad/s^2 (tangential).
+    pub value: T,
+    /// Its variance (see [`VarianceSource`]); finite and positive in every `Ok` result.
+    pub variance: T,
+    /// Where the variance came from.
+    pub variance_source: VarianceSource,
+    /// The fitted (or fixed) noise scale: `sigma` in sensor output units, or the encoder's
+    /// `lambda`; 0 when it collapsed and no calibrated value was given.
+    pub noise_scale: T,
+    /// The log-likelihood at the estimate (of the data in their own units).
+    pub log_likelihood: T,
+    /// Window length.
+    pub samples: usize,
+    /// The last solver run.
+    pub report: Report<T>,
+    /// How the estimate was obtained.
+    pub flags: Flags,
+}
+
+/// The common name for estimates whose value is a rate.
+pub type RateEstimate<T> = Estimate<T>;
+
+impl<T: Real> Estimate<T> {
+    /// The standard error `sqrt(variance)`.
+    pub fn std_error(&self) -> T {
+        self.variance.sqrt()
+    }
+
+    /// `Ok(self)` when the value is finite and the variance finite and positive; an estimate
+    /// that overflowed (extreme scales) becomes a typed error instead.
+    pub(crate) fn checked(self) -> Result<Self, Error> {
+        if !self.value.finite() {
+            return Err(Error::Degenerate { what: "the estimate is not representable" });
+        }
+        if !(self.variance.finite() && self.variance > T::zero()) {
+            return Err(Error::Degenerate { what: "the variance is not representable" });
+        }
+        Ok(self)
+    }
+}
+
+/// Options shared by the estimators, set builder-style.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FitOptions<T> {
+    pub(crate) solver: Options<T>,
+    pub(crate) method: Method,
+    pub(crate) small_window: usize,
+    pub(crate) max_scale_ratio: T,
+    pub(crate) max_correlation: T,
+}
+
+impl<T: Real> Default for FitOptions<T> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl<T: Real> FitOptions<T> {
+    /// Defaults: Newton with [`Options::new`], small windows below 30 samples, a scale floor of
+    /// `1e-4` of the reference scale (`d` for a gyro, the pilot `lambda` for an encoder), and
+    /// non-identifiability declared at a correlation of 0.999 between location and log-scale.
+    pub fn new() -> Self {
+        Self {
+            solver: Options::new(),
+            method: Method::Newton,
+            small_window: 30,
+            max_scale_ratio: T::cst(1e4),
+            max_correlation: T::cst(0.999),
+        }
+    }
+
+    /// The solver's tolerances and limits.
+    #[must_use]
+    pub fn with_solver(mut self, options: Options<T>) -> Self {
+        self.solver = options;
+        self
+    }
+
+    /// Which solver to run.
+    #[must_use]
+    pub fn with_method(mut self, method: Method) -> Self {
+        self.method = method;
+        self
+    }
+
+    /// Windows shorter than this (with a calibrated scale) report the larger of the observed
+    /// and the expected-information variance: at N = 10 the observed information understates
+    /// the variance (METHOD.md section 6). 0 turns it off.
+    #[must_use]
+    pub fn with_small_window(mut self, n: usize) -> Self {
+        self.small_window = n;
+        self
+    }
+
+    /// The noise-scale floor, as a ratio: `sigma >= d / ratio` for the uniform + Gaussian
+    /// sensors, `lambda >= lambda_pilot / ratio` for the encoder (finite, above 1).
+    #[must_use]
+    pub fn with_scale_floor_ratio(mut self, ratio: T) -> Self {
+        self.max_scale_ratio = if ratio.finite() && ratio > T::one() { ratio } else { T::cst(1e4) };
+        self
+    }
+
+    /// The correlation between location and log-scale (from the observed information) above
+    /// which the joint fit is declared not identifiable, in `(0, 1)`.
+    #[must_use]
+    pub fn with_max_correlation(mut self, rho: T) -> Self {
+        self.max_correlation =
+            if rho > T::zero() && rho < T::one() { rho } else { T::cst(0.999) };
+        self
+    }
+
+    /// The solver options.
+    pub fn solver(&self) -> &Options<T> {
+        &self.solver
+    }
+
+    /// The solver.
+    pub fn method(&self) -> Method {
+        self.method
+    }
+}

@@ -1,0 +1,573 @@
+//! Maximum-likelihood location (and noise scale) of uniform + Gaussian samples.
+//!
+//! `y_i = mu + u_i + n_i`, `u ~ U(-d, d)` with `d` known, `n ~ N(0, sigma^2)`. This is the
+//! likelihood of every sensor with a digital output (gyro, accelerometers; METHOD.md section 3);
+//! the sensor modules map `mu = M g(omega) + b` to the rate. With `f` the density of
+//! [`UniformGauss`] and `s = ln sigma`:
+//!
+//! ```text
+//! L(mu, s) = sum_i ln f(y_i - mu; e^s)
+//! Var(mu)  = [(-H)^{-1}]_{mu mu}   at the estimate (observed information)
+//! ```
+//!
+//! Numerics (METHOD.md section 6):
+//!
+//! - The window is centred on its midrange `c` and scaled by `S = max(half-range, d)`, so the
+//!   solver sees `x_i = (y_i - c)/S` in `[-1, 1]` whatever the units or the offset; `ln sigma`
+//!   is fitted, not `sigma`, with a floor `sigma >= d / ratio`
+//!   ([`FitOptions::with_scale_floor_ratio`]).
+//! - Pilot (the "standard start"): the mean and `sigma^2 = var(y) - d^2/3` when the Gaussian
+//!   part dominates (`sigma > d/3` by that moment); the midrange and the excess of the
+//!   half-range over `d` when the uniform part does. A warm start (the previous window's
+//!   estimate) replaces the pilot only in the second case: in the first the moments of the
+//!   current window are already closer to its ML than any previous estimate.
+//! - Collapse: if the range is below `2d`, every `mu` in `[max - d, min + d]` reaches the
+//!   supremum `-N ln 2d` as `sigma -> 0`, so the joint ML does not exist. The same happens on
+//!   the ridge of quantised outputs with one or two distinct levels. Then, with a calibrated
+//!   `sigma`, the location is fitted with `sigma` fixed (a one-parameter ML, concave since `f` is
+//!   log-concave); without one the closed form is the midrange with the uniform law's variance
+//!   `2 d^2 / ((N+1)(N+2))` (continuous data), or the mean with the variance of a quantisation
+//!   cell `(d^2 + r^2)/3` (`r` the half-range) when the window holds at most two distinct
+//!   values.
+//! - After the joint fit: a fit at the floor, a Hessian that is not positive definite, or a
+//!   location/log-scale correlation above [`FitOptions::with_max_correlation`] is treated the
+//!   same way.
+//! - Small windows (below [`FitOptions::with_small_window`]) with a calibrated or known `sigma`
+//!   report the larger of the observed variance and the expected one, `sigma^2 / (N J(d/sigma))`:
+//!   the observed information understates the variance at N = 10.
+
+#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing))]
+
+use nalgebra::{SMatrix, SVector};
+
+use crate::Real;
+use crate::error::{Error, positive};
+use crate::estimate::{Estimate, FitOptions, Flags, Method, NoiseScale, VarianceSource};
+use crate::solver::{Problem, Report, Solution, Termination, bfgs, newton};
+use crate::uniform_gauss::UniformGauss;
+
+/// ML location of uniform(+-d) + Gaussian(sigma) samples with known `d`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct UniformGaussLocation<T> {
+    d: T,
+    noise: NoiseScale<T>,
+    options: FitOptions<T>,
+}
+
+/// A starting point: location and (if known) the noise scale, in the data's units.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Start<T> {
+    /// The location.
+    pub location: T,
+    /// The noise scale `sigma`, if a previous fit gave one.
+    pub sigma: Option<T>,
+}
+
+/// What one pass over the window found.
+struct Scan<T> {
+    min: T,
+    max: T,
+    /// Distinct values seen, capped at 3.
+    distinct: u8,
+}
+
+fn scan<T: Real>(y: &[T]) -> Result<Scan<T>, Error> {
+    let mut it = y.iter().copied().enumerate();
+    let Some((_, first)) = it.next() else {
+        return Err(Error::TooFewSamples { needed: 1, got: 0 });
+    };
+    if !first.finite() {
+        return Err(Error::NonFiniteSample { index: 0 });
+    }
+    let mut s = Scan { min: first, max: first, distinct: 1 };
+    let mut second: Option<T> = None;
+    for (i, v) in it {
+        if !v.finite() {
+            return Err(Error::NonFiniteSample { index: i });
+        }
+        s.min = s.min.min(v);
+        s.max = s.max.max(v);
+        if s.distinct < 3 && v != first {
+            match second {
+                None => {
+                    second = Some(v);
+                    s.distinct = 2;
+                }
+                Some(w) if w != v => s.distinct = 3,
+                Some(_) => {}
+            }
+        }
+    }
+    Ok(s)
+}
+
+/// The window in solver coordinates `x = (y - c) * inv_s`.
+#[derive(Clone, Copy)]
+struct Scaled<'a, T> {
+    y: &'a [T],
+    c: T,
+    s: T,
+    inv_s: T,
+    /// `d / s`.
+    d: T,
+    law: UniformGauss<T>,
+}
+
+impl<T: Real> Scaled<'_, T> {
+    fn x(&self, y: T) -> T {
+        (y - self.c) * self.inv_s
+    }
+}
+
+/// Minus the log-likelihood in `(m, ln sigma)`, scaled coordinates.
+struct Joint<'a, T> {
+    w: Scaled<'a, T>,
+    l_min: T,
+    l_max: T,
+}
+
+impl<T: Real> Problem<T, 2> for Joint<'_, T> {
+    fn value(&self, p: &SVector<T, 2>) -> T {
+        let (m, l) = (p.x, p.y);
+        if !(l >= self.l_min && l <= self.l_max && m.finite()) {
+            return T::INF;
+        }
+        let sigma = l.exp();
+        let mut f = T::zero();
+        for &y in self.w.y {
+            f -= self.w.law.ln_pdf(self.w.x(y) - m, sigma);
+        }
+        f
+    }
+
+    fn value_gradient_hessian(
+        &self,
+        p: &SVector<T, 2>,
+        g: &mut SVector<T, 2>,
+        h: &mut SMatrix<T, 2, 2>,
+    ) -> T {
+        let (m, l) = (p.x, p.y);
+        if !(l >= self.l_min && l <= self.l_max && m.finite()) {
+            return T::INF;
+        }
+        let sigma = l.exp();
+        let (mut f, mut gm, mut gl) = (T::zero(), T::zero(), T::zero());
+        let (mut hmm, mut hml, mut hll) = (T::zero(), T::zero(), T::zero());
+        for &y in self.w.y {
+            let d = self.w.law.derivs(self.w.x(y) - m, sigma);
+            f -= d.ln_f;
+            gm += d.d_e;
+            gl -= d.d_s;
+            hmm -= d.d_ee;
+            hml += d.d_es;
+            hll -= d.d_ss;
+        }
+        *g = SVector::<T, 2>::new(gm, gl);
+        *h = SMatrix::<T, 2, 2>::new(hmm, hml, hml, hll);
+        f
+    }
+}
+
+/// Minus the log-likelihood in `m` with `sigma` fixed, scaled coordinates.
+struct Fixed<'a, T> {
+    w: Scaled<'a, T>,
+    sigma: T,
+}
+
+impl<T: Real> Problem<T, 1> for Fixed<'_, T> {
+    fn value(&self, p: &SVector<T, 1>) -> T {
+        let m = p.x;
+        if !m.finite() {
+            return T::INF;
+        }
+        let mut f = T::zero();
+        for &y in self.w.y {
+            f -= self.w.law.ln_pdf(self.w.x(y) - m, self.sigma);
+        }
+        f
+    }
+
+    fn value_gradient_hessian(
+        &self,
+        p: &SVector<T, 1>,
+        g: &mut SVector<T, 1>,
+        h: &mut SMatrix<T, 1, 1>,
+    ) -> T {
+        let m = p.x;
+        if !m.finite() {
+            return T::INF;
+        }
+        let (mut f, mut gm, mut hmm) = (T::zero(), T::zero(), T::zero());
+        for &y in self.w.y {
+            let d = self.w.law.derivs(self.w.x(y) - m, self.sigma);
+            f -= d.ln_f;
+            gm += d.d_e;
+            hmm -= d.d_ee;
+        }
+        g.x = gm;
+        h.x = hmm;
+        f
+    }
+}
+
+/// Runs the configured solver; for BFGS one more pass gives the Hessian at the answer.
+pub(crate) fn solve<T: Real, const P: usize, Q: Problem<T, P>>(
+    problem: &Q,
+    x0: &SVector<T, P>,
+    options: &FitOptions<T>,
+) -> Result<Solution<T, P>, Error> {
+    match options.method {
+        Method::Newton => newton(problem, x0, &options.solver),
+        Method::Bfgs => {
+            let mut sol = bfgs(problem, x0, &options.solver)?;
+            let mut g = SVector::<T, P>::zeros();
+            let mut h = SMatrix::<T, P, P>::zeros();
+            let f = problem.value_gradient_hessian(&sol.x, &mut g, &mut h);
+            sol.report.evaluations += 1;
+            if f.finite() {
+                sol.gradient = g;
+                sol.hessian = Some(h);
+                sol.report.value = f;
+            }
+            Ok(sol)
+        }
+    }
+}
+
+/// The inverse of a 2x2 symmetric positive-definite matrix's `(0, 0)` entry and the
+/// correlation `h01 / sqrt(h00 h11)`; `None` unless positive definite and finite.
+pub(crate) fn inv00_2x2<T: Real>(h: &SMatrix<T, 2, 2>) -> Option<(T, T)> {
+    let (a, b, c) = (h.m11, h.m12, h.m22);
+    let det = a * c - b * b;
+    let ok = a > T::zero() && c > T::zero() && det > T::zero() && det.finite();
+    if !ok {
+        return None;
+    }
+    let v = c / det;
+    let rho = b / (a.sqrt() * c.sqrt());
+    if v.finite() && v > T::zero() { Some((v, rho)) } else { None }
+}
+
+impl<T: Real> UniformGaussLocation<T> {
+    /// The estimator for half-width `d` (half the output step), with `sigma` estimated.
+    ///
+    /// # Errors
+    /// `InvalidParameter { name: "half_width" }` unless `d` is finite and positive.
+    pub fn new(d: T) -> Result<Self, Error> {
+        Ok(Self { d: positive("half_width", d)?, noise: NoiseScale::Estimated, options: FitOptions::new() })
+    }
+
+    /// How `sigma` is treated.
+    ///
+    /// # Errors
+    /// `InvalidParameter { name: "sigma" }` for a calibrated or known `sigma` that is not finite
+    /// and positive.
+    pub fn with_noise(mut self, noise: NoiseScale<T>) -> Result<Self, Error> {
+        self.noise = noise.validated("sigma")?;
+        Ok(self)
+    }
+
+    /// The fit options.
+    #[must_use]
+    pub fn with_options(mut self, options: FitOptions<T>) -> Self {
+        self.options = options;
+        self
+    }
+
+    /// The half-width `d`.
+    pub fn half_width(&self) -> T {
+        self.d
+    }
+
+    /// How `sigma` is treated.
+    pub fn noise(&self) -> NoiseScale<T> {
+        self.noise
+    }
+
+    /// The fit options.
+    pub fn options(&self) -> &FitOptions<T> {
+        &self.options
+    }
+
+    /// The expected (Fisher-information) variance of the location from `n` samples at `sigma`.
+    pub fn expected_variance(&self, sigma: T, n: usize) -> T {
+        let j = crate::fisher::uniform_gauss_location(self.d / sigma);
+        sigma * sigma / (T::count(n) * j)
+    }
+
+    /// Fits the location of `y` (and `sigma`, unless known), from `start` or the pilot.
+    ///
+    /// The [`Estimate`]'s `value` is the location in the units of `y`.
+    ///
+    /// # Errors
+    /// `TooFewSamples` for an empty window, `NonFiniteSample` for a NaN or infinite sample.
+    pub fn fit(&self, y: &[T], start: Option<Start<T>>) -> Result<Estimate<T>, Error> {
+        let sc = scan(y)?;
+        let n = y.len();
+        let half = T::cst(0.5);
+        let c = half * sc.min + half * sc.max;
+        let r = half * sc.max - half * sc.min;
+        let s = r.max(self.d);
+        let inv_s = s.recip();
+        // d relative to the window's scale; negligible d is kept positive for the kernel
+        let d_rel = (self.d * inv_s).max(T::EPS * T::EPS).min(T::one());
+        let law = UniformGauss::new(d_rel)?;
+        let w = Scaled { y, c, s, inv_s, d: d_rel, law };
+        // pilot moments in scaled units
+        let mut sum = T::zero();
+        for &v in y {
+            sum += w.x(v);
+        }
+        let mean = sum / T::count(n);
+        let mut ss = T::zero();
+        for &v in y {
+            let dv = w.x(v) - mean;
+            ss += dv * dv;
+        }
+        let var = ss / T::count(n);
+        let pilot = Pilot::new(&w, mean, var, r * inv_s, n, self.options.max_scale_ratio);
+        let start = start.and_then(|st| {
+            let m = (st.location - c) * inv_s;
+            if !m.finite() {
+                return None;
+            }
+            let l = st.sigma.and_then(|sg| {
+                let l = (sg * inv_s).ln();
+                if l.finite() && l > pilot.l_min && l < pilot.l_max { Some(l) } else { None }
+            });
+            Some((m, l))
+        });
+        // Where the Gaussian part dominates, the pilot moments are (nearly) the ML of this very
+        // window, closer than the previous window's estimate: keep them.
+        let start = start.filter(|_| !pilot.gaussian);
+        let warm = start.is_some();
+        let calibrated = self.noise.value().map(|sg| sg * inv_s);
+        let flags = Flags { warm_start: warm, ..Flags::default() };
+
+        if let NoiseScale::Known(_) = self.noise {
+            let m0 = start.map(|s| s.0);
+            return Ok(self.fit_fixed(&w, &pilot, calibrated, m0, flags, n, sc.distinct));
+        }
+        let quantised = sc.distinct <= 2 && n >= 3 || sc.distinct == 1 && n >= 2;
+        let collapsed = r < self.d;
+        if quantised || collapsed {
+            let flags = Flags { scale_collapsed: collapsed, not_identifiable: quantised, ..flags };
+            return Ok(self.fallback(&w, &pilot, calibrated, start.map(|s| s.0), flags, n, &sc));
+        }
+        let (m0, l0) = match start {
+            Some((m, Some(l))) => (m, l),
+            Some((m, None)) => (m, pilot.l0),
+            None => (pilot.m0, pilot.l0),
+        };
+        let problem = Joint { w, l_min: pilot.l_min, l_max: pilot.l_max };
+        let sol = solve(&problem, &SVector::<T, 2>::new(m0, l0), &self.options);
+        let fit = sol.ok().and_then(|sol| {
+            let h = sol.hessian?;
+            let (v, rho) = inv00_2x2(&h)?;
+            let at_floor = sol.x.y < pilot.l_min + T::ln_2();
+            let usable = matches!(
+                sol.report.termination,
+                Termination::Converged | Termination::LineSearchFailed | Termination::MaxIterations
+            ) && sol.report.decrement < T::one();
+            let fine = sol.x.x.finite() && sol.x.y.finite() && !at_floor && usable;
+            Some((sol, v, rho, at_floor, fine))
+        });
+        match fit {
+            Some((sol, v, rho, _, true)) if rho.abs() <= self.options.max_correlation => {
+                let sigma = s * sol.x.y.exp();
+                let mut variance = v * s * s;
+                let mut source = VarianceSource::Observed;
+                if let Some(sc) = self.noise.value()
+                    && n < self.options.small_window
+                {
+                    let e = self.expected_variance(sc, n);
+                    if e.finite() && e > variance {
+                        variance = e;
+                        source = VarianceSource::Expected;
+                    }
+                }
+                Ok(Estimate {
+                    value: c + s * sol.x.x,
+                    variance,
+                    variance_source: source,
+                    noise_scale: sigma,
+                    log_likelihood: -sol.report.value - T::count(n) * s.ln(),
+                    samples: n,
+                    report: sol.report,
+                    flags,
+                })
+            }
+            other => {
+                let at_floor = other.as_ref().is_some_and(|f| f.3);
+                let flags = Flags {
+                    scale_collapsed: at_floor,
+                    not_identifiable: !at_floor,
+                    ..flags
+                };
+                Ok(self.fallback(&w, &pilot, calibrated, start.map(|s| s.0), flags, n, &sc))
+            }
+        }
+    }
+
+    /// The closed form, or the fixed-`sigma` fit with a calibrated `sigma`.
+    #[allow(clippy::too_many_arguments)]
+    fn fallback(
+        &self,
+        w: &Scaled<'_, T>,
+        pilot: &Pilot<T>,
+        calibrated: Option<T>,
+        m_start: Option<T>,
+        flags: Flags,
+        n: usize,
+        sc: &Scan<T>,
+    ) -> Estimate<T> {
+        if calibrated.is_some() {
+            return self.fit_fixed(w, pilot, calibrated, m_start, flags, n, sc.distinct);
+        }
+        self.closed_form(w, pilot, flags, n, sc.distinct)
+    }
+
+    fn closed_form(
+        &self,
+        w: &Scaled<'_, T>,
+        pilot: &Pilot<T>,
+        flags: Flags,
+        n: usize,
+        distinct: u8,
+    ) -> Estimate<T> {
+        let nf = T::count(n);
+        let d = self.d;
+        let s = w.s;
+        let r = pilot.r * s;
+        let few_levels = distinct <= 2 && n >= 2;
+        let (value, variance) = if flags.scale_collapsed && !few_levels {
+            // continuous data inside one step: midrange, uniform law
+            (w.c, T::cst(2.0) * d * d / ((nf + T::one()) * (nf + T::cst(2.0))))
+        } else if few_levels || distinct <= 3 {
+            // quantised: the mean, with the variance of a quantisation cell
+            (w.c + s * pilot.mean, (d * d + r * r) / T::cst(3.0))
+        } else {
+            // a ridge in continuous data: the mean with its own variance
+            (w.c + s * pilot.mean, (pilot.var * s * s + d * d / T::cst(3.0)) / nf)
+        };
+        let variance = if variance.finite() && variance > T::zero() { variance } else { T::HUGE };
+        Estimate {
+            value,
+            variance,
+            variance_source: VarianceSource::ClosedForm,
+            noise_scale: T::zero(),
+            log_likelihood: -nf * (d + d).ln(),
+            samples: n,
+            report: Report::not_run(),
+            flags,
+        }
+    }
+
+    /// The one-parameter ML with `sigma` fixed (scaled `sigma_rel`).
+    ///
+    /// On a plateau (continuous data inside one step, or one or two quantised levels) the
+    /// likelihood is flat between the edges and the observed information is near zero; the
+    /// variance is then capped by the closed-form law (uniform law plus the expected variance,
+    /// or the quantisation cell).
+    #[allow(clippy::too_many_arguments)]
+    fn fit_fixed(
+        &self,
+        w: &Scaled<'_, T>,
+        pilot: &Pilot<T>,
+        sigma_rel: Option<T>,
+        m_start: Option<T>,
+        flags: Flags,
+        n: usize,
+        distinct: u8,
+    ) -> Estimate<T> {
+        let Some(sigma) = sigma_rel.filter(|s| s.finite() && *s > T::zero()) else {
+            return self.closed_form(w, pilot, flags, n, distinct);
+        };
+        let flags = Flags { scale_fixed: true, ..flags };
+        let h_rel = w.d / sigma;
+        let m0 = m_start.unwrap_or(if h_rel > T::cst(3.0) { T::zero() } else { pilot.mean });
+        let problem = Fixed { w: *w, sigma };
+        let Ok(sol) = solve(&problem, &SVector::<T, 1>::new(m0), &self.options) else {
+            return self.closed_form(w, pilot, flags, n, distinct);
+        };
+        let s = w.s;
+        let m = if sol.x.x.finite() { sol.x.x } else { m0 };
+        let info = sol.hessian.map_or(T::zero(), |h| h.x);
+        let mut variance = s * s / info;
+        let mut source = VarianceSource::Observed;
+        let sigma_abs = sigma * s;
+        let nf = T::count(n);
+        let d = self.d;
+        let r = pilot.r * s;
+        let cap = if distinct <= 2 && n >= 2 {
+            (d * d + r * r) / T::cst(3.0)
+        } else if r < d {
+            T::cst(2.0) * d * d / ((nf + T::one()) * (nf + T::cst(2.0)))
+                + self.expected_variance(sigma_abs, n)
+        } else {
+            T::INF
+        };
+        if !(variance <= cap) && cap.finite() {
+            variance = cap;
+            source = VarianceSource::ClosedForm;
+        }
+        if n < self.options.small_window || !(variance.finite() && variance > T::zero()) {
+            let e = self.expected_variance(sigma_abs, n);
+            if e.finite() && (e > variance || !variance.finite() || variance <= T::zero()) {
+                variance = e;
+                source = VarianceSource::Expected;
+            }
+        }
+        if !(variance.finite() && variance > T::zero()) {
+            variance = (d * d + r * r) / T::cst(3.0);
+            source = VarianceSource::ClosedForm;
+        }
+        let ll = -sol.report.value - T::count(n) * s.ln();
+        Estimate {
+            value: w.c + s * m,
+            variance,
+            variance_source: source,
+            noise_scale: sigma_abs,
+            log_likelihood: if ll.finite() { ll } else { -T::INF },
+            samples: n,
+            report: sol.report,
+            flags,
+        }
+    }
+}
+
+/// The standard start and the bounds on `ln sigma`, in scaled units.
+struct Pilot<T> {
+    mean: T,
+    var: T,
+    /// Half-range (scaled).
+    r: T,
+    m0: T,
+    l0: T,
+    l_min: T,
+    l_max: T,
+    /// The Gaussian part dominates (`var - d^2/3 > (d/3)^2`): the moments are near the ML.
+    gaussian: bool,
+}
+
+impl<T: Real> Pilot<T> {
+    fn new(w: &Scaled<'_, T>, mean: T, var: T, r: T, n: usize, ratio: T) -> Self {
+        let d = w.d;
+        let l_min = (d / ratio).ln();
+        let l_max = T::cst(1e6).ln();
+        let excess = var - d * d / T::cst(3.0);
+        let third = T::cst(1.0 / 3.0);
+        let gaussian = excess > (third * d) * (third * d);
+        let (m0, sigma0) = if gaussian {
+            (mean, excess.sqrt())
+        } else {
+            // uniform part dominates: the midrange, sigma from the edges' overshoot of d
+            let nf = T::count(n);
+            let spacing = T::cst(2.0) * d / (nf + T::one());
+            (T::zero(), (r - d + spacing).max(spacing))
+        };
+        let l0 = sigma0.ln().max(l_min + T::ln_2()).min(l_max);
+        let l0 = if l0.finite() { l0 } else { T::zero() };
+        Self { mean, var, r, m0, l0, l_min, l_max, gaussian }
+    }
+}

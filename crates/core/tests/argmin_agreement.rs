@@ -1,0 +1,298 @@
+//! Agreement with an independent solver: argmin's BFGS (More-Thuente line search) on the same
+//! likelihoods, written here from the kernel densities with their own centring and scaling
+//! (mean / standard deviation, not the core's midrange / half-range or least-squares frame).
+//!
+//! For each estimator, at least 100 seeded datasets; the rates must agree to within 1e-6 of the
+//! core's reported standard error. Only windows where the joint ML exists are compared (the
+//! core's fallbacks are not maximum-likelihood answers); the test requires at least 100 of them.
+
+mod estimation;
+
+use argmin::core::{CostFunction, Error as ArgminError, Executor, Gradient, State};
+use argmin::solver::linesearch::MoreThuenteLineSearch;
+use argmin::solver::quasinewton::BFGS;
+use estimation::{encoder, encoder_mixture, mean, rng, uniform_gauss};
+use ratefuse_core::{
+    Centripetal, Encoder, GaussMixture, Gyro, Method, NoiseScale, Tangential, UniformGauss,
+};
+
+/// Relative agreement required: |rate_core - rate_argmin| <= TOL * standard error.
+const TOL: f64 = 1e-6;
+
+/// Minus the uniform + Gaussian log-likelihood in `p = ((mu - ybar)/s, ln(sigma/s))`, or in
+/// `p = ((mu - ybar)/s)` with `sigma` fixed.
+struct UgNll<'a> {
+    y: &'a [f64],
+    law: UniformGauss<f64>,
+    ybar: f64,
+    s: f64,
+    sigma: Option<f64>,
+}
+
+impl UgNll<'_> {
+    fn unpack(&self, p: &[f64]) -> (f64, f64) {
+        let mu = self.ybar + self.s * p[0];
+        let sigma = self.sigma.unwrap_or_else(|| self.s * p[1].exp());
+        (mu, sigma)
+    }
+}
+
+impl CostFunction for UgNll<'_> {
+    type Param = Vec<f64>;
+    type Output = f64;
+    fn cost(&self, p: &Vec<f64>) -> Result<f64, ArgminError> {
+        let (mu, sigma) = self.unpack(p);
+        Ok(-self.y.iter().map(|&y| self.law.ln_pdf(y - mu, sigma)).sum::<f64>())
+    }
+}
+
+impl Gradient for UgNll<'_> {
+    type Param = Vec<f64>;
+    type Gradient = Vec<f64>;
+    fn gradient(&self, p: &Vec<f64>) -> Result<Vec<f64>, ArgminError> {
+        let (mu, sigma) = self.unpack(p);
+        let (mut gm, mut gl) = (0.0, 0.0);
+        for &y in self.y {
+            let d = self.law.derivs(y - mu, sigma);
+            gm += self.s * d.d_e;
+            gl -= d.d_s;
+        }
+        Ok(if self.sigma.is_some() { vec![gm] } else { vec![gm, gl] })
+    }
+}
+
+/// Runs argmin's BFGS from `p0` with the initial inverse Hessian `scale * I`.
+fn argmin_bfgs<O>(problem: O, p0: Vec<f64>, scale: f64) -> Vec<f64>
+where
+    O: CostFunction<Param = Vec<f64>, Output = f64> + Gradient<Param = Vec<f64>, Gradient = Vec<f64>>,
+{
+    let n = p0.len();
+    let inv_h: Vec<Vec<f64>> =
+        (0..n).map(|i| (0..n).map(|j| if i == j { scale } else { 0.0 }).collect()).collect();
+    let solver = BFGS::new(MoreThuenteLineSearch::new())
+        .with_tolerance_grad(1e-11)
+        .unwrap()
+        .with_tolerance_cost(0.0)
+        .unwrap();
+    let res = Executor::new(problem, solver)
+        .configure(|s| s.param(p0).inv_hessian(inv_h).max_iters(400))
+        .run()
+        .expect("argmin runs");
+    res.state().get_best_param().expect("a best parameter").clone()
+}
+
+/// argmin's ML location (and sigma) of a uniform + Gaussian window.
+fn argmin_location(y: &[f64], d: f64, sigma: Option<f64>) -> f64 {
+    let ybar = mean(y);
+    let sd = (y.iter().map(|v| (v - ybar) * (v - ybar)).sum::<f64>() / y.len() as f64).sqrt();
+    let s = sd.max(d);
+    let moment = (sd * sd - d * d / 3.0).max((0.2 * d).powi(2)).sqrt();
+    let p0 = if sigma.is_some() { vec![0.0] } else { vec![0.0, (moment / s).ln()] };
+    let law = UniformGauss::new(d).unwrap();
+    let problem = UgNll { y, law, ybar, s, sigma };
+    let p = argmin_bfgs(problem, p0, 1.0 / y.len() as f64);
+    ybar + s * p[0]
+}
+
+fn check(label: &str, i: usize, core: f64, se: f64, reference: f64) {
+    let diff = (core - reference).abs();
+    assert!(
+        diff <= TOL * se,
+        "{label} dataset {i}: core {core} argmin {reference} differ by {:.3e} standard errors",
+        diff / se
+    );
+}
+
+#[test]
+fn gyro_joint_ml_agrees_with_argmin() {
+    let (d, m, b) = (0.5, 1.7, -0.2);
+    let gyro = Gyro::new(d, m, b).unwrap();
+    let mut r = rng(101);
+    let mut compared = 0;
+    for i in 0..130 {
+        let n = 30 + (i * 37) % 270;
+        let h = [0.3, 1.0, 3.0][i % 3];
+        let y = uniform_gauss(&mut r, n, m * 0.8 + b, d, d / h);
+        let e = gyro.estimate(&y, None).unwrap();
+        if e.flags.fallback() {
+            continue;
+        }
+        let mu = argmin_location(&y, d, None);
+        check("gyro", i, e.value, e.std_error(), (mu - b) / m);
+        compared += 1;
+    }
+    assert!(compared >= 100, "only {compared} datasets compared");
+}
+
+#[test]
+fn gyro_bfgs_method_agrees_with_argmin() {
+    let (d, m, b) = (0.5, 1.0, 0.0);
+    let opts = ratefuse_core::FitOptions::new()
+        .with_method(Method::Bfgs)
+        .with_solver(ratefuse_core::Options::new().with_tol_decrement(1e-16));
+    let gyro = Gyro::new(d, m, b).unwrap().with_options(opts);
+    let mut r = rng(102);
+    let mut compared = 0;
+    for i in 0..110 {
+        let n = 50 + (i * 13) % 150;
+        let h = [0.5, 2.0][i % 2];
+        let y = uniform_gauss(&mut r, n, 0.3, d, d / h);
+        let e = gyro.estimate(&y, None).unwrap();
+        if e.flags.fallback() {
+            continue;
+        }
+        check("gyro (core BFGS)", i, e.value, e.std_error(), argmin_location(&y, d, None));
+        compared += 1;
+    }
+    assert!(compared >= 100, "only {compared} datasets compared");
+}
+
+#[test]
+fn gyro_known_sigma_agrees_with_argmin() {
+    let (d, m, b) = (0.5, 2.0, 0.1);
+    let mut r = rng(103);
+    for i in 0..100 {
+        let n = 20 + (i * 29) % 200;
+        let sigma = d / [0.5, 2.0, 10.0, 40.0][i % 4];
+        let gyro = Gyro::new(d, m, b).unwrap().with_noise(NoiseScale::Known(sigma)).unwrap();
+        let y = uniform_gauss(&mut r, n, m * -1.3 + b, d, sigma);
+        let e = gyro.estimate(&y, None).unwrap();
+        let mu = argmin_location(&y, d, Some(sigma));
+        check("gyro, sigma known", i, e.value, e.std_error(), (mu - b) / m);
+    }
+}
+
+#[test]
+fn centripetal_agrees_with_argmin() {
+    let (d, m, b, radius) = (0.02, 1.1, 0.05, 0.25);
+    let acc = Centripetal::new(d, m, b, radius).unwrap();
+    let mut r = rng(104);
+    let mut compared = 0;
+    for i in 0..130 {
+        let n = 40 + (i * 17) % 200;
+        let omega: f64 = if i % 2 == 0 { 3.0 } else { -5.0 };
+        let sigma = d / [0.5, 1.0, 3.0][i % 3];
+        let y = uniform_gauss(&mut r, n, m * omega * omega * radius + b, d, sigma);
+        let e = acc.estimate(&y, Some(omega * 1.01), None).unwrap();
+        if e.rate.flags.fallback() {
+            continue;
+        }
+        let a = (argmin_location(&y, d, None) - b) / m;
+        let rate = omega.signum() * (a.max(0.0) / radius).sqrt();
+        check("centripetal", i, e.rate.value, e.rate.std_error(), rate);
+        compared += 1;
+    }
+    assert!(compared >= 100, "only {compared} datasets compared");
+}
+
+#[test]
+fn tangential_agrees_with_argmin() {
+    let (d, m, b, radius) = (0.01, 0.9, -0.02, 0.3);
+    let acc = Tangential::new(d, m, b, radius).unwrap();
+    let mut r = rng(105);
+    let mut compared = 0;
+    for i in 0..130 {
+        let n = 40 + (i * 23) % 200;
+        let alpha = 0.5 * i as f64 - 20.0;
+        let sigma = d / [0.5, 1.0, 3.0][i % 3];
+        let y = uniform_gauss(&mut r, n, m * radius * alpha + b, d, sigma);
+        let e = acc.estimate(&y, None).unwrap();
+        if e.flags.fallback() {
+            continue;
+        }
+        let a = (argmin_location(&y, d, None) - b) / (m * radius);
+        check("tangential", i, e.value, e.std_error(), a);
+        compared += 1;
+    }
+    assert!(compared >= 100, "only {compared} datasets compared");
+}
+
+/// Minus the encoder log-likelihood in `p = (theta - cbar, (omega - omega_ls) T, ln lambda)`
+/// (counts, counts over the span `T`), or without the last with `lambda` fixed.
+struct EncNll<'a> {
+    t: &'a [f64],
+    c: &'a [f64],
+    mix: GaussMixture<f64, 3>,
+    tbar: f64,
+    cbar: f64,
+    omega_ls: f64,
+    span: f64,
+    lambda: Option<f64>,
+}
+
+impl EncNll<'_> {
+    fn unpack(&self, p: &[f64]) -> (f64, f64, f64) {
+        let theta = self.cbar + p[0];
+        let omega = self.omega_ls + p[1] / self.span;
+        (theta, omega, self.lambda.unwrap_or_else(|| p[2].exp()))
+    }
+}
+
+impl CostFunction for EncNll<'_> {
+    type Param = Vec<f64>;
+    type Output = f64;
+    fn cost(&self, p: &Vec<f64>) -> Result<f64, ArgminError> {
+        let (theta, omega, lambda) = self.unpack(p);
+        let f: f64 = self
+            .t
+            .iter()
+            .zip(self.c)
+            .map(|(&t, &c)| self.mix.ln_pdf(c - theta - omega * (t - self.tbar), lambda))
+            .sum();
+        Ok(-f)
+    }
+}
+
+impl Gradient for EncNll<'_> {
+    type Param = Vec<f64>;
+    type Gradient = Vec<f64>;
+    fn gradient(&self, p: &Vec<f64>) -> Result<Vec<f64>, ArgminError> {
+        let (theta, omega, lambda) = self.unpack(p);
+        let (mut ga, mut gb, mut gl) = (0.0, 0.0, 0.0);
+        for (&t, &c) in self.t.iter().zip(self.c) {
+            let d = self.mix.derivs(c - theta - omega * (t - self.tbar), lambda);
+            ga += d.d_e;
+            gb += d.d_e * (t - self.tbar) / self.span;
+            gl -= d.d_l;
+        }
+        Ok(if self.lambda.is_some() { vec![ga, gb] } else { vec![ga, gb, gl] })
+    }
+}
+
+fn argmin_encoder_rate(times: &[f64], counts: &[i64], lambda: Option<f64>, k: f64) -> f64 {
+    let c: Vec<f64> = counts.iter().map(|&x| (x - counts[0]) as f64).collect();
+    let tbar = mean(times);
+    let cbar = mean(&c);
+    let stt: f64 = times.iter().map(|t| (t - tbar) * (t - tbar)).sum();
+    let omega_ls = times.iter().zip(&c).map(|(t, c)| (t - tbar) * (c - cbar)).sum::<f64>() / stt;
+    let span = times[times.len() - 1] - times[0];
+    let mix = encoder_mixture();
+    let p0 = if lambda.is_some() { vec![-mix.mean(), 0.0] } else { vec![-mix.mean(), 0.0, 0.0] };
+    let problem = EncNll { t: times, c: &c, mix, tbar, cbar, omega_ls, span, lambda };
+    let p = argmin_bfgs(problem, p0, 4.0 / times.len() as f64);
+    (omega_ls + p[1] / span) / k
+}
+
+#[test]
+fn encoder_agrees_with_argmin() {
+    let k = 2.0e5;
+    let mix = encoder_mixture();
+    let free = Encoder::new(mix, k).unwrap().with_noise(NoiseScale::Estimated).unwrap();
+    let known = free.with_noise(NoiseScale::Known(1.0)).unwrap();
+    let mut r = rng(106);
+    let mut compared = 0;
+    for i in 0..110 {
+        let n = 30 + (i * 31) % 250;
+        let omega = 0.7 + 0.01 * i as f64;
+        // jittered (non-uniform) timestamps, absolute counts near 2^31
+        let w = encoder(&mut r, &mix, n, 5_000_000, 200, 40, 1e-6, (1 << 31) + 777, omega * k, 1.0);
+        let e = free.estimate_ticks(&w.ticks, 1e-6, &w.counts, None).unwrap();
+        if !e.rate.flags.fallback() {
+            check("encoder", i, e.rate.value, e.rate.std_error(), argmin_encoder_rate(&w.times, &w.counts, None, k));
+            compared += 1;
+        }
+        let e = known.estimate_ticks(&w.ticks, 1e-6, &w.counts, None).unwrap();
+        check("encoder, lambda known", i, e.rate.value, e.rate.std_error(), argmin_encoder_rate(&w.times, &w.counts, Some(1.0), k));
+    }
+    assert!(compared >= 100, "only {compared} datasets compared");
+}

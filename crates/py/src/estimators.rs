@@ -1,0 +1,531 @@
+//! The per-sensor maximum-likelihood estimators: gyro, encoder, centripetal and tangential
+//! accelerometers, one window at a time or one window per row of a 2-D array (looping in Rust
+//! with the GIL released).
+
+use numpy::{IntoPyArray, PyArray1, PyArrayMethods, PyUntypedArrayMethods};
+use pyo3::exceptions::{PyTypeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::IntoPyDict;
+use pyo3::{PyClassInitializer, intern};
+use ratefuse_core::estimate::{Estimate, NoiseScale};
+use ratefuse_core::solver::Termination;
+use ratefuse_core::{
+    Centripetal, Encoder, EncoderEstimate as CoreEncoderEstimate, Gyro, Tangential,
+};
+
+use crate::convert::{Floats, Need, check, check_scalar, core_msg, floats, shape_str, vector};
+use crate::estimate::RateEstimate;
+use crate::laws::{GaussMixture, MAX_COMPONENTS};
+
+/// How the noise scale is treated: estimated (`None`), estimated with a calibrated fallback
+/// (`Some(s)`), or known (`Some(s)` with `fixed`).
+fn noise(value: Option<f64>, fixed: bool, name: &str, flag: &str) -> PyResult<NoiseScale<f64>> {
+    match (value, fixed) {
+        (None, false) => Ok(NoiseScale::Estimated),
+        (None, true) => Err(PyValueError::new_err(format!("{flag}=True needs a value for {name}"))),
+        (Some(s), fixed) => {
+            check_scalar(name, s, Need::Positive)?;
+            Ok(if fixed { NoiseScale::Known(s) } else { NoiseScale::Calibrated(s) })
+        }
+    }
+}
+
+fn converged(e: &Estimate<f64>) -> bool {
+    // a closed-form answer (an estimator's documented fallback) needs no iterations
+    matches!(e.report.termination, Termination::Converged | Termination::NotRun)
+}
+
+fn to_rate(e: &Estimate<f64>) -> RateEstimate {
+    RateEstimate {
+        rate: e.value,
+        std_err: e.std_error(),
+        sigma: e.noise_scale,
+        loglike: e.log_likelihood,
+        converged: converged(e),
+        iterations: e.report.iterations,
+    }
+}
+
+/// The names the core uses for the estimators' parameters, and the Python ones.
+const RENAME: &[(&str, &str)] = &[("scale_factor", "scale"), ("lambda", "scale")];
+
+fn err(e: ratefuse_core::Error, data: &str) -> PyErr {
+    PyValueError::new_err(core_msg(e, data, RENAME))
+}
+
+/// Rows of a 2-D float argument: `(data, rows, cols)`.
+fn matrix<'py>(
+    ob: &Bound<'py, PyAny>,
+    name: &'static str,
+) -> PyResult<(Floats<'py>, usize, usize)> {
+    let f = floats(ob, name)?;
+    let &[rows, cols] = f.shape() else {
+        return Err(PyValueError::new_err(format!(
+            "{name} must be 2-D (one window per row), got shape {}",
+            shape_str(f.shape())
+        )));
+    };
+    if rows == 0 || cols == 0 {
+        return Err(PyValueError::new_err(format!(
+            "{name} must not be empty, got shape {}",
+            shape_str(f.shape())
+        )));
+    }
+    check(&f, Need::Finite)?;
+    Ok((f, rows, cols))
+}
+
+/// An integer array (any integer dtype) as `i64` in C order, with its shape.
+fn counts(ob: &Bound<'_, PyAny>, name: &'static str) -> PyResult<(Vec<i64>, Vec<usize>)> {
+    let py = ob.py();
+    let np = py.import(intern!(py, "numpy"))?;
+    let a = np.call_method1(intern!(py, "asarray"), (ob,)).map_err(|_| {
+        PyTypeError::new_err(format!("{name} must be an array of integer encoder counts"))
+    })?;
+    let kind: String = a.getattr(intern!(py, "dtype"))?.getattr(intern!(py, "kind"))?.extract()?;
+    if kind != "i" && kind != "u" {
+        return Err(PyTypeError::new_err(format!(
+            "{name} must hold integer encoder counts, got an array of dtype {}",
+            a.getattr(intern!(py, "dtype"))?.str()?
+        )));
+    }
+    let kw =
+        [(intern!(py, "dtype"), intern!(py, "int64")), (intern!(py, "order"), intern!(py, "C"))]
+            .into_py_dict(py)?;
+    let c = np.call_method(intern!(py, "asarray"), (a,), Some(&kw))?;
+    let c = c
+        .cast_into::<numpy::PyArrayDyn<i64>>()
+        .map_err(|_| PyTypeError::new_err(format!("{name} cannot be converted to int64")))?;
+    let r = c.readonly();
+    let shape = r.shape().to_vec();
+    let v = r.as_slice().map_err(|e| PyValueError::new_err(format!("{name}: {e}")))?.to_vec();
+    Ok((v, shape))
+}
+
+/// Per-window results of a batched fit, as arrays (one entry per row).
+#[pyclass(frozen, module = "ratefuse._native")]
+#[derive(Clone, Debug)]
+pub(crate) struct BatchEstimate {
+    rate: Vec<f64>,
+    std_err: Vec<f64>,
+    sigma: Vec<f64>,
+    loglike: Vec<f64>,
+    converged: Vec<bool>,
+    iterations: Vec<i64>,
+    offset: Option<Vec<f64>>,
+}
+
+impl BatchEstimate {
+    fn with_capacity(n: usize, encoder: bool) -> Self {
+        Self {
+            rate: Vec::with_capacity(n),
+            std_err: Vec::with_capacity(n),
+            sigma: Vec::with_capacity(n),
+            loglike: Vec::with_capacity(n),
+            converged: Vec::with_capacity(n),
+            iterations: Vec::with_capacity(n),
+            offset: encoder.then(|| Vec::with_capacity(n)),
+        }
+    }
+
+    fn push(&mut self, e: &Estimate<f64>) {
+        self.rate.push(e.value);
+        self.std_err.push(e.std_error());
+        self.sigma.push(e.noise_scale);
+        self.loglike.push(e.log_likelihood);
+        self.converged.push(converged(e));
+        self.iterations.push(e.report.iterations as i64);
+    }
+}
+
+#[pymethods]
+impl BatchEstimate {
+    /// The rates.
+    #[getter]
+    fn rate<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.rate.clone().into_pyarray(py)
+    }
+
+    /// Their standard errors.
+    #[getter]
+    fn std_err<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.std_err.clone().into_pyarray(py)
+    }
+
+    /// The fitted noise scales (`sigma`, or the encoder's `lambda`).
+    #[getter]
+    fn sigma<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.sigma.clone().into_pyarray(py)
+    }
+
+    /// The log-likelihoods.
+    #[getter]
+    fn loglike<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.loglike.clone().into_pyarray(py)
+    }
+
+    /// Whether each solve met its tolerance (or needed none).
+    #[getter]
+    fn converged<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<bool>> {
+        self.converged.clone().into_pyarray(py)
+    }
+
+    /// Solver iterations per window.
+    #[getter]
+    fn iterations<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<i64>> {
+        self.iterations.clone().into_pyarray(py)
+    }
+
+    /// The encoder's angle at each window's mean time (rad from the window's first count);
+    /// `None` for the other sensors.
+    #[getter]
+    fn offset<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
+        self.offset.clone().map(|v| v.into_pyarray(py))
+    }
+
+    fn __len__(&self) -> usize {
+        self.rate.len()
+    }
+
+    fn __repr__(&self) -> String {
+        format!("BatchEstimate(windows={})", self.rate.len())
+    }
+}
+
+/// The encoder's estimate: a `RateEstimate` (with `sigma` the fitted mixture scale `lambda`)
+/// and the fitted line's angle.
+#[pyclass(frozen, extends = RateEstimate, module = "ratefuse._native")]
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct EncoderEstimate {
+    inner: CoreEncoderEstimate<f64>,
+}
+
+#[pymethods]
+impl EncoderEstimate {
+    /// The angle (rad, from the window's first count) at the window's mean time `time`.
+    #[getter]
+    fn offset(&self) -> f64 {
+        self.inner.angle
+    }
+
+    /// Its standard error.
+    #[getter]
+    fn offset_std_err(&self) -> f64 {
+        self.inner.angle_variance.sqrt()
+    }
+
+    /// The mixture's fitted scale `lambda` (1 when the calibration holds).
+    #[getter]
+    fn scale(&self) -> f64 {
+        self.inner.rate.noise_scale
+    }
+
+    /// The window's mean time, relative to its first sample (s).
+    #[getter]
+    fn time(&self) -> f64 {
+        self.inner.time
+    }
+
+    /// The window's first count.
+    #[getter]
+    fn first_count(&self) -> i64 {
+        self.inner.first_count
+    }
+
+    /// The least-squares slope of the same window (rad/s): the classical estimate.
+    #[getter]
+    fn ls_rate(&self) -> f64 {
+        self.inner.ls_rate
+    }
+
+    fn __repr__(&self) -> String {
+        let r = &self.inner.rate;
+        format!(
+            "EncoderEstimate(rate={:?}, std_err={:?}, scale={:?}, offset={:?}, converged={}, iterations={})",
+            r.value,
+            r.std_error(),
+            r.noise_scale,
+            self.inner.angle,
+            if converged(r) { "True" } else { "False" },
+            r.report.iterations
+        )
+    }
+}
+
+/// The centripetal accelerometer's estimate: a `RateEstimate` of the rate (its variance taken
+/// at the pilot rate) and the centripetal acceleration it came from.
+#[pyclass(frozen, extends = RateEstimate, module = "ratefuse._native")]
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct CentripetalEstimate {
+    acceleration: f64,
+    acceleration_std_err: f64,
+    uninformative: bool,
+}
+
+#[pymethods]
+impl CentripetalEstimate {
+    /// The centripetal acceleration `omega**2 R` (m/s^2).
+    #[getter]
+    fn acceleration(&self) -> f64 {
+        self.acceleration
+    }
+
+    /// Its standard error.
+    #[getter]
+    fn acceleration_std_err(&self) -> f64 {
+        self.acceleration_std_err
+    }
+
+    /// True when the acceleration at the pilot rate is within three standard errors of zero:
+    /// the sensor says (almost) nothing about the rate there.
+    #[getter]
+    fn uninformative(&self) -> bool {
+        self.uninformative
+    }
+}
+
+/// The gyro's rate by maximum likelihood over one window of outputs `samples`
+/// (`y = scale * omega + bias + e`, `e` uniform(+-half_width) + Gaussian(sigma)).
+///
+/// `sigma`: a calibrated noise level, used when the joint fit collapses or is not identifiable
+/// (`None`: estimated only); with `fix_sigma=True` it is taken as known.
+#[pyfunction]
+#[pyo3(signature = (samples, half_width, scale = 1.0, bias = 0.0, *, sigma = None, fix_sigma = false))]
+pub(crate) fn fit_gyro(
+    py: Python<'_>,
+    samples: &Bound<'_, PyAny>,
+    half_width: f64,
+    scale: f64,
+    bias: f64,
+    sigma: Option<f64>,
+    fix_sigma: bool,
+) -> PyResult<RateEstimate> {
+    let y = vector(samples, "samples")?;
+    check(&y, Need::Finite)?;
+    let nz = noise(sigma, fix_sigma, "sigma", "fix_sigma")?;
+    let gyro = Gyro::new(half_width, scale, bias)
+        .and_then(|g| g.with_noise(nz))
+        .map_err(|e| err(e, "samples"))?;
+    let yv = y.slice()?;
+    let e = py.detach(|| gyro.estimate(yv, None)).map_err(|e| err(e, "samples"))?;
+    Ok(to_rate(&e))
+}
+
+/// `fit_gyro` over one window per row of the 2-D `samples`; with `warm_start` each window
+/// starts from the previous one's estimate.
+#[pyfunction]
+#[pyo3(signature = (samples, half_width, scale = 1.0, bias = 0.0, *, sigma = None, fix_sigma = false, warm_start = false))]
+pub(crate) fn fit_gyro_batch(
+    py: Python<'_>,
+    samples: &Bound<'_, PyAny>,
+    half_width: f64,
+    scale: f64,
+    bias: f64,
+    sigma: Option<f64>,
+    fix_sigma: bool,
+    warm_start: bool,
+) -> PyResult<BatchEstimate> {
+    let (y, rows, cols) = matrix(samples, "samples")?;
+    let nz = noise(sigma, fix_sigma, "sigma", "fix_sigma")?;
+    let gyro = Gyro::new(half_width, scale, bias)
+        .and_then(|g| g.with_noise(nz))
+        .map_err(|e| err(e, "samples"))?;
+    let yv = y.slice()?;
+    let out = py.detach(|| {
+        let mut out = BatchEstimate::with_capacity(rows, false);
+        let mut prev: Option<Estimate<f64>> = None;
+        for (r, row) in yv.chunks_exact(cols).enumerate() {
+            let warm = if warm_start { prev.as_ref() } else { None };
+            let e = gyro.estimate(row, warm).map_err(|e| (r, e))?;
+            out.push(&e);
+            prev = Some(e);
+        }
+        Ok(out)
+    });
+    out.map_err(|(r, e)| err(e, &format!("samples[{r}]")))
+}
+
+fn encoder(
+    mixture: &GaussMixture,
+    counts_per_rad: f64,
+    scale: Option<f64>,
+    fix_scale: bool,
+) -> PyResult<Encoder<f64, MAX_COMPONENTS>> {
+    let nz = noise(scale, fix_scale, "scale", "fix_scale")?;
+    Encoder::new(mixture.inner, counts_per_rad)
+        .and_then(|e| e.with_noise(nz))
+        .map_err(|e| err(e, "mixture"))
+}
+
+fn encoder_result(py: Python<'_>, e: CoreEncoderEstimate<f64>) -> PyResult<Py<EncoderEstimate>> {
+    let init =
+        PyClassInitializer::from(to_rate(&e.rate)).add_subclass(EncoderEstimate { inner: e });
+    Py::new(py, init)
+}
+
+/// The encoder's rate (rad/s) by maximum likelihood: a straight line through the window's
+/// integer `angles` (encoder counts) against `times` (s, strictly increasing), the errors from
+/// the calibrated `mixture` (in counts) scaled by `lambda`.
+///
+/// `scale`: the calibrated `lambda` (default 1), used when the joint fit collapses (`None`:
+/// estimated only); with `fix_scale=True` it is taken as known.
+#[pyfunction]
+#[pyo3(
+    signature = (times, angles, mixture, counts_per_rad = 1.0, *, scale = Some(1.0), fix_scale = false),
+    text_signature = "(times, angles, mixture, counts_per_rad=1.0, *, scale=1.0, fix_scale=False)"
+)]
+pub(crate) fn fit_encoder(
+    py: Python<'_>,
+    times: &Bound<'_, PyAny>,
+    angles: &Bound<'_, PyAny>,
+    mixture: &GaussMixture,
+    counts_per_rad: f64,
+    scale: Option<f64>,
+    fix_scale: bool,
+) -> PyResult<Py<EncoderEstimate>> {
+    let t = vector(times, "times")?;
+    check(&t, Need::Finite)?;
+    let (c, shape) = counts(angles, "angles")?;
+    if shape.len() != 1 {
+        return Err(PyValueError::new_err(format!(
+            "angles must be 1-D, got shape {}",
+            shape_str(&shape)
+        )));
+    }
+    if c.len() != t.len() {
+        return Err(PyValueError::new_err(format!(
+            "angles has {} entries but times has {}: the lengths must match",
+            c.len(),
+            t.len()
+        )));
+    }
+    let enc = encoder(mixture, counts_per_rad, scale, fix_scale)?;
+    let tv = t.slice()?;
+    let e = py.detach(|| enc.estimate(tv, &c, None)).map_err(|e| err(e, "times"))?;
+    encoder_result(py, e)
+}
+
+/// `fit_encoder` over one window per row of the 2-D integer `angles`; `times` is 2-D of the same
+/// shape, or 1-D and shared by every row. With `warm_start` each window starts from the previous
+/// one's estimate.
+#[pyfunction]
+#[pyo3(
+    signature = (times, angles, mixture, counts_per_rad = 1.0, *, scale = Some(1.0), fix_scale = false, warm_start = false),
+    text_signature = "(times, angles, mixture, counts_per_rad=1.0, *, scale=1.0, fix_scale=False, warm_start=False)"
+)]
+pub(crate) fn fit_encoder_batch(
+    py: Python<'_>,
+    times: &Bound<'_, PyAny>,
+    angles: &Bound<'_, PyAny>,
+    mixture: &GaussMixture,
+    counts_per_rad: f64,
+    scale: Option<f64>,
+    fix_scale: bool,
+    warm_start: bool,
+) -> PyResult<BatchEstimate> {
+    let (c, shape) = counts(angles, "angles")?;
+    let &[rows, cols] = shape.as_slice() else {
+        return Err(PyValueError::new_err(format!(
+            "angles must be 2-D (one window per row), got shape {}",
+            shape_str(&shape)
+        )));
+    };
+    if rows == 0 || cols == 0 {
+        return Err(PyValueError::new_err(format!(
+            "angles must not be empty, got shape {}",
+            shape_str(&shape)
+        )));
+    }
+    let t = floats(times, "times")?;
+    check(&t, Need::Finite)?;
+    let shared = match t.shape() {
+        [n] if *n == cols => true,
+        [r, n] if *r == rows && *n == cols => false,
+        s => {
+            return Err(PyValueError::new_err(format!(
+                "times must have shape ({cols},) or {}, got {}",
+                shape_str(&shape),
+                shape_str(s)
+            )));
+        }
+    };
+    let enc = encoder(mixture, counts_per_rad, scale, fix_scale)?;
+    let tv = t.slice()?;
+    let out = py.detach(|| {
+        let mut out = BatchEstimate::with_capacity(rows, true);
+        let mut prev: Option<CoreEncoderEstimate<f64>> = None;
+        for (r, row) in c.chunks_exact(cols).enumerate() {
+            let tr = if shared { tv } else { &tv[r * cols..(r + 1) * cols] };
+            let warm = if warm_start { prev.as_ref() } else { None };
+            let e = enc.estimate(tr, row, warm).map_err(|e| (r, e))?;
+            out.push(&e.rate);
+            if let Some(o) = out.offset.as_mut() {
+                o.push(e.angle);
+            }
+            prev = Some(e);
+        }
+        Ok(out)
+    });
+    out.map_err(|(r, e)| err(e, &format!("times[{r}]")))
+}
+
+/// The rate from a centripetal accelerometer at `radius` (m): `y = scale * omega**2 R + bias + e`.
+/// `pilot_rate` (from the other sensors) gives the sign and the rate at which the variance is
+/// taken; without one the sign is `+` and the variance is taken at the estimate itself.
+#[pyfunction]
+#[pyo3(signature = (samples, half_width, radius, scale = 1.0, bias = 0.0, *, pilot_rate = None, sigma = None, fix_sigma = false))]
+pub(crate) fn fit_centripetal(
+    py: Python<'_>,
+    samples: &Bound<'_, PyAny>,
+    half_width: f64,
+    radius: f64,
+    scale: f64,
+    bias: f64,
+    pilot_rate: Option<f64>,
+    sigma: Option<f64>,
+    fix_sigma: bool,
+) -> PyResult<Py<CentripetalEstimate>> {
+    let y = vector(samples, "samples")?;
+    check(&y, Need::Finite)?;
+    if let Some(p) = pilot_rate {
+        check_scalar("pilot_rate", p, Need::Finite)?;
+    }
+    let nz = noise(sigma, fix_sigma, "sigma", "fix_sigma")?;
+    let sensor = Centripetal::new(half_width, scale, bias, radius)
+        .and_then(|s| s.with_noise(nz))
+        .map_err(|e| err(e, "samples"))?;
+    let yv = y.slice()?;
+    let e = py.detach(|| sensor.estimate(yv, pilot_rate, None)).map_err(|e| err(e, "samples"))?;
+    let sub = CentripetalEstimate {
+        acceleration: e.acceleration.value,
+        acceleration_std_err: e.acceleration.std_error(),
+        uninformative: e.rate.flags.uninformative,
+    };
+    Py::new(py, PyClassInitializer::from(to_rate(&e.rate)).add_subclass(sub))
+}
+
+/// The angular acceleration (rad/s^2) from a tangential accelerometer at `radius` (m):
+/// `y = scale * R * alpha + bias + e`. The result's `.rate` holds the angular acceleration
+/// (this sensor sees no constant rate; integrate the increments from a known start).
+#[pyfunction]
+#[pyo3(signature = (samples, half_width, radius, scale = 1.0, bias = 0.0, *, sigma = None, fix_sigma = false))]
+pub(crate) fn fit_tangential(
+    py: Python<'_>,
+    samples: &Bound<'_, PyAny>,
+    half_width: f64,
+    radius: f64,
+    scale: f64,
+    bias: f64,
+    sigma: Option<f64>,
+    fix_sigma: bool,
+) -> PyResult<RateEstimate> {
+    let y = vector(samples, "samples")?;
+    check(&y, Need::Finite)?;
+    let nz = noise(sigma, fix_sigma, "sigma", "fix_sigma")?;
+    let sensor = Tangential::new(half_width, scale, bias, radius)
+        .and_then(|s| s.with_noise(nz))
+        .map_err(|e| err(e, "samples"))?;
+    let yv = y.slice()?;
+    let e = py.detach(|| sensor.estimate(yv, None)).map_err(|e| err(e, "samples"))?;
+    Ok(to_rate(&e))
+}

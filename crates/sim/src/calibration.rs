@@ -1,0 +1,398 @@
+//! The stand's calibration: what the estimators are told about each sensor, and each sensor's
+//! systematic error budget (METHOD.md sections 4-5). Serialisable (TOML), versioned.
+//!
+//! A [`Calibration`] records per sensor the bias, scale factor and error model (half-step `d`
+//! and noise `sigma` for the gyro and accelerometers; the Gaussian mixture, in counts, for the
+//! encoder) and the systematic budget in the sensor's own units (residual bias, relative
+//! scale-factor uncertainty). [`Calibration::systematic`] turns a budget into rate units:
+//!
+//! ```text
+//! gyro:         s(omega) = b_res^2 + ((sf_res^2 + nl^2)^(1/2) omega)^2
+//! centripetal:  omega = sqrt(a / R):  scale sf_res / 2,  and b_res / (2 R omega)
+//! tangential:   a rate integrated over T_up:  b_res T_up / R,  scale sf_res
+//! encoder:      per window of length T at rate omega (phase of the errors random):
+//!               each periodic error of amplitude A and period p (k = 2 pi / p) contributes a
+//!               least-squares slope error of RMS  omega A k / sqrt(2) / sqrt(1 + x^4 / 9),
+//!               x = k |omega| T / 2 (the envelope of 3 (sin x - x cos x) / x^3);
+//!               the counting itself is in the mixture (the ML line handles it: its reported
+//!               variance covered 95-96 % in the random-only study)
+//! ```
+//!
+//! The encoder's terms are a documented heuristic for errors that are a smooth function of the
+//! angle (so not independent from sample to sample, which the mixture likelihood assumes).
+//!
+//! [`Calibration::from_profile`] is the calibration a stand of the given profile would have
+//! (its nominal values, and budgets that are zero in the random-only scenario);
+//! [`identify_encoder_mixture`] fits the encoder's mixture by EM with BIC from a simulated
+//! constant-rate rotation, as a real calibration would from residuals against a reference.
+
+use std::f64::consts::TAU;
+use std::path::Path;
+
+use ratefuse_core::em::{EmOptions, fit_mixture_bic};
+use ratefuse_core::fusion::Systematic;
+use ratefuse_core::{Error as CoreError, GaussMixture};
+use serde::{Deserialize, Serialize};
+
+use crate::config::{self, ConfigError, FieldError, check};
+use crate::encoder::RAD_PER_ARCSEC;
+use crate::motion::Motion;
+use crate::profile::StandProfile;
+use crate::simulate::Simulator;
+use crate::stand::Scenario;
+
+/// The format tag written into every calibration file.
+pub const FORMAT: &str = "ratefuse-calibration";
+/// The current version of the calibration file format.
+pub const VERSION: u32 = 1;
+
+/// A uniform + Gaussian sensor (gyro, accelerometer) as calibrated.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct UgSensor {
+    /// Half the output step `d`, in output units.
+    pub half_width: f64,
+    /// Noise `sigma` of the Gaussian part, in output units.
+    pub sigma: f64,
+    /// Scale factor `M` (output units per measured unit).
+    pub scale_factor: f64,
+    /// Standard error of the scale factor from calibration (0 if not measured).
+    #[serde(default)]
+    pub scale_factor_se: f64,
+    /// Bias `b`, output units.
+    pub bias: f64,
+    /// Standard error of the bias from calibration (0 if not measured).
+    #[serde(default)]
+    pub bias_se: f64,
+    /// Residual bias budget (1-sigma), output units.
+    pub bias_budget: f64,
+    /// Residual scale-factor budget (1-sigma), relative.
+    pub scale_budget: f64,
+    /// Scale-factor nonlinearity (IEEE 952), ppm of full scale.
+    #[serde(default)]
+    pub nonlinearity_ppm: f64,
+    /// Scale-factor asymmetry CW/CCW (IEEE 952), ppm.
+    #[serde(default)]
+    pub asymmetry_ppm: f64,
+}
+
+/// The encoder as calibrated.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EncoderCal {
+    /// Counts per revolution.
+    pub counts_per_revolution: u64,
+    /// Lines per revolution (the period of the interpolation error).
+    pub lines: u64,
+    /// Error mixture weights.
+    pub weights: Vec<f64>,
+    /// Error mixture means, counts.
+    pub means: Vec<f64>,
+    /// Error mixture standard deviations, counts.
+    pub sigmas: Vec<f64>,
+    /// White angle noise, rad (1-sigma).
+    pub noise_rad: f64,
+    /// Periodic angle errors `(period, amplitude)` in rad, for the budget.
+    pub periodic: Vec<[f64; 2]>,
+}
+
+/// A calibration of the whole stand.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Calibration {
+    /// Always [`FORMAT`].
+    pub format: String,
+    /// [`VERSION`] of the file.
+    pub version: u32,
+    /// Profile (or stand) the calibration belongs to.
+    pub stand: String,
+    /// Radius of the accelerometers, m.
+    pub radius: f64,
+    /// The gyro.
+    pub gyro: UgSensor,
+    /// The centripetal accelerometer.
+    pub centripetal: UgSensor,
+    /// The tangential accelerometer.
+    pub tangential: UgSensor,
+    /// The encoder.
+    pub encoder: EncoderCal,
+}
+
+impl Calibration {
+    /// The calibration a stand of `profile` has in `scenario`: the profile's nominal values,
+    /// its budgets in the systematic scenario (zero in the random-only one), and the encoder
+    /// mixture given.
+    pub fn from_profile(
+        profile: &StandProfile,
+        scenario: Scenario,
+        mixture: &GaussMixture<f64, 5>,
+    ) -> Self {
+        let sys = scenario == Scenario::WithSystematic;
+        let on = if sys { 1.0 } else { 0.0 };
+        let g = &profile.gyro;
+        let drift = match g.bias_instability {
+            crate::digital::BiasInstability::GaussMarkov { sigma, .. } => sigma,
+            _ => 0.0,
+        };
+        let gyro = UgSensor {
+            half_width: g.d(),
+            sigma: g.sigma,
+            scale_factor: g.scale_factor,
+            scale_factor_se: 0.0,
+            bias: g.bias,
+            bias_se: 0.0,
+            bias_budget: on * g.bias_budget.hypot(drift),
+            scale_budget: on * 1e-6 * g.scale_factor_budget_ppm.hypot(g.nonlinearity_ppm),
+            nonlinearity_ppm: on * g.nonlinearity_ppm,
+            asymmetry_ppm: 0.0,
+        };
+        let acc = |a: &crate::accelerometer::AccelerometerSpec| UgSensor {
+            half_width: a.d(),
+            sigma: a.sigma,
+            scale_factor: a.scale_factor,
+            scale_factor_se: 0.0,
+            bias: a.bias,
+            bias_se: 0.0,
+            bias_budget: on * a.bias_budget,
+            scale_budget: on * 1e-6 * a.scale_factor_budget_ppm,
+            nonlinearity_ppm: 0.0,
+            asymmetry_ppm: 0.0,
+        };
+        let e = &profile.encoder;
+        let mut periodic = Vec::new();
+        if sys {
+            periodic.push([TAU / e.lines as f64, e.interpolation_error_arcsec * RAD_PER_ARCSEC]);
+            for h in &e.harmonics {
+                periodic.push([TAU / f64::from(h.order), h.amplitude_arcsec * RAD_PER_ARCSEC]);
+            }
+        }
+        Self {
+            format: FORMAT.to_owned(),
+            version: VERSION,
+            stand: profile.name.clone(),
+            radius: profile.radius,
+            gyro,
+            centripetal: acc(&profile.centripetal),
+            tangential: acc(&profile.tangential),
+            encoder: EncoderCal {
+                counts_per_revolution: e.counts_per_revolution(),
+                lines: e.lines,
+                weights: mixture.weights().to_vec(),
+                means: mixture.means().to_vec(),
+                sigmas: mixture.sigmas().to_vec(),
+                noise_rad: e.noise_arcsec * RAD_PER_ARCSEC,
+                periodic,
+            },
+        }
+    }
+
+    /// The encoder's mixture (counts).
+    ///
+    /// # Errors
+    /// The core's validation error for an invalid mixture.
+    pub fn encoder_mixture(&self) -> Result<GaussMixture<f64, 5>, CoreError> {
+        GaussMixture::new(&self.encoder.weights, &self.encoder.means, &self.encoder.sigmas)
+    }
+
+    /// Counts per radian.
+    pub fn counts_per_rad(&self) -> f64 {
+        self.encoder.counts_per_revolution as f64 / TAU
+    }
+
+    /// The gyro's systematic budget in rate units (rad/s).
+    pub fn gyro_systematic(&self) -> Systematic<f64> {
+        let g = &self.gyro;
+        Systematic {
+            bias: g.bias_budget.hypot(g.bias_se) / g.scale_factor.abs(),
+            scale: g.scale_budget.hypot(g.scale_factor_se / g.scale_factor),
+            inv_rate: 0.0,
+        }
+    }
+
+    /// The centripetal accelerometer's systematic budget in rate units.
+    pub fn centripetal_systematic(&self) -> Systematic<f64> {
+        let c = &self.centripetal;
+        let rel = c.scale_budget.hypot(c.scale_factor_se / c.scale_factor);
+        Systematic {
+            bias: 0.0,
+            scale: 0.5 * rel,
+            inv_rate: c.bias_budget.hypot(c.bias_se) / c.scale_factor.abs() / (2.0 * self.radius),
+        }
+    }
+
+    /// The tangential accelerometer's budget for a rate integrated over `duration` seconds.
+    pub fn tangential_systematic(&self, duration: f64) -> Systematic<f64> {
+        let t = &self.tangential;
+        Systematic {
+            bias: t.bias_budget.hypot(t.bias_se) / t.scale_factor.abs() / self.radius * duration,
+            scale: t.scale_budget.hypot(t.scale_factor_se / t.scale_factor),
+            inv_rate: 0.0,
+        }
+    }
+
+    /// The encoder's budget for a window of `window_s` seconds at `rate` (rad/s), returned as
+    /// an equivalent bias (rad/s) at that rate (see the module doc).
+    pub fn encoder_systematic(&self, rate: f64, window_s: f64) -> Systematic<f64> {
+        let w = rate.abs();
+        let span = w * window_s;
+        let mut var = 0.0;
+        for &[period, amp] in &self.encoder.periodic {
+            let k = TAU / period;
+            // least-squares slope of A sin(k theta + phi) over a span S: first order A k omega
+            // for k S << 1, falling like 12 / (k S)^2 beyond (exactly
+            // 3 (sin x - x cos x) / x^3 with x = k S / 2; its envelope is used)
+            let x = 0.5 * k * span;
+            let atten = 1.0 / (1.0 + x.powi(4) / 9.0).sqrt();
+            let s = w * amp * k * atten / 2f64.sqrt();
+            var += s * s;
+        }
+        Systematic { bias: var.sqrt(), scale: 0.0, inv_rate: 0.0 }
+    }
+
+    /// Checks every field (finite, positive where it must be, a valid mixture).
+    ///
+    /// # Errors
+    /// The first field at fault.
+    pub fn validate(&self) -> Result<(), FieldError> {
+        if self.format != FORMAT {
+            return Err(FieldError::new("format", format!("must be \"{FORMAT}\"")));
+        }
+        if self.version != VERSION {
+            return Err(FieldError::new(
+                "version",
+                format!("version {} is not supported (this build reads {VERSION})", self.version),
+            ));
+        }
+        check::positive("radius", self.radius)?;
+        for (name, s) in [
+            ("gyro", &self.gyro),
+            ("centripetal", &self.centripetal),
+            ("tangential", &self.tangential),
+        ] {
+            check::positive(&format!("{name}.half_width"), s.half_width)?;
+            check::positive(&format!("{name}.sigma"), s.sigma)?;
+            check::finite(&format!("{name}.scale_factor"), s.scale_factor)?;
+            if s.scale_factor == 0.0 {
+                return Err(FieldError::new(format!("{name}.scale_factor"), "must not be 0"));
+            }
+            check::finite(&format!("{name}.bias"), s.bias)?;
+            for (f, v) in [
+                ("scale_factor_se", s.scale_factor_se),
+                ("bias_se", s.bias_se),
+                ("bias_budget", s.bias_budget),
+                ("scale_budget", s.scale_budget),
+            ] {
+                check::non_negative(&format!("{name}.{f}"), v)?;
+            }
+        }
+        if self.encoder.counts_per_revolution == 0 {
+            return Err(FieldError::new("encoder.counts_per_revolution", "must be positive"));
+        }
+        check::non_negative("encoder.noise_rad", self.encoder.noise_rad)?;
+        self.encoder_mixture()
+            .map_err(|e| FieldError::new("encoder.weights/means/sigmas", e.to_string()))?;
+        Ok(())
+    }
+
+    /// Parses and validates a calibration from TOML text (`source_name` names it in errors).
+    ///
+    /// # Errors
+    /// A [`ConfigError`] naming the source, line and field.
+    pub fn from_toml_str(text: &str, source_name: &str) -> Result<Self, ConfigError> {
+        config::from_toml_str(text, source_name, Self::validate)
+    }
+
+    /// Loads and validates a calibration file.
+    ///
+    /// # Errors
+    /// A [`ConfigError`] naming the file, line and field.
+    pub fn load(path: &Path) -> Result<Self, ConfigError> {
+        config::load_toml(path, Self::validate)
+    }
+
+    /// The calibration as TOML.
+    ///
+    /// # Errors
+    /// A serialisation error message (not expected for a valid calibration).
+    pub fn to_toml_string(&self) -> Result<String, String> {
+        toml::to_string_pretty(self).map_err(|e| e.to_string())
+    }
+}
+
+/// Identifies the encoder's error mixture (counts) by EM with BIC (up to 5 components) from the
+/// residuals of a straight line fitted to `duration` seconds of a constant-rate rotation at
+/// `rate` rad/s (a full turn or more sees every angle).
+///
+/// # Errors
+/// The simulator's or the core's error message.
+pub fn identify_encoder_mixture(
+    profile: &StandProfile,
+    scenario: Scenario,
+    rate: f64,
+    duration: f64,
+    seed: u64,
+) -> Result<GaussMixture<f64, 5>, String> {
+    let motion = Motion::Constant { rate, duration };
+    let sim = Simulator::new(profile, &motion, scenario, seed).map_err(|e| e.to_string())?;
+    let mut inst = sim.instance(0);
+    let mut rec = sim.new_recording();
+    sim.trial_into(0, 0.0, duration, &mut inst, &mut rec);
+    let t = rec.encoder.times();
+    let c = rec.encoder.values();
+    let c0 = *c.first().ok_or("no encoder samples")?;
+    let y: Vec<f64> = c.iter().map(|&v| (v - c0) as f64).collect();
+    let (slope, _, ybar, tbar) =
+        ratefuse_core::baselines::ls_slope(t, &y).map_err(|e| e.to_string())?;
+    let resid: Vec<f64> =
+        t.iter().zip(&y).map(|(&ti, &yi)| yi - ybar - slope * (ti - tbar)).collect();
+    let fit = fit_mixture_bic::<f64, 5>(&resid, None, 5, &EmOptions::default())
+        .map_err(|e| e.to_string())?;
+    Ok(fit.mixture)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cal(scenario: Scenario) -> Calibration {
+        let m = GaussMixture::new(&[0.5, 0.5], &[-0.25, 0.25], &[0.2, 0.2]).unwrap();
+        Calibration::from_profile(&StandProfile::default(), scenario, &m)
+    }
+
+    #[test]
+    fn round_trips_through_toml_and_validates() {
+        let c = cal(Scenario::WithSystematic);
+        let text = c.to_toml_string().unwrap();
+        let back = Calibration::from_toml_str(&text, "mem").unwrap();
+        assert_eq!(back, c);
+        let bad = text.replace("version = 1", "version = 9");
+        let err = Calibration::from_toml_str(&bad, "cal.toml").unwrap_err().to_string();
+        assert!(err.contains("cal.toml") && err.contains("version"), "{err}");
+    }
+
+    #[test]
+    fn random_only_has_no_systematic_budget() {
+        let c = cal(Scenario::RandomOnly);
+        assert_eq!(c.gyro_systematic().variance_at(10.0), 0.0);
+        assert_eq!(c.centripetal_systematic().variance_at(10.0), 0.0);
+        assert!(c.encoder.periodic.is_empty());
+        assert_eq!(c.encoder_systematic(1e-3, 1.0).variance_at(1e-3), 0.0);
+        let s = cal(Scenario::WithSystematic);
+        assert!(s.gyro_systematic().variance_at(10.0) > 0.0);
+        // the encoder's periodic terms average out over many periods
+        let slow = s.encoder_systematic(1e-3, 1.0).bias;
+        let fast = s.encoder_systematic(10.0, 1.0).bias / 10.0;
+        assert!(fast < slow / 1e-3, "{fast} {slow}");
+    }
+
+    #[test]
+    fn identifies_a_mixture_from_a_rotation() {
+        let p = StandProfile::default();
+        let m = identify_encoder_mixture(&p, Scenario::WithSystematic, 0.6, 12.0, 3).unwrap();
+        // the residual spread is the encoder's systematic error, of order its harmonics
+        let sd_counts = m.variance().sqrt();
+        let q_arcsec = 1_296_000.0 / p.encoder.counts_per_revolution() as f64;
+        let sd_arcsec = sd_counts * q_arcsec;
+        assert!(sd_arcsec > 0.2 && sd_arcsec < 1.0, "sd {sd_arcsec} arcsec");
+    }
+}

@@ -1,0 +1,394 @@
+//! The study of the paper's Fig. 2 and Fig. 3, redone (METHOD.md sections 1 and 6).
+//!
+//! For each scenario (random errors only; with systematic errors), each window length `T`, and
+//! each rate of a log-spaced sweep, `trials` independent windows are simulated at constant rate
+//! (each trial a fresh stand instance: start angle, and in the systematic scenario its
+//! residual biases, scale factors, encoder error phases) and pushed through the
+//! [`Pipeline`](crate::pipeline::Pipeline). The tables hold RMS errors over the trials:
+//!
+//! - per sensor (Fig. 2): gyro `ml`/`mean`, encoder `ml`/`ls`/`two_point`, centripetal
+//!   `ml`/`mean` (at the pilot rate), and the tangential accelerometer through a run-up from
+//!   rest to the rate (`ml_runup`/`mean_runup`: its rate is the integral of its increments over
+//!   consecutive windows of length `T`; it sees no constant rate);
+//! - per method (Fig. 3): `ml_fusion`, `ml_fusion_random` (weights without budgets),
+//!   `switching`, `mean`, `ivw_classical`, `kalman`, and `crlb`, the root of the mean bound of
+//!   the fused estimate, `1 / sum_k 1 / (CRLB_k + s_k(omega))` with the systematic variances
+//!   `s_k` in the systematic scenario (a bound under the budgets' Gaussian model) and without
+//!   them in the random-only one (the Cramér-Rao bound proper).
+//!
+//! Determinism: every (scenario, window, rate) point has a seed derived from the run seed and
+//! its indices, every trial its own streams ([`crate::rng`]), and the per-trial results are
+//! collected in trial order before any sum, so the tables are identical for any thread count.
+
+use std::f64::consts::PI;
+
+use ratefuse_core::estimate::{FitOptions, NoiseScale};
+use ratefuse_core::tangential::{RateIntegrator, Tangential};
+use rayon::prelude::*;
+
+use crate::bound;
+use crate::calibration::{Calibration, identify_encoder_mixture};
+use crate::motion::Motion;
+use crate::pipeline::{Pipeline, RateVar, WindowResult};
+use crate::profile::StandProfile;
+use crate::rng::splitmix64;
+use crate::simulate::Simulator;
+use crate::stand::Scenario;
+
+/// Degrees per radian.
+pub const DEG: f64 = 180.0 / PI;
+
+/// What to run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StudyConfig {
+    /// Windows per point.
+    pub trials: usize,
+    /// Run seed.
+    pub seed: u64,
+    /// Rates, deg/s.
+    pub rates_deg_s: Vec<f64>,
+    /// Window lengths, s.
+    pub windows_s: Vec<f64>,
+    /// Duration of the tangential run-up from rest, s.
+    pub runup_s: f64,
+    /// Scenarios.
+    pub scenarios: Vec<Scenario>,
+}
+
+impl StudyConfig {
+    /// The default study: 13 rates from 1e-3 to 1e3 deg/s, windows 1, 0.1, 0.01 s, both
+    /// scenarios, `trials` windows per point.
+    pub fn full(trials: usize, seed: u64) -> Self {
+        Self {
+            trials,
+            seed,
+            rates_deg_s: (0..13).map(|i| 10f64.powf(-3.0 + 0.5 * f64::from(i))).collect(),
+            windows_s: vec![1.0, 0.1, 0.01],
+            runup_s: 1.0,
+            scenarios: vec![Scenario::RandomOnly, Scenario::WithSystematic],
+        }
+    }
+
+    /// A quick look: 7 rates (one per decade), the same windows and scenarios.
+    pub fn quick(trials: usize, seed: u64) -> Self {
+        Self {
+            rates_deg_s: (0..7).map(|i| 10f64.powi(i - 3)).collect(),
+            ..Self::full(trials, seed)
+        }
+    }
+
+    /// Number of (scenario, window, rate) points.
+    pub fn points(&self) -> usize {
+        self.scenarios.len() * self.windows_s.len() * self.rates_deg_s.len()
+    }
+}
+
+/// A row of the per-sensor table.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SensorRow {
+    /// `random_only` or `with_systematic`.
+    pub scenario: &'static str,
+    /// Window length, s.
+    pub window_s: f64,
+    /// Rate, deg/s.
+    pub rate_deg_s: f64,
+    /// `gyro`, `encoder`, `centripetal`, `tangential`.
+    pub sensor: &'static str,
+    /// Estimator name.
+    pub estimator: &'static str,
+    /// RMS error, deg/s.
+    pub rms_error_deg_s: f64,
+    /// Trials that gave an estimate.
+    pub n: usize,
+}
+
+/// A row of the methods table.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MethodRow {
+    /// `random_only` or `with_systematic`.
+    pub scenario: &'static str,
+    /// Window length, s.
+    pub window_s: f64,
+    /// Rate, deg/s.
+    pub rate_deg_s: f64,
+    /// Method name.
+    pub method: &'static str,
+    /// RMS error, deg/s (for `crlb`, the root of the mean bound).
+    pub rms_error_deg_s: f64,
+    /// Trials that gave an estimate.
+    pub n: usize,
+    /// Fraction of trials whose error lay within the reported 95 % interval (NaN where the
+    /// method reports no variance).
+    pub coverage95: f64,
+}
+
+/// The tables of a study.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Study {
+    /// What was run.
+    pub config: StudyConfig,
+    /// Fig. 2.
+    pub sensors: Vec<SensorRow>,
+    /// Fig. 3.
+    pub methods: Vec<MethodRow>,
+    /// The calibration used in each scenario.
+    pub calibrations: Vec<(Scenario, Calibration)>,
+}
+
+/// The scenario's name in the tables.
+pub fn scenario_name(s: Scenario) -> &'static str {
+    match s {
+        Scenario::RandomOnly => "random_only",
+        Scenario::WithSystematic => "with_systematic",
+    }
+}
+
+fn point_seed(seed: u64, a: usize, b: usize, c: usize) -> u64 {
+    splitmix64(splitmix64(splitmix64(seed ^ 0x5EED) ^ a as u64) ^ ((b as u64) << 16 | c as u64))
+}
+
+/// Trials per point whose exact bound is computed (it is averaged, and costs a pass over
+/// every sample's quantisation grid).
+pub const BOUND_TRIALS: usize = 64;
+
+/// The random-error Cramér-Rao bounds of this trial's readings (gyro, encoder, centripetal),
+/// from the instance's true parameters ([`crate::bound`]).
+fn exact_crlb(
+    profile: &StandProfile,
+    inst: &crate::stand::StandInstance,
+    rec: &crate::recording::Recording,
+    omega: f64,
+) -> [f64; 3] {
+    let g = inst.gyro.channel();
+    let gyro =
+        bound::location_bound(g.ideal(omega), g.quantum, g.sigma, rec.gyro.len(), g.scale_factor);
+    let c = inst.centripetal.channel();
+    let r = inst.centripetal.radius();
+    let cen = bound::location_bound(
+        c.ideal(omega * omega * r),
+        c.quantum,
+        c.sigma,
+        rec.centripetal.len(),
+        c.scale_factor * 2.0 * omega * r,
+    );
+    let e = &profile.encoder;
+    let k = e.counts_per_revolution() as f64 / std::f64::consts::TAU;
+    let noise = (e.noise_arcsec * crate::encoder::RAD_PER_ARCSEC).hypot(omega * e.jitter_s) * k;
+    let t = rec.encoder.times();
+    let start = inst.encoder.start_angle();
+    let mu: Vec<f64> = t.iter().map(|&ti| k * (start + omega * ti)).collect();
+    let enc = bound::line_bound(&mu, t, 1.0, noise, k);
+    [gyro, enc, cen]
+}
+
+/// One trial's errors (rad/s) and reported variances.
+#[derive(Clone, Copy, Debug, Default)]
+struct TrialOut {
+    window: WindowResult,
+    truth: f64,
+    bound: f64,
+    tan_ml: Option<f64>,
+    tan_mean: Option<f64>,
+}
+
+/// The calibration the study uses in `scenario`: the profile's values and budgets, and the
+/// encoder mixture identified from a simulated 12 s rotation at 0.6 rad/s (over a full turn).
+///
+/// # Errors
+/// The simulator's or the core's message.
+pub fn study_calibration(
+    profile: &StandProfile,
+    scenario: Scenario,
+    seed: u64,
+) -> Result<Calibration, String> {
+    let mixture = identify_encoder_mixture(profile, scenario, 0.6, 12.0, splitmix64(seed ^ 0xCA1))?;
+    Ok(Calibration::from_profile(profile, scenario, &mixture))
+}
+
+/// Runs the study; `progress` is called once per finished point.
+///
+/// # Errors
+/// A message when the profile is invalid or an estimator cannot be built.
+pub fn run_study(
+    profile: &StandProfile,
+    cfg: &StudyConfig,
+    progress: &(dyn Fn() + Sync),
+) -> Result<Study, String> {
+    let mut sensors = Vec::new();
+    let mut methods = Vec::new();
+    let mut calibrations = Vec::new();
+    for (si, &scenario) in cfg.scenarios.iter().enumerate() {
+        let cal = study_calibration(profile, scenario, cfg.seed)?;
+        let pipe = Pipeline::new(&cal).map_err(|e| format!("calibration: {e}"))?;
+        let sys = scenario == Scenario::WithSystematic;
+        let t = &cal.tangential;
+        let tangential = Tangential::new(t.half_width, t.scale_factor, t.bias, cal.radius)
+            .and_then(|x| x.with_noise(NoiseScale::Calibrated(t.sigma)))
+            .map_err(|e| format!("calibration: {e}"))?
+            .with_options(FitOptions::new().with_small_window(crate::pipeline::SMALL_WINDOW));
+        let name = scenario_name(scenario);
+        for (wi, &window) in cfg.windows_s.iter().enumerate() {
+            for (ri, &rate_deg) in cfg.rates_deg_s.iter().enumerate() {
+                let omega = rate_deg / DEG;
+                let seed = point_seed(cfg.seed, si, wi, ri);
+                let motion = Motion::Constant { rate: omega, duration: window };
+                let sim =
+                    Simulator::new(profile, &motion, scenario, seed).map_err(|e| e.to_string())?;
+                let runup = Motion::Ramp { from: 0.0, to: omega, duration: cfg.runup_s };
+                let sim_up = Simulator::new(profile, &runup, scenario, splitmix64(seed))
+                    .map_err(|e| e.to_string())?;
+                let outs: Vec<TrialOut> = (0..cfg.trials as u64)
+                    .into_par_iter()
+                    .map_init(
+                        || (sim.instance(0), sim.new_recording(), sim_up.new_recording()),
+                        |(inst, rec, rec_up), trial| {
+                            sim.trial_into(trial, 0.0, window, inst, rec);
+                            let w = pipe.run(rec, window);
+                            let bound = if (trial as usize) < BOUND_TRIALS {
+                                let crlb = exact_crlb(profile, inst, rec, omega);
+                                let s = if sys {
+                                    [
+                                        cal.gyro_systematic().variance_at(omega),
+                                        cal.encoder_systematic(omega, window).variance_at(omega),
+                                        cal.centripetal_systematic().variance_at(omega),
+                                    ]
+                                } else {
+                                    [0.0; 3]
+                                };
+                                1.0 / crlb
+                                    .iter()
+                                    .zip(&s)
+                                    .map(|(c, s)| 1.0 / (c + s))
+                                    .filter(|p| p.is_finite())
+                                    .sum::<f64>()
+                            } else {
+                                f64::NAN
+                            };
+                            sim_up.trial_into(trial, 0.0, cfg.runup_s, inst, rec_up);
+                            let (tan_ml, tan_mean) = runup_rate(&tangential, &cal, rec_up, window);
+                            TrialOut {
+                                window: w,
+                                truth: omega,
+                                bound,
+                                tan_ml: tan_ml.map(|r| r - omega),
+                                tan_mean: tan_mean.map(|r| r - omega),
+                            }
+                        },
+                    )
+                    .collect();
+                progress();
+                let row = |sensor, estimator, get: &dyn Fn(&TrialOut) -> Option<f64>| {
+                    let (rms, n) = rms(outs.iter().filter_map(get));
+                    SensorRow {
+                        scenario: name,
+                        window_s: window,
+                        rate_deg_s: rate_deg,
+                        sensor,
+                        estimator,
+                        rms_error_deg_s: rms * DEG,
+                        n,
+                    }
+                };
+                let err = |f: fn(&WindowResult) -> Option<RateVar>| {
+                    move |o: &TrialOut| f(&o.window).map(|r| r.rate - o.truth)
+                };
+                sensors.push(row("gyro", "ml", &err(|w| w.gyro_ml)));
+                sensors.push(row("gyro", "mean", &err(|w| w.gyro_mean)));
+                sensors.push(row("encoder", "ml", &err(|w| w.encoder_ml)));
+                sensors.push(row("encoder", "ls", &err(|w| w.encoder_ls)));
+                sensors.push(row("encoder", "two_point", &err(|w| w.encoder_2pt)));
+                sensors.push(row("centripetal", "ml", &err(|w| w.centripetal_ml)));
+                sensors.push(row("centripetal", "mean", &err(|w| w.centripetal_mean)));
+                sensors.push(row("tangential", "ml_runup", &|o| o.tan_ml));
+                sensors.push(row("tangential", "mean_runup", &|o| o.tan_mean));
+                let mrow = |method, get: fn(&WindowResult) -> Option<RateVar>| {
+                    let (rms, n) =
+                        rms(outs.iter().filter_map(|o| get(&o.window).map(|r| r.rate - o.truth)));
+                    let inside = outs
+                        .iter()
+                        .filter_map(|o| {
+                            get(&o.window)
+                                .map(|r| (r.rate - o.truth).abs() <= 1.959964 * r.variance.sqrt())
+                        })
+                        .filter(|&b| b)
+                        .count();
+                    let coverage = if n > 0 { inside as f64 / n as f64 } else { f64::NAN };
+                    MethodRow {
+                        scenario: name,
+                        window_s: window,
+                        rate_deg_s: rate_deg,
+                        method,
+                        rms_error_deg_s: rms * DEG,
+                        n,
+                        coverage95: coverage,
+                    }
+                };
+                methods.push(mrow("ml_fusion", |w| w.ml_fusion));
+                methods.push(mrow("ml_fusion_random", |w| w.ml_fusion_random));
+                methods.push(mrow("switching", |w| w.switching));
+                methods.push(mrow("mean", |w| w.mean));
+                methods.push(mrow("ivw_classical", |w| w.ivw_classical));
+                methods.push(mrow("kalman", |w| w.kalman));
+                let nb = outs.iter().filter(|o| o.bound.is_finite()).count();
+                let mb = outs.iter().filter(|o| o.bound.is_finite()).map(|o| o.bound).sum::<f64>()
+                    / nb.max(1) as f64;
+                methods.push(MethodRow {
+                    scenario: name,
+                    window_s: window,
+                    rate_deg_s: rate_deg,
+                    method: "crlb",
+                    rms_error_deg_s: mb.sqrt() * DEG,
+                    n: nb,
+                    coverage95: f64::NAN,
+                });
+            }
+        }
+        calibrations.push((scenario, cal));
+    }
+    Ok(Study { config: cfg.clone(), sensors, methods, calibrations })
+}
+
+/// RMS and count of an error sequence (summed in order).
+fn rms(errs: impl Iterator<Item = f64>) -> (f64, usize) {
+    let (mut s, mut n) = (0.0, 0usize);
+    for e in errs {
+        s += e * e;
+        n += 1;
+    }
+    (if n > 0 { (s / n as f64).sqrt() } else { f64::NAN }, n)
+}
+
+/// The tangential sensor's rate after a run-up from rest: angular accelerations over
+/// consecutive windows of `window` seconds, integrated from the known start (0) by a
+/// [`RateIntegrator`]; by ML and by sample means.
+fn runup_rate(
+    est: &Tangential<f64>,
+    cal: &Calibration,
+    rec: &crate::recording::Recording,
+    window: f64,
+) -> (Option<f64>, Option<f64>) {
+    let y = rec.tangential.values();
+    let t = &cal.tangential;
+    let per = ((window * rec_rate(rec)).round() as usize).max(1);
+    let Ok(mut ml) = RateIntegrator::new(0.0, 0.0) else { return (None, None) };
+    let mut mean_rate = 0.0;
+    let mut ok = true;
+    for chunk in y.chunks(per) {
+        let dur = chunk.len() as f64 / rec_rate(rec);
+        match est.estimate(chunk, None) {
+            Ok(a) => ok &= ml.advance(&a, dur).is_ok(),
+            Err(_) => ok = false,
+        }
+        let m = chunk.iter().sum::<f64>() / chunk.len() as f64;
+        mean_rate += (m - t.bias) / (t.scale_factor * cal.radius) * dur;
+    }
+    (ok.then(|| ml.rate()), Some(mean_rate))
+}
+
+fn rec_rate(rec: &crate::recording::Recording) -> f64 {
+    let t = rec.tangential.times();
+    match (t.first(), t.last()) {
+        (Some(a), Some(b)) if t.len() > 1 && b > a => (t.len() - 1) as f64 / (b - a),
+        _ => 1.0,
+    }
+}

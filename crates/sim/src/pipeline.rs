@@ -1,0 +1,298 @@
+//! One window of stand data through every estimator and method (the data flow of DESIGN.md).
+//!
+//! Per window: each sensor's own ML estimate (gyro; encoder mixture line; centripetal at the
+//! pilot rate of the other two) and the classical ones (gyro sample mean; encoder least-squares
+//! slope and two-point difference; centripetal `sqrt((mean - b)/R)`), then the methods:
+//!
+//! - `ml_fusion`: inverse-variance fusion of the ML estimates with each sensor's systematic
+//!   budget (the centripetal one entering at the pilot rate of gyro + encoder);
+//! - `ml_fusion_random`: the same weighted by the random variances alone (no budgets), to show
+//!   what the budgets are worth;
+//! - `switching`: the paper's method 1, the gyro's sample mean below a threshold and the
+//!   encoder's two-point difference above it, the threshold where their classical error
+//!   budgets cross for this window length;
+//! - `mean`: the arithmetic mean of the three ML rates (the paper's method 2);
+//! - `ivw_classical`: inverse-variance fusion of the classical estimates, with the same budgets;
+//! - `kalman`: a constant-velocity Kalman filter over the window's encoder angles and gyro
+//!   rates (Joseph form), its rate at the window's end.
+//!
+//! The tangential accelerometer sees no constant rate; it enters only through rate increments
+//! (see `experiment::runup`).
+
+use std::f64::consts::TAU;
+
+use nalgebra::Matrix2;
+use ratefuse_core::baselines::{ls_slope, mean, sample_mean_rate, two_point_rate};
+use ratefuse_core::centripetal::Centripetal;
+use ratefuse_core::encoder::Encoder;
+use ratefuse_core::estimate::{FitOptions, NoiseScale};
+use ratefuse_core::fusion::{Candidate, Fused, Systematic, fuse};
+use ratefuse_core::gyro::Gyro;
+use ratefuse_core::{Error as CoreError, KalmanCv};
+
+use crate::calibration::Calibration;
+use crate::recording::Recording;
+
+/// Process noise of the Kalman baseline: white angular acceleration PSD, rad^2/s^3. A
+/// constant-rate table has none; this allows 1e-4 rad/s of drift over a second.
+pub const KALMAN_Q: f64 = 1e-8;
+
+/// Windows shorter than this take the calibrated (expected) Fisher information when it gives
+/// the larger variance (METHOD.md section 6: the observed one is unreliable at N = 10).
+pub const SMALL_WINDOW: usize = 32;
+
+/// A rate with its variance.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RateVar {
+    /// Rate, rad/s.
+    pub rate: f64,
+    /// Variance, (rad/s)^2.
+    pub variance: f64,
+}
+
+/// Everything one window gives.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct WindowResult {
+    /// Gyro ML.
+    pub gyro_ml: Option<RateVar>,
+    /// Gyro sample mean.
+    pub gyro_mean: Option<RateVar>,
+    /// Encoder ML line.
+    pub encoder_ml: Option<RateVar>,
+    /// Encoder least-squares slope.
+    pub encoder_ls: Option<RateVar>,
+    /// Encoder two-point difference.
+    pub encoder_2pt: Option<RateVar>,
+    /// Centripetal ML (at the pilot rate).
+    pub centripetal_ml: Option<RateVar>,
+    /// Centripetal from the sample mean.
+    pub centripetal_mean: Option<RateVar>,
+    /// ML fusion with systematic budgets.
+    pub ml_fusion: Option<RateVar>,
+    /// Its weights (gyro, encoder, centripetal).
+    pub ml_weights: [f64; 3],
+    /// ML fusion weighted by random variances alone.
+    pub ml_fusion_random: Option<RateVar>,
+    /// Speed-range switching.
+    pub switching: Option<RateVar>,
+    /// Arithmetic mean of the ML rates.
+    pub mean: Option<RateVar>,
+    /// Inverse-variance fusion of classical estimates.
+    pub ivw_classical: Option<RateVar>,
+    /// Constant-velocity Kalman filter.
+    pub kalman: Option<RateVar>,
+}
+
+fn rv(rate: f64, variance: f64) -> Option<RateVar> {
+    (rate.is_finite() && variance.is_finite() && variance > 0.0)
+        .then_some(RateVar { rate, variance })
+}
+
+fn fused(f: Result<Fused<f64, 3>, CoreError>) -> Option<(RateVar, [f64; 3])> {
+    f.ok().and_then(|f| rv(f.rate, f.variance).map(|r| (r, f.weights)))
+}
+
+/// The estimators of a calibrated stand, built once and run on many windows.
+#[derive(Clone, Debug)]
+pub struct Pipeline {
+    cal: Calibration,
+    gyro: Gyro<f64>,
+    encoder: Encoder<f64, 5>,
+    centripetal: Centripetal<f64>,
+    encoder_angle_var: f64,
+    gyro_var: f64,
+}
+
+impl Pipeline {
+    /// Builds the estimators from a calibration.
+    ///
+    /// # Errors
+    /// The core's error for invalid calibrated parameters.
+    pub fn new(cal: &Calibration) -> Result<Self, CoreError> {
+        let opts = FitOptions::new().with_small_window(SMALL_WINDOW);
+        let g = &cal.gyro;
+        let gyro = Gyro::new(g.half_width, g.scale_factor, g.bias)?
+            .with_noise(NoiseScale::Calibrated(g.sigma))?
+            .with_options(opts);
+        let mixture = cal.encoder_mixture()?;
+        let encoder = Encoder::new(mixture, cal.counts_per_rad())?
+            .with_noise(NoiseScale::Calibrated(1.0))?
+            .with_options(opts);
+        let c = &cal.centripetal;
+        let centripetal = Centripetal::new(c.half_width, c.scale_factor, c.bias, cal.radius)?
+            .with_noise(NoiseScale::Calibrated(c.sigma))?
+            .with_options(opts);
+        let k = cal.counts_per_rad();
+        let encoder_angle_var = mixture.variance() / (k * k);
+        let gyro_var = (g.sigma * g.sigma + g.half_width * g.half_width / 3.0)
+            / (g.scale_factor * g.scale_factor);
+        Ok(Self { cal: cal.clone(), gyro, encoder, centripetal, encoder_angle_var, gyro_var })
+    }
+
+    /// The calibration.
+    pub fn calibration(&self) -> &Calibration {
+        &self.cal
+    }
+
+    /// The Cramér-Rao bound (random errors) of each sensor's rate for this window at `rate`:
+    /// (gyro, encoder, centripetal), rad^2/s^2.
+    pub fn crlb(&self, rec: &Recording, rate: f64) -> [f64; 3] {
+        let g = self.gyro.crlb(self.cal.gyro.sigma, rec.gyro.len());
+        let e = self.encoder.crlb(1.0, rec.encoder.times());
+        let c = &self.cal.centripetal;
+        let loc = self.centripetal.location().expected_variance(c.sigma, rec.centripetal.len());
+        let d = 2.0 * rate * self.cal.radius * c.scale_factor;
+        [g, e, loc / (d * d)]
+    }
+
+    /// The switching threshold for windows of `window_s`: the rate above which the encoder's
+    /// two-point difference has the smaller classical error budget than the gyro's mean.
+    pub fn switch_threshold(&self, window_s: f64, gyro_n: usize) -> f64 {
+        let enc = 2.0 * self.encoder_angle_var / (window_s * window_s);
+        let sys = self.cal.gyro_systematic();
+        let rand = self.gyro_var / gyro_n.max(1) as f64;
+        // gyro: rand + bias^2 + (scale omega)^2 = enc  =>  omega
+        let rest = enc - rand - sys.bias * sys.bias;
+        if rest <= 0.0 {
+            0.0
+        } else if sys.scale > 0.0 {
+            rest.sqrt() / sys.scale
+        } else {
+            f64::INFINITY
+        }
+    }
+
+    /// Runs every estimator and method on one window (`window_s` long).
+    pub fn run(&self, rec: &Recording, window_s: f64) -> WindowResult {
+        let mut out = WindowResult::default();
+        let cal = &self.cal;
+        let gyro_sys = cal.gyro_systematic();
+        let cen_sys = cal.centripetal_systematic();
+
+        // gyro
+        let gy = rec.gyro.values();
+        let gyro_ml = self.gyro.estimate(gy, None).ok();
+        out.gyro_ml = gyro_ml.and_then(|e| rv(e.value, e.variance));
+        // floored at the quantisation variance d^2/3 per sample: a window of one repeated
+        // output value has zero sample variance but not zero error
+        let m2 = cal.gyro.scale_factor * cal.gyro.scale_factor;
+        let floor = cal.gyro.half_width * cal.gyro.half_width / 3.0 / (gy.len().max(1) as f64 * m2);
+        out.gyro_mean = sample_mean_rate(gy, cal.gyro.scale_factor, cal.gyro.bias)
+            .ok()
+            .and_then(|(r, v)| rv(r, v.max(floor)));
+
+        // encoder
+        let (et, ec) = (rec.encoder.times(), rec.encoder.values());
+        let enc_ml = self.encoder.estimate(et, ec, None).ok();
+        out.encoder_ml = enc_ml.and_then(|e| rv(e.rate.value, e.rate.variance));
+        let k = cal.counts_per_rad();
+        if let (Some(&c0), Some(&t0)) = (ec.first(), et.first()) {
+            let th: Vec<f64> = ec.iter().map(|&c| (c - c0) as f64 / k).collect();
+            let tr: Vec<f64> = et.iter().map(|&t| t - t0).collect();
+            out.encoder_ls = ls_slope(&tr, &th).ok().and_then(|(w, v, _, _)| rv(w, v));
+            if let (Some(&tl), Some(&thl)) = (tr.last(), th.last()) {
+                out.encoder_2pt = two_point_rate(0.0, 0.0, tl, thl, self.encoder_angle_var)
+                    .ok()
+                    .and_then(|(r, v)| rv(r, v));
+            }
+        }
+        let enc_sys =
+            |r: Option<RateVar>| cal.encoder_systematic(r.map_or(0.0, |r| r.rate), window_s);
+
+        // pilot from gyro + encoder, then the centripetal sensor at the pilot
+        let cand = |r: Option<RateVar>, s: Systematic<f64>| {
+            r.and_then(|r| Candidate::new(r.rate, r.variance, s).ok())
+        };
+        let c_gyro = cand(out.gyro_ml, gyro_sys);
+        let c_enc = cand(out.encoder_ml, enc_sys(out.encoder_ml));
+        let pilot = fused(fuse(&[c_gyro, c_enc, None])).map(|(r, _)| r.rate);
+        let cy = rec.centripetal.values();
+        let cen = self.centripetal.estimate(cy, pilot, None).ok();
+        out.centripetal_ml = cen.and_then(|e| rv(e.rate.value, e.rate.variance));
+        let c = &cal.centripetal;
+        if let (Ok((mean_a, var_a)), Some(p)) =
+            (sample_mean_rate(cy, c.scale_factor, c.bias), pilot)
+        {
+            let w = p.signum() * (mean_a.max(0.0) / cal.radius).sqrt();
+            let d = 2.0 * p * cal.radius;
+            let floor = c.half_width * c.half_width
+                / 3.0
+                / (cy.len().max(1) as f64 * c.scale_factor * c.scale_factor);
+            out.centripetal_mean = rv(w, var_a.max(floor) / (d * d));
+        }
+        // informative: the estimator's own test (its acceleration at the pilot rate above three
+        // standard errors) and a total error, random and systematic, below a third of the rate
+        let informative = cen.is_some_and(|e| {
+            let p = pilot.unwrap_or(e.rate.value).abs();
+            !e.rate.flags.uninformative && e.rate.variance + cen_sys.variance_at(p) < p * p / 9.0
+        });
+        let c_cen = if informative { cand(out.centripetal_ml, cen_sys) } else { None };
+
+        if let Some((r, w)) = fused(fuse(&[c_gyro, c_enc, c_cen])) {
+            out.ml_fusion = Some(r);
+            out.ml_weights = w;
+        }
+        let none = Systematic::none();
+        let c_cen_r = if informative { cand(out.centripetal_ml, none) } else { None };
+        out.ml_fusion_random =
+            fused(fuse(&[cand(out.gyro_ml, none), cand(out.encoder_ml, none), c_cen_r]))
+                .map(|(r, _)| r);
+        out.mean = mean(&[c_gyro, c_enc, c_cen])
+            .filter(|(r, _)| r.is_finite())
+            .map(|(rate, variance)| RateVar { rate, variance });
+
+        // classical
+        let cc_cen = if informative { cand(out.centripetal_mean, cen_sys) } else { None };
+        out.ivw_classical = fused(fuse(&[
+            cand(out.gyro_mean, gyro_sys),
+            cand(out.encoder_ls, enc_sys(out.encoder_ls)),
+            cc_cen,
+        ]))
+        .map(|(r, _)| r);
+        if let Some(g) = out.gyro_mean {
+            let threshold = self.switch_threshold(window_s, gy.len());
+            out.switching =
+                if g.rate.abs() < threshold { Some(g) } else { out.encoder_2pt.or(Some(g)) };
+        }
+        out.kalman = self.kalman(rec);
+        out
+    }
+
+    /// The Kalman baseline over the window: encoder angles (relative to the first count) and
+    /// gyro rates merged in time order; its rate and rate variance at the end.
+    fn kalman(&self, rec: &Recording) -> Option<RateVar> {
+        let (et, ec) = (rec.encoder.times(), rec.encoder.values());
+        let (gt, gy) = (rec.gyro.times(), rec.gyro.values());
+        let (&c0, &t_e0) = (ec.first()?, et.first()?);
+        let (&g0, &t_g0) = (gy.first()?, gt.first()?);
+        let g = &self.cal.gyro;
+        let k = self.cal.counts_per_rad();
+        let t0 = t_e0.min(t_g0);
+        let p0 = Matrix2::new(self.encoder_angle_var * 4.0, 0.0, 0.0, self.gyro_var * 4.0);
+        let omega0 = (g0 - g.bias) / g.scale_factor;
+        let mut kf = KalmanCv::new(0.0, omega0, p0, KALMAN_Q).ok()?;
+        let (mut i, mut j, mut t) = (0, 0, t0);
+        let r_angle = self.encoder_angle_var;
+        let r_rate = self.gyro_var;
+        while i < et.len() || j < gt.len() {
+            let take_enc = j >= gt.len() || (i < et.len() && et[i] <= gt[j]);
+            if take_enc {
+                kf.predict(et[i] - t).ok()?;
+                t = et[i];
+                kf.update_angle((ec[i] - c0) as f64 / k, r_angle).ok()?;
+                i += 1;
+            } else {
+                kf.predict(gt[j] - t).ok()?;
+                t = gt[j];
+                kf.update_rate((gy[j] - g.bias) / g.scale_factor, r_rate).ok()?;
+                j += 1;
+            }
+        }
+        rv(kf.rate(), kf.rate_variance())
+    }
+
+    /// Counts per radian of the encoder.
+    pub fn counts_per_rad(&self) -> f64 {
+        self.cal.encoder.counts_per_revolution as f64 / TAU
+    }
+}

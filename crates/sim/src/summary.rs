@@ -1,0 +1,274 @@
+//! `summary.md`: the paper's claims set beside the study's numbers, and the physics checks.
+//!
+//! Gains are ratios of RMS errors, `baseline / ml_fusion` (above 1: fusion is better), averaged
+//! geometrically over the low rates (at most 0.01 deg/s) and over the high rates (at least 100
+//! deg/s). The paper claims 25-30 % over switching at low rates and more than 10x at high
+//! rates; a claim "holds" here when the gain against that baseline is at least 1.25 (low) or
+//! above 10 (high). Monte Carlo error: the RMS of `n` trials has a relative standard error of
+//! about `1 / sqrt(2 n)`; the checks allow three of them.
+
+use std::fmt::Write as _;
+
+use crate::experiment::{DEG, MethodRow, SensorRow, Study, scenario_name};
+
+/// Rates at or below this are "low", deg/s.
+pub const LOW: f64 = 0.0101;
+/// Rates at or above this are "high", deg/s.
+pub const HIGH: f64 = 99.0;
+
+fn method<'a>(s: &'a Study, sc: &str, w: f64, r: f64, m: &str) -> Option<&'a MethodRow> {
+    s.methods
+        .iter()
+        .find(|x| x.scenario == sc && x.window_s == w && x.rate_deg_s == r && x.method == m)
+}
+
+fn sensor<'a>(s: &'a Study, sc: &str, w: f64, r: f64, k: &str, e: &str) -> Option<&'a SensorRow> {
+    s.sensors.iter().find(|x| {
+        x.scenario == sc
+            && x.window_s == w
+            && x.rate_deg_s == r
+            && x.sensor == k
+            && x.estimator == e
+    })
+}
+
+/// The best single sensor's ML RMS at a point (gyro, encoder, centripetal), with its name.
+pub fn best_single(s: &Study, sc: &str, w: f64, r: f64) -> Option<(f64, &'static str)> {
+    ["gyro", "encoder", "centripetal"]
+        .iter()
+        .filter_map(|&k| sensor(s, sc, w, r, k, "ml").map(|x| (x.rms_error_deg_s, k)))
+        .filter(|x| x.0.is_finite())
+        .min_by(|a, b| a.0.total_cmp(&b.0))
+}
+
+fn geo_mean(v: &[f64]) -> f64 {
+    let v: Vec<f64> = v.iter().copied().filter(|x| x.is_finite() && *x > 0.0).collect();
+    if v.is_empty() {
+        f64::NAN
+    } else {
+        (v.iter().map(|x| x.ln()).sum::<f64>() / v.len() as f64).exp()
+    }
+}
+
+/// Gain of fusion over `baseline` (a method name, or `best_single`) over the rates in `range`.
+pub fn gain(s: &Study, sc: &str, w: f64, baseline: &str, low: bool) -> f64 {
+    let rates: Vec<f64> = s
+        .config
+        .rates_deg_s
+        .iter()
+        .copied()
+        .filter(|&r| if low { r <= LOW } else { r >= HIGH })
+        .collect();
+    let ratios: Vec<f64> = rates
+        .iter()
+        .filter_map(|&r| {
+            let f = method(s, sc, w, r, "ml_fusion")?.rms_error_deg_s;
+            let b = if baseline == "best_single" {
+                best_single(s, sc, w, r)?.0
+            } else {
+                method(s, sc, w, r, baseline)?.rms_error_deg_s
+            };
+            Some(b / f)
+        })
+        .collect();
+    geo_mean(&ratios)
+}
+
+/// The physics checks: a list of violations (empty when all hold).
+pub fn violations(s: &Study) -> Vec<String> {
+    let mut out = Vec::new();
+    let tol = |n: usize| 3.0 / (2.0 * n.max(1) as f64).sqrt();
+    for m in &s.methods {
+        let (sc, w, r) = (m.scenario, m.window_s, m.rate_deg_s);
+        if m.method != "crlb"
+            && sc == "random_only"
+            && let Some(b) = method(s, sc, w, r, "crlb")
+            && m.rms_error_deg_s < b.rms_error_deg_s * (1.0 - tol(m.n))
+        {
+            out.push(format!(
+                "{sc} T={w} s {r:.3e} deg/s: {} RMS {:.3e} is below the CRLB {:.3e}",
+                m.method, m.rms_error_deg_s, b.rms_error_deg_s
+            ));
+        }
+        if m.method == "ml_fusion" {
+            if let Some(mean) = method(s, sc, w, r, "mean")
+                && m.rms_error_deg_s > mean.rms_error_deg_s * (1.0 + tol(m.n))
+            {
+                out.push(format!(
+                    "{sc} T={w} s {r:.3e} deg/s: ml_fusion {:.3e} is worse than the mean {:.3e}",
+                    m.rms_error_deg_s, mean.rms_error_deg_s
+                ));
+            }
+            if let Some((best, _)) = best_single(s, sc, w, r) {
+                let k = ["gyro", "encoder", "centripetal"]
+                    .iter()
+                    .filter(|&&k| {
+                        sensor(s, sc, w, r, k, "ml")
+                            .is_some_and(|x| x.rms_error_deg_s < 10.0 * best)
+                    })
+                    .count()
+                    .max(1);
+                let g = best / m.rms_error_deg_s;
+                if g > (k as f64).sqrt() * (1.0 + tol(m.n)) {
+                    out.push(format!(
+                        "{sc} T={w} s {r:.3e} deg/s: fusion gains {g:.2}x over the best sensor, more than sqrt({k})"
+                    ));
+                }
+            }
+        }
+    }
+    out
+}
+
+/// The Markdown summary.
+pub fn summary_md(s: &Study, command: &str, elapsed_s: f64) -> String {
+    let mut o = String::new();
+    let c = &s.config;
+    let _ = writeln!(o, "# ratefuse reproduce: summary\n");
+    let _ = writeln!(
+        o,
+        "Made by `{command}` in {elapsed_s:.1} s: {} windows per point, seed {}, {} rates from {:.0e} to {:.0e} deg/s, windows {:?} s.\n",
+        c.trials,
+        c.seed,
+        c.rates_deg_s.len(),
+        c.rates_deg_s.first().unwrap_or(&0.0),
+        c.rates_deg_s.last().unwrap_or(&0.0),
+        c.windows_s
+    );
+    let _ = writeln!(o, "## The paper's claims against this study\n");
+    let _ = writeln!(
+        o,
+        "Gain = RMS error of the baseline / RMS error of ML fusion (geometric mean over the low rates, <= 0.01 deg/s, or the high rates, >= 100 deg/s). The paper (Ermakov et al., 2019) claims 25-30 % over switching at low rates and more than 10x at high rates.\n"
+    );
+    let _ = writeln!(
+        o,
+        "| scenario | T, s | rates | vs switching | vs mean | vs ivw_classical | vs kalman | vs best single ML sensor |"
+    );
+    let _ = writeln!(o, "|---|---|---|---|---|---|---|---|");
+    for &sc in &c.scenarios {
+        let name = scenario_name(sc);
+        for &w in &c.windows_s {
+            for low in [true, false] {
+                let g: Vec<String> =
+                    ["switching", "mean", "ivw_classical", "kalman", "best_single"]
+                        .iter()
+                        .map(|b| format!("{:.2}", gain(s, name, w, b, low)))
+                        .collect();
+                let _ = writeln!(
+                    o,
+                    "| {name} | {w} | {} | {} |",
+                    if low { "low" } else { "high" },
+                    g.join(" | ")
+                );
+            }
+        }
+    }
+    let _ = writeln!(o, "\n### Verdicts\n");
+    for &sc in &c.scenarios {
+        let name = scenario_name(sc);
+        for &w in &c.windows_s {
+            let lo = gain(s, name, w, "switching", true);
+            let hi = gain(s, name, w, "switching", false);
+            let lo_best = gain(s, name, w, "best_single", true);
+            let hi_best = gain(s, name, w, "best_single", false);
+            let _ = writeln!(
+                o,
+                "- {name}, T = {w} s: low rates {:.2}x over switching ({}: the paper's 25-30 % {}), {:.2}x over the best single ML sensor; high rates {:.2}x over switching (the paper's >10x {}), {:.2}x over the best single ML sensor.",
+                lo,
+                if lo >= 1.0 {
+                    format!("{:.0} % lower error", 100.0 * (1.0 - 1.0 / lo))
+                } else {
+                    format!("{:.0} % higher error", 100.0 * (1.0 / lo - 1.0))
+                },
+                if lo >= 1.25 { "is met" } else { "is not met" },
+                lo_best,
+                hi,
+                if hi > 10.0 { "is met" } else { "is not met" },
+                hi_best,
+            );
+        }
+    }
+    let _ = writeln!(
+        o,
+        "\nWhy: inverse-variance fusion of K independent estimates can beat the best single one by at most sqrt(K) (1.41 for two comparable sensors, 1.73 for three). Large gains over switching come from what the switch uses (the gyro's sample mean, or the encoder's two-point difference, whose error falls like 1/T where a straight-line fit's falls like T^-3/2) and from adding sensors, not from the weighting. The gains over the best single ML sensor are the honest measure of the fusion itself.\n"
+    );
+    let _ = writeln!(o, "## Fusion with and without systematic budgets\n");
+    let _ = writeln!(
+        o,
+        "Worst ratio over the sweep of the fused RMS error to the best single ML sensor's (1.00 = as good as the best sensor), with the budgets in the weights (`ml_fusion`) and with random variances alone (`ml_fusion_random`).\n"
+    );
+    let _ = writeln!(
+        o,
+        "| scenario | T, s | ml_fusion / best, worst | at deg/s | ml_fusion_random / best, worst | at deg/s |"
+    );
+    let _ = writeln!(o, "|---|---|---|---|---|---|");
+    for &sc in &c.scenarios {
+        let name = scenario_name(sc);
+        for &w in &c.windows_s {
+            let worst = |m: &str| {
+                c.rates_deg_s
+                    .iter()
+                    .filter_map(|&r| {
+                        let f = method(s, name, w, r, m)?.rms_error_deg_s;
+                        Some((f / best_single(s, name, w, r)?.0, r))
+                    })
+                    .max_by(|a, b| a.0.total_cmp(&b.0))
+                    .unwrap_or((f64::NAN, f64::NAN))
+            };
+            let (a, ra) = worst("ml_fusion");
+            let (b, rb) = worst("ml_fusion_random");
+            let _ = writeln!(o, "| {name} | {w} | {a:.3} | {ra:.0e} | {b:.3} | {rb:.0e} |");
+        }
+    }
+    let _ = writeln!(o, "\n## Coverage of the fused 95 % interval\n");
+    let _ = writeln!(o, "| scenario | T, s | mean coverage over rates | lowest | at deg/s |");
+    let _ = writeln!(o, "|---|---|---|---|---|");
+    for &sc in &c.scenarios {
+        let name = scenario_name(sc);
+        for &w in &c.windows_s {
+            let cov: Vec<(f64, f64)> = s
+                .methods
+                .iter()
+                .filter(|m| m.scenario == name && m.window_s == w && m.method == "ml_fusion")
+                .map(|m| (m.coverage95, m.rate_deg_s))
+                .collect();
+            let mean = cov.iter().map(|x| x.0).sum::<f64>() / cov.len().max(1) as f64;
+            let low = cov
+                .iter()
+                .copied()
+                .min_by(|a, b| a.0.total_cmp(&b.0))
+                .unwrap_or((f64::NAN, f64::NAN));
+            let _ = writeln!(o, "| {name} | {w} | {mean:.3} | {:.3} | {:.0e} |", low.0, low.1);
+        }
+    }
+    let v = violations(s);
+    let _ = writeln!(o, "\n## Physics checks\n");
+    let _ = writeln!(
+        o,
+        "No method below the Cramér-Rao bound (random-only scenario), ML fusion never worse than the arithmetic mean, and fusion's gain over the best single ML sensor within sqrt(number of informative sensors), each within three Monte Carlo standard errors.\n"
+    );
+    if v.is_empty() {
+        let _ = writeln!(o, "All hold.");
+    } else {
+        let _ = writeln!(o, "{} violation(s):\n", v.len());
+        for x in &v {
+            let _ = writeln!(o, "- {x}");
+        }
+    }
+    let _ = writeln!(o, "\n## Notes\n");
+    let _ = writeln!(
+        o,
+        "- The tangential accelerometer sees no constant rate. Its rows (`ml_runup`, `mean_runup`) are the rate it gives after a {:.1} s run-up from rest to each rate, as the integral of its angular-acceleration estimates over consecutive windows of length T; it is not part of the windowed fusion.",
+        c.runup_s
+    );
+    let _ = writeln!(
+        o,
+        "- `crlb` is the bound of the fused estimate: the Cramér-Rao bound proper in the random-only scenario, and with each sensor's systematic variance added in the systematic one (a bound under the budgets' Gaussian model)."
+    );
+    let _ = writeln!(
+        o,
+        "- The centripetal sensor enters the fusion only where it is informative (its acceleration at the pilot rate above three standard errors); its variance is taken at the pilot rate from gyro and encoder."
+    );
+    let _ = writeln!(o, "- Unit: {DEG:.4} deg per rad.");
+    o
+}

@@ -1,0 +1,382 @@
+"""Type stubs of the extension module ``ratefuse._native`` (checked by mypy's stubtest)."""
+
+from typing import final, overload
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from typing_extensions import Self, TypeAlias, disjoint_base
+
+# pyo3 classes are final except RateEstimate, a disjoint base (PEP 800) that estimators extend
+
+__all__ = [
+    "MAX_COMPONENTS",
+    "MAX_SENSORS",
+    "AllanDeviation",
+    "AllanReadout",
+    "BatchEstimate",
+    "CentripetalEstimate",
+    "EncoderEstimate",
+    "FusedEstimate",
+    "GaussMixture",
+    "KalmanCV",
+    "MixtureFit",
+    "RateEstimate",
+    "ScaleFit",
+    "Systematic",
+    "UniformGauss",
+    "__version__",
+    "allan_deviation",
+    "allan_readout",
+    "fit_centripetal",
+    "fit_encoder",
+    "fit_encoder_batch",
+    "fit_gyro",
+    "fit_gyro_batch",
+    "fit_mixture",
+    "fit_scale_factor",
+    "fit_tangential",
+    "fuse",
+    "ls_slope",
+    "sample_mean_rate",
+    "scale_asymmetry",
+]
+
+__version__: str
+MAX_COMPONENTS: int
+MAX_SENSORS: int
+
+_Estimate: TypeAlias = RateEstimate | tuple[float, float] | None
+_Budget: TypeAlias = Systematic | tuple[float, float] | tuple[float, float, float] | None
+
+@final
+class UniformGauss:
+    """The uniform(+-half_width) + Gaussian(sigma) error law of a digital gyro or accelerometer."""
+
+    def __new__(cls, half_width: float) -> UniformGauss: ...
+    @property
+    def half_width(self) -> float: ...
+    @overload
+    def logpdf(self, e: float, sigma: float) -> float: ...  # type: ignore[overload-overlap, unused-ignore]
+    @overload
+    def logpdf(self, e: ArrayLike, sigma: ArrayLike) -> NDArray[np.float64]: ...
+    @overload
+    def fisher_information(self, sigma: float) -> float: ...  # type: ignore[overload-overlap, unused-ignore]
+    @overload
+    def fisher_information(self, sigma: ArrayLike) -> NDArray[np.float64]: ...
+
+@final
+class GaussMixture:
+    """A Gaussian mixture of 1 to MAX_COMPONENTS components (the encoder's error law)."""
+
+    def __new__(cls, weights: ArrayLike, means: ArrayLike, sigmas: ArrayLike) -> GaussMixture: ...
+    @staticmethod
+    def fit(
+        samples: ArrayLike,
+        max_components: int = 5,
+        weights: ArrayLike | None = None,
+        *,
+        max_iter: int = 500,
+        tol: float = 1e-10,
+    ) -> GaussMixture: ...
+    @property
+    def weights(self) -> NDArray[np.float64]: ...
+    @property
+    def means(self) -> NDArray[np.float64]: ...
+    @property
+    def sigmas(self) -> NDArray[np.float64]: ...
+    @property
+    def n_components(self) -> int: ...
+    @property
+    def mean(self) -> float: ...
+    @property
+    def variance(self) -> float: ...
+    def __len__(self) -> int: ...
+    @overload
+    def logpdf(self, e: float, scale: float = 1.0) -> float: ...  # type: ignore[overload-overlap, unused-ignore]
+    @overload
+    def logpdf(self, e: ArrayLike, scale: ArrayLike = 1.0) -> NDArray[np.float64]: ...
+    @overload
+    def fisher_information(self, scale: float = 1.0) -> float: ...  # type: ignore[overload-overlap, unused-ignore]
+    @overload
+    def fisher_information(self, scale: ArrayLike = 1.0) -> NDArray[np.float64]: ...
+
+@final
+class MixtureFit:
+    """A mixture fitted by EM, with its diagnostics."""
+
+    @property
+    def mixture(self) -> GaussMixture: ...
+    @property
+    def loglike(self) -> float: ...
+    @property
+    def bic(self) -> float: ...
+    @property
+    def iterations(self) -> int: ...
+    @property
+    def converged(self) -> bool: ...
+    @property
+    def n_components(self) -> int: ...
+
+def fit_mixture(
+    samples: ArrayLike,
+    max_components: int = 5,
+    weights: ArrayLike | None = None,
+    *,
+    components: int | None = None,
+    max_iter: int = 500,
+    tol: float = 1e-10,
+) -> MixtureFit: ...
+
+@disjoint_base
+class RateEstimate:
+    """A rate estimate with its standard error and the solver's diagnostics."""
+
+    def __new__(
+        cls,
+        rate: float,
+        std_err: float,
+        sigma: float | None = None,
+        loglike: float | None = None,
+        converged: bool = True,
+        iterations: int = 0,
+    ) -> Self: ...
+    @property
+    def rate(self) -> float: ...
+    @property
+    def std_err(self) -> float: ...
+    @property
+    def variance(self) -> float: ...
+    @property
+    def sigma(self) -> float: ...
+    @property
+    def loglike(self) -> float: ...
+    @property
+    def converged(self) -> bool: ...
+    @property
+    def iterations(self) -> int: ...
+    def conf_int(self, level: float = 0.95) -> tuple[float, float]: ...
+
+@final
+class Systematic:
+    """A sensor's systematic error budget in rate units."""
+
+    def __new__(
+        cls, bias: float = 0.0, scale: float = 0.0, inv_rate: float = 0.0
+    ) -> Systematic: ...
+    @property
+    def bias(self) -> float: ...
+    @property
+    def scale(self) -> float: ...
+    @property
+    def inv_rate(self) -> float: ...
+    def variance_at(self, rate: float) -> float: ...
+
+@final
+class FusedEstimate:
+    """The inverse-variance fusion of per-sensor estimates."""
+
+    @property
+    def rate(self) -> float: ...
+    @property
+    def variance(self) -> float: ...
+    @property
+    def std_err(self) -> float: ...
+    @property
+    def weights(self) -> NDArray[np.float64]: ...
+    @property
+    def used(self) -> int: ...
+    @property
+    def chi2(self) -> float: ...
+    def conf_int(self, level: float = 0.95) -> tuple[float, float]: ...
+
+def fuse(
+    estimates: list[_Estimate] | tuple[_Estimate, ...],
+    systematic: list[_Budget] | tuple[_Budget, ...] | None = None,
+) -> FusedEstimate: ...
+
+@final
+class KalmanCV:
+    """A constant-velocity Kalman filter on [angle, rate]."""
+
+    def __new__(cls, theta0: float, omega0: float, p0: ArrayLike, q: float) -> KalmanCV: ...
+    @property
+    def angle(self) -> float: ...
+    @property
+    def rate(self) -> float: ...
+    @property
+    def rate_variance(self) -> float: ...
+    @property
+    def state(self) -> NDArray[np.float64]: ...
+    @property
+    def covariance(self) -> NDArray[np.float64]: ...
+    def predict(self, dt: float) -> None: ...
+    def update_angle(self, theta: float, r: float) -> None: ...
+    def update_rate(self, omega: float, r: float) -> None: ...
+    def filter(
+        self, dt: ArrayLike, z: ArrayLike, r: ArrayLike, is_rate: ArrayLike
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]: ...
+
+@final
+class AllanReadout:
+    """Read-outs of an Allan-deviation curve."""
+
+    @property
+    def arw(self) -> float: ...
+    @property
+    def bias_instability(self) -> float: ...
+    @property
+    def tau_min(self) -> float: ...
+
+@final
+class AllanDeviation:
+    """Overlapping Allan deviations at tau = m * tau0."""
+
+    @property
+    def tau(self) -> NDArray[np.float64]: ...
+    @property
+    def adev(self) -> NDArray[np.float64]: ...
+    @property
+    def terms(self) -> NDArray[np.int64]: ...
+    def readout(self) -> AllanReadout: ...
+    def __len__(self) -> int: ...
+
+def allan_deviation(y: ArrayLike, tau0: float, m: ArrayLike | None = None) -> AllanDeviation: ...
+def allan_readout(tau: ArrayLike, adev: ArrayLike) -> AllanReadout: ...
+def sample_mean_rate(samples: ArrayLike, scale: float = 1.0, bias: float = 0.0) -> RateEstimate: ...
+def ls_slope(times: ArrayLike, angles: ArrayLike) -> RateEstimate: ...
+
+@final
+class ScaleFit:
+    """A weighted least-squares scale-factor fit y = bias + scale * g."""
+
+    @property
+    def scale(self) -> float: ...
+    @property
+    def scale_se(self) -> float: ...
+    @property
+    def bias(self) -> float: ...
+    @property
+    def bias_se(self) -> float: ...
+    @property
+    def cov_bias_scale(self) -> float: ...
+    @property
+    def chi2(self) -> float: ...
+    @property
+    def dof(self) -> int: ...
+    @property
+    def nonlinearity_ppm(self) -> float: ...
+
+def fit_scale_factor(
+    g: ArrayLike, y: ArrayLike, variance: ArrayLike, bias: float | None = None
+) -> ScaleFit: ...
+def scale_asymmetry(cw: ScaleFit, ccw: ScaleFit) -> tuple[float, float]: ...
+
+# The per-sensor ML estimators.
+
+@final
+class EncoderEstimate(RateEstimate):
+    """The encoder's estimate: the rate (``sigma`` is the mixture scale lambda) and the angle."""
+
+    @property
+    def offset(self) -> float: ...
+    @property
+    def offset_std_err(self) -> float: ...
+    @property
+    def scale(self) -> float: ...
+    @property
+    def time(self) -> float: ...
+    @property
+    def first_count(self) -> int: ...
+    @property
+    def ls_rate(self) -> float: ...
+
+@final
+class CentripetalEstimate(RateEstimate):
+    """The centripetal accelerometer's rate and the acceleration it came from."""
+
+    @property
+    def acceleration(self) -> float: ...
+    @property
+    def acceleration_std_err(self) -> float: ...
+    @property
+    def uninformative(self) -> bool: ...
+
+@final
+class BatchEstimate:
+    """Per-window results of a batched fit, one entry per row."""
+
+    @property
+    def rate(self) -> NDArray[np.float64]: ...
+    @property
+    def std_err(self) -> NDArray[np.float64]: ...
+    @property
+    def sigma(self) -> NDArray[np.float64]: ...
+    @property
+    def loglike(self) -> NDArray[np.float64]: ...
+    @property
+    def converged(self) -> NDArray[np.bool_]: ...
+    @property
+    def iterations(self) -> NDArray[np.int64]: ...
+    @property
+    def offset(self) -> NDArray[np.float64] | None: ...
+    def __len__(self) -> int: ...
+
+def fit_gyro(
+    samples: ArrayLike,
+    half_width: float,
+    scale: float = 1.0,
+    bias: float = 0.0,
+    *,
+    sigma: float | None = None,
+    fix_sigma: bool = False,
+) -> RateEstimate: ...
+def fit_gyro_batch(
+    samples: ArrayLike,
+    half_width: float,
+    scale: float = 1.0,
+    bias: float = 0.0,
+    *,
+    sigma: float | None = None,
+    fix_sigma: bool = False,
+    warm_start: bool = False,
+) -> BatchEstimate: ...
+def fit_encoder(
+    times: ArrayLike,
+    angles: ArrayLike,
+    mixture: GaussMixture,
+    counts_per_rad: float = 1.0,
+    *,
+    scale: float | None = 1.0,
+    fix_scale: bool = False,
+) -> EncoderEstimate: ...
+def fit_encoder_batch(
+    times: ArrayLike,
+    angles: ArrayLike,
+    mixture: GaussMixture,
+    counts_per_rad: float = 1.0,
+    *,
+    scale: float | None = 1.0,
+    fix_scale: bool = False,
+    warm_start: bool = False,
+) -> BatchEstimate: ...
+def fit_centripetal(
+    samples: ArrayLike,
+    half_width: float,
+    radius: float,
+    scale: float = 1.0,
+    bias: float = 0.0,
+    *,
+    pilot_rate: float | None = None,
+    sigma: float | None = None,
+    fix_sigma: bool = False,
+) -> CentripetalEstimate: ...
+def fit_tangential(
+    samples: ArrayLike,
+    half_width: float,
+    radius: float,
+    scale: float = 1.0,
+    bias: float = 0.0,
+    *,
+    sigma: float | None = None,
+    fix_sigma: bool = False,
+) -> RateEstimate: ...
