@@ -1,23 +1,240 @@
 //! `simulate`, `estimate` and `calibrate`.
 
-use std::path::PathBuf;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
 
 use clap::Subcommand;
+use ratefuse_sim::calibrate::{Rotation, calibrate};
+use ratefuse_sim::calibration::Calibration;
+use ratefuse_sim::experiment::{DEG, study_calibration};
+use ratefuse_sim::pipeline::{Pipeline, RateVar};
+use ratefuse_sim::{Motion, Recording, Scenario, simulate};
+
+use crate::load_profile;
 
 /// The subcommands other than `reproduce`.
 #[derive(Subcommand, Debug)]
 pub enum Other {
     /// Simulate a recording of the stand (CSV, see crates/sim/RECORDING.md).
     Simulate {
-        /// Output recording.
+        /// Output recording (CSV).
         #[arg(long)]
         out: PathBuf,
+        /// Stand profile (TOML); the built-in default if absent.
+        #[arg(long)]
+        stand: Option<PathBuf>,
+        /// Motion profile (TOML, e.g. `kind = "constant"`, `rate = 0.1`, `duration = 2.0`);
+        /// without it, a constant --rate for --duration.
+        #[arg(long)]
+        motion: Option<PathBuf>,
+        /// Constant rate, deg/s (without --motion).
+        #[arg(long, default_value_t = 10.0, allow_negative_numbers = true)]
+        rate: f64,
+        /// Duration, s (without --motion; the recording's length either way).
+        #[arg(long, default_value_t = 2.0)]
+        duration: f64,
+        /// `random_only` or `with_systematic`.
+        #[arg(long, default_value = "with_systematic")]
+        scenario: String,
+        /// Seed.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
     },
+    /// Run the windowed estimators and fusion over a recording; one CSV row per window.
+    Estimate {
+        /// The recording (CSV).
+        recording: PathBuf,
+        /// Output table (CSV).
+        #[arg(long)]
+        out: PathBuf,
+        /// Calibration (TOML, from `ratefuse calibrate`); without it, the stand profile's own
+        /// values with an encoder mixture identified on a simulated rotation.
+        #[arg(long)]
+        calibration: Option<PathBuf>,
+        /// Stand profile used when no calibration is given.
+        #[arg(long)]
+        stand: Option<PathBuf>,
+        /// Window length, s.
+        #[arg(long, default_value_t = 0.1)]
+        window: f64,
+    },
+    /// Calibrate from a static recording and rotations at known rates; writes a calibration
+    /// (TOML) and a report (Markdown).
+    Calibrate {
+        /// Recording at rest.
+        #[arg(long = "static")]
+        rest: PathBuf,
+        /// A rotation recording at a known constant rate: PATH=RATE_DEG_S (repeat; both
+        /// directions, at least 3).
+        #[arg(long = "rotation", value_name = "PATH=RATE_DEG_S")]
+        rotations: Vec<String>,
+        /// Output calibration (TOML).
+        #[arg(long)]
+        out: PathBuf,
+        /// Output report (Markdown); default: the calibration's path with `.md`.
+        #[arg(long)]
+        report: Option<PathBuf>,
+        /// Stand profile (the budgets, and output steps where the data show none).
+        #[arg(long)]
+        stand: Option<PathBuf>,
+    },
+}
+
+/// Writes `text` to `path` through a temporary file in the same directory.
+pub fn write_atomic(path: &Path, text: &str) -> Result<(), String> {
+    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let mut tmp = tempfile::NamedTempFile::new_in(dir)
+        .map_err(|e| format!("{}: cannot create a temporary file: {e}", path.display()))?;
+    std::io::Write::write_all(&mut tmp, text.as_bytes())
+        .map_err(|e| format!("{}: {e}", path.display()))?;
+    tmp.persist(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    Ok(())
 }
 
 /// Runs one of them.
 pub fn run(o: &Other) -> Result<(), String> {
     match o {
-        Other::Simulate { out } => Err(format!("simulate {}: not built yet", out.display())),
+        Other::Simulate { out, stand, motion, rate, duration, scenario, seed } => {
+            let profile = load_profile(stand.as_ref())?;
+            let scenario: Scenario = scenario.parse().map_err(|e| format!("--scenario: {e}"))?;
+            let motion = match motion {
+                Some(p) => {
+                    let text =
+                        std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()))?;
+                    Motion::from_toml_str(&text, &p.display().to_string())
+                        .map_err(|e| e.to_string())?
+                }
+                None => Motion::Constant { rate: rate / DEG, duration: *duration },
+            };
+            let rec = simulate(&profile, &motion, scenario, *duration, *seed)
+                .map_err(|e| e.to_string())?;
+            rec.write_csv(out).map_err(|e| e.to_string())?;
+            println!(
+                "wrote {} ({} encoder, {} gyro samples)",
+                out.display(),
+                rec.encoder.len(),
+                rec.gyro.len()
+            );
+            Ok(())
+        }
+        Other::Estimate { recording, out, calibration, stand, window } => {
+            if !(window.is_finite() && *window > 0.0) {
+                return Err(format!("--window must be a positive number of seconds, got {window}"));
+            }
+            let rec = Recording::read_csv(recording).map_err(|e| e.to_string())?;
+            let cal = match calibration {
+                Some(p) => Calibration::load(p).map_err(|e| e.to_string())?,
+                None => {
+                    study_calibration(&load_profile(stand.as_ref())?, Scenario::WithSystematic, 1)?
+                }
+            };
+            let pipe = Pipeline::new(&cal).map_err(|e| format!("calibration: {e}"))?;
+            let table = estimate_table(&rec, &pipe, *window);
+            write_atomic(out, &table)?;
+            println!(
+                "wrote {} ({} windows of {window} s)",
+                out.display(),
+                table.lines().count().saturating_sub(1)
+            );
+            Ok(())
+        }
+        Other::Calibrate { rest, rotations, out, report, stand } => {
+            let profile = load_profile(stand.as_ref())?;
+            let rest_rec = Recording::read_csv(rest).map_err(|e| e.to_string())?;
+            let mut rots = Vec::new();
+            for r in rotations {
+                let (path, rate) = r
+                    .rsplit_once('=')
+                    .ok_or_else(|| format!("--rotation {r}: expected PATH=RATE_DEG_S"))?;
+                let rate: f64 = rate
+                    .parse()
+                    .ok()
+                    .filter(|x: &f64| x.is_finite())
+                    .ok_or_else(|| format!("--rotation {r}: rate {rate:?} is not a number"))?;
+                let recording = Recording::read_csv(path).map_err(|e| e.to_string())?;
+                rots.push(Rotation { recording, rate: rate / DEG, name: path.to_owned() });
+            }
+            let result = calibrate(&profile, &rest_rec, &rots)?;
+            let text = result.calibration.to_toml_string()?;
+            let report_path = report.clone().unwrap_or_else(|| out.with_extension("md"));
+            write_atomic(out, &text)?;
+            write_atomic(&report_path, &result.markdown)?;
+            println!("wrote {} and {}", out.display(), report_path.display());
+            Ok(())
+        }
+    }
+}
+
+/// The per-window table of `estimate`.
+pub fn estimate_table(rec: &Recording, pipe: &Pipeline, window: f64) -> String {
+    let mut s = String::from(
+        "t_start_s,t_end_s,gyro_ml_deg_s,gyro_ml_se,encoder_ml_deg_s,encoder_ml_se,centripetal_ml_deg_s,centripetal_ml_se,ml_fusion_deg_s,ml_fusion_se,w_gyro,w_encoder,w_centripetal,switching_deg_s,mean_deg_s,ivw_classical_deg_s,kalman_deg_s\n",
+    );
+    let t_first = [rec.gyro.times(), rec.encoder.times(), rec.centripetal.times()]
+        .iter()
+        .filter_map(|t| t.first().copied())
+        .fold(f64::INFINITY, f64::min);
+    let t_last = [rec.gyro.times(), rec.encoder.times(), rec.centripetal.times()]
+        .iter()
+        .filter_map(|t| t.last().copied())
+        .fold(f64::NEG_INFINITY, f64::max);
+    if !t_first.is_finite() {
+        return s;
+    }
+    let cell = |r: Option<RateVar>| -> (String, String) {
+        r.map_or((String::new(), String::new()), |r| {
+            (format!("{:.9e}", r.rate * DEG), format!("{:.3e}", r.variance.sqrt() * DEG))
+        })
+    };
+    // the last sample of a full window sits one sample period before its end
+    let period = rec
+        .gyro
+        .times()
+        .windows(2)
+        .map(|w| w[1] - w[0])
+        .fold(f64::INFINITY, f64::min)
+        .min(window);
+    let slack = if period.is_finite() { period } else { 0.0 };
+    let mut w = rec.clone();
+    let mut t0 = t_first;
+    while t0 + window <= t_last + slack * 1.000001 {
+        let t1 = t0 + window;
+        slice_into(rec, &mut w, t0, t1);
+        let r = pipe.run(&w, window);
+        let (g, gse) = cell(r.gyro_ml);
+        let (e, ese) = cell(r.encoder_ml);
+        let (c, cse) = cell(r.centripetal_ml);
+        let (f, fse) = cell(r.ml_fusion);
+        let one = |r: Option<RateVar>| cell(r).0;
+        let _ = writeln!(
+            s,
+            "{t0:.6},{t1:.6},{g},{gse},{e},{ese},{c},{cse},{f},{fse},{:.4},{:.4},{:.4},{},{},{},{}",
+            r.ml_weights[0],
+            r.ml_weights[1],
+            r.ml_weights[2],
+            one(r.switching),
+            one(r.mean),
+            one(r.ivw_classical),
+            one(r.kalman)
+        );
+        t0 = t1;
+    }
+    s
+}
+
+/// Copies the samples of `[t0, t1)` of every sensor into `out`.
+fn slice_into(rec: &Recording, out: &mut Recording, t0: f64, t1: f64) {
+    out.clear_samples();
+    for (t, v) in rec.encoder.iter().filter(|(t, _)| *t >= t0 && *t < t1) {
+        out.encoder.push(t, v);
+    }
+    for (src, dst) in [
+        (&rec.gyro, &mut out.gyro),
+        (&rec.centripetal, &mut out.centripetal),
+        (&rec.tangential, &mut out.tangential),
+    ] {
+        for (t, v) in src.iter().filter(|(t, _)| *t >= t0 && *t < t1) {
+            dst.push(t, v);
+        }
     }
 }

@@ -1,7 +1,7 @@
 //! The `ratefuse` command line: thin over `ratefuse-sim` and `ratefuse-core`.
 
-use std::io::IsTerminal;
 use std::fmt::Write as _;
+use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
@@ -53,7 +53,7 @@ enum Command {
     Other(commands::Other),
 }
 
-fn load_profile(path: Option<&PathBuf>) -> Result<StandProfile, String> {
+pub(crate) fn load_profile(path: Option<&PathBuf>) -> Result<StandProfile, String> {
     match path {
         Some(p) => StandProfile::load(p).map_err(|e| e.to_string()),
         None => Ok(StandProfile::default()),

@@ -388,7 +388,7 @@ mod tests {
     #[test]
     fn identifies_a_mixture_from_a_rotation() {
         let p = StandProfile::default();
-        let m = identify_encoder_mixture(&p, Scenario::WithSystematic, 0.6, 12.0, 3).unwrap();
+        let m = identify_encoder_mixture(&p, Scenario::WithSystematic, 1.6, 4.0, 3).unwrap();
         // the residual spread is the encoder's systematic error, of order its harmonics
         let sd_counts = m.variance().sqrt();
         let q_arcsec = 1_296_000.0 / p.encoder.counts_per_revolution() as f64;

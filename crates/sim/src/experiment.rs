@@ -192,7 +192,7 @@ struct TrialOut {
 }
 
 /// The calibration the study uses in `scenario`: the profile's values and budgets, and the
-/// encoder mixture identified from a simulated 12 s rotation at 0.6 rad/s (over a full turn).
+/// encoder mixture identified from a simulated 4 s rotation at 1.6 rad/s (a full turn).
 ///
 /// # Errors
 /// The simulator's or the core's message.
@@ -201,7 +201,7 @@ pub fn study_calibration(
     scenario: Scenario,
     seed: u64,
 ) -> Result<Calibration, String> {
-    let mixture = identify_encoder_mixture(profile, scenario, 0.6, 12.0, splitmix64(seed ^ 0xCA1))?;
+    let mixture = identify_encoder_mixture(profile, scenario, 1.6, 4.0, splitmix64(seed ^ 0xCA1))?;
     Ok(Calibration::from_profile(profile, scenario, &mixture))
 }
 

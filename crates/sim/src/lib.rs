@@ -50,6 +50,7 @@
 
 pub mod accelerometer;
 pub mod bound;
+pub mod calibrate;
 pub mod calibration;
 pub mod config;
 pub mod digital;
