@@ -30,4 +30,7 @@ RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --locked
 step "cargo test (release: the Monte Carlo tests are sized for optimised code)"
 cargo test --workspace --release --locked
 
+step "the Python package: venv, pip install ., ruff, mypy, stubtest, pytest"
+scripts/python_env.sh
+
 printf '\nall checks passed in %ss\n' "$(( $(date +%s) - t0 ))"
