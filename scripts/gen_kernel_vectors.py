@@ -19,10 +19,11 @@ the rounding of its inputs. The uniform + Gaussian and mixture inputs are moreov
 representable in f32 (rounded to f32 before use), so the same rows test the f32 kernel; the
 special-function inputs are f32-representable wherever they lie inside the f32 range.
 
-Precision: each reference is evaluated at mp.dps = DPS and again with 30 more digits; if the two
-disagree beyond 1e-30 (relative, or in the normalised units stated per file) the precision is
-doubled until they agree (this is what makes the cancelling differences, such as
-Phi(b) - Phi(a) for b - a = 1e-300, exact). References are rounded to the nearest double.
+Precision: each reference is evaluated at mp.dps = DPS (50) and again with 30 more digits; if
+the two disagree beyond 1e-30 (relative, or in the normalised units of the tests) the precision
+is doubled until they agree. A difference that cancels completely would agree with itself at
+both precisions (Phi(b) - Phi(a) = 0 for b - a = 1e-300), so ln_gauss_mass starts
+-log10(b - a) digits higher. References are rounded to the nearest double.
 """
 import math
 import os
@@ -109,7 +110,7 @@ def erfcx_mp(x):
     total = mpf(1)
     k = 1
     eps = mpf(2) ** (-mp.prec - 10)
-    while abs(term) > eps:
+    while abs(term) > eps and k < x * x:  # the terms shrink until k ~ x^2
         term *= -(2 * k - 1) * y
         total += term
         k += 1

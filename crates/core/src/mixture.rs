@@ -341,6 +341,14 @@ mod tests {
     }
 
     #[test]
+    fn d_ll_does_not_overflow_before_its_value_does() {
+        // x = e / lambda = 2.3e19: x^2 alone overflows f32, x (x g'' + g') = -1.2e19 does not
+        let g = GaussMixture::<f32, 1>::gaussian(9.7e9).unwrap();
+        let d = g.derivs(3.7e27, 1.6e8);
+        assert!(d.d_ll.is_finite() && d.d_ll < 0.0, "{d:?}");
+    }
+
+    #[test]
     fn far_tail_is_finite() {
         let m = GaussMixture::<f64, 2>::new(&[0.3, 0.7], &[-1.0, 1.0], &[0.1, 0.5]).unwrap();
         let d = m.derivs(1e6, 1.0);

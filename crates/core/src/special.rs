@@ -271,6 +271,30 @@ mod tests {
     }
 
     #[test]
+    fn exact_square_exponentials_saturate_instead_of_nan() {
+        // exp(hi^2) overflowed while exp(lo part) underflowed: inf * 0 = NaN before the guard
+        for x in [-30.0_f64, -1e5, -1.2345e8, -9.9e8, -1e9, -1e12] {
+            assert_eq!(erfcx(x), f64::INFINITY, "x={x}");
+        }
+        for x in [-12.0_f32, -1e5, -1.2345e8] {
+            assert_eq!(erfcx(x), f32::INFINITY, "x={x}");
+        }
+        for x in [40.0_f64, 1e6, 1.2345e8, 1e300] {
+            assert_eq!(ln_ndtr(x), 0.0, "x={x}");
+            assert_eq!(ln_gauss_mass(-x, x), 0.0, "x={x}");
+        }
+        assert_eq!(ln_gauss_mass(-1e6_f32, 1e6), 0.0);
+    }
+
+    #[test]
+    fn ln_ndtr_upper_tail_keeps_relative_precision() {
+        // ln Phi(37) = -Q(37) = -5.725571222524577e-300 (mpmath); through erfc(37/sqrt2) the
+        // rounding of the argument alone cost ~1e-13 relative
+        let want = -5.725571222524577e-300_f64;
+        assert!(((ln_ndtr(37.0_f64) - want) / want).abs() < 4.0 * f64::EPSILON);
+    }
+
+    #[test]
     fn ln_ndtr_far_tail_is_finite_and_matches_asymptote() {
         // ln Phi(x) ~ -x^2/2 - ln(-x sqrt(2 pi)) - 1/x^2 for x -> -inf
         let x = -1.0e3_f64;
