@@ -187,13 +187,8 @@ pub fn estimate_table(rec: &Recording, pipe: &Pipeline, window: f64) -> String {
         })
     };
     // the last sample of a full window sits one sample period before its end
-    let period = rec
-        .gyro
-        .times()
-        .windows(2)
-        .map(|w| w[1] - w[0])
-        .fold(f64::INFINITY, f64::min)
-        .min(window);
+    let period =
+        rec.gyro.times().windows(2).map(|w| w[1] - w[0]).fold(f64::INFINITY, f64::min).min(window);
     let slack = if period.is_finite() { period } else { 0.0 };
     let mut w = rec.clone();
     let mut t0 = t_first;

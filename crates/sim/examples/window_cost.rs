@@ -27,12 +27,30 @@ fn main() {
     let pipe = Pipeline::new(&cal).unwrap();
     let opts = FitOptions::new().with_small_window(32);
     let g = &cal.gyro;
-    let gyro = Gyro::new(g.half_width, g.scale_factor, g.bias).unwrap().with_noise(NoiseScale::Calibrated(g.sigma)).unwrap().with_options(opts);
-    let enc = Encoder::new(cal.encoder_mixture().unwrap(), cal.counts_per_rad()).unwrap().with_noise(NoiseScale::Calibrated(1.0)).unwrap().with_options(opts);
+    let gyro = Gyro::new(g.half_width, g.scale_factor, g.bias)
+        .unwrap()
+        .with_noise(NoiseScale::Calibrated(g.sigma))
+        .unwrap()
+        .with_options(opts);
+    let enc = Encoder::new(cal.encoder_mixture().unwrap(), cal.counts_per_rad())
+        .unwrap()
+        .with_noise(NoiseScale::Calibrated(1.0))
+        .unwrap()
+        .with_options(opts);
     let c = &cal.centripetal;
-    let cen = Centripetal::new(c.half_width, c.scale_factor, c.bias, cal.radius).unwrap().with_noise(NoiseScale::Calibrated(c.sigma)).unwrap().with_options(opts);
+    let cen = Centripetal::new(c.half_width, c.scale_factor, c.bias, cal.radius)
+        .unwrap()
+        .with_noise(NoiseScale::Calibrated(c.sigma))
+        .unwrap()
+        .with_options(opts);
     for &w in &[1.0, 0.1, 0.01] {
-        let sim = Simulator::new(&p, &Motion::Constant { rate: 0.1, duration: w }, Scenario::WithSystematic, 7).unwrap();
+        let sim = Simulator::new(
+            &p,
+            &Motion::Constant { rate: 0.1, duration: w },
+            Scenario::WithSystematic,
+            7,
+        )
+        .unwrap();
         let mut inst = sim.instance(0);
         let mut rec = sim.new_recording();
         let n = (200.0 / w.sqrt()) as u64;
@@ -41,8 +59,15 @@ fn main() {
         let g_t = time(n, || gyro.estimate(rec.gyro.values(), None));
         let e_t = time(n, || enc.estimate(rec.encoder.times(), rec.encoder.values(), None));
         let c_t = time(n, || cen.estimate(rec.centripetal.values(), Some(0.1), None));
+        let k_t = time(n, || pipe.kalman_only(&rec));
+        println!("   kalman {k_t:.1} us");
         let it = gyro.estimate(rec.gyro.values(), None).unwrap().report.evaluations;
-        let ie = enc.estimate(rec.encoder.times(), rec.encoder.values(), None).unwrap().rate.report.evaluations;
+        let ie = enc
+            .estimate(rec.encoder.times(), rec.encoder.values(), None)
+            .unwrap()
+            .rate
+            .report
+            .evaluations;
         println!(
             "T={w}: simulate {sim_t:.1} us, pipeline {run_t:.1} us (gyro {g_t:.1} [{it} passes], encoder {e_t:.1} [{ie} passes], centripetal {c_t:.1})"
         );

@@ -76,7 +76,8 @@ mod tests {
         let n = 2000_u32;
         let nf = f64::from(n);
         let mean: f64 =
-            (0..n).map(|i| quantised_information((f64::from(i) + 0.5) / nf, q, s)).sum::<f64>() / nf;
+            (0..n).map(|i| quantised_information((f64::from(i) + 0.5) / nf, q, s)).sum::<f64>()
+                / nf;
         let j = ratefuse_core::fisher::uniform_gauss_location(0.5 * q / s) / (s * s);
         assert!((mean / j - 1.0).abs() < 2e-3, "{mean} {j}");
     }

@@ -258,6 +258,11 @@ impl Pipeline {
         out
     }
 
+    /// The Kalman baseline alone (for cost measurements).
+    pub fn kalman_only(&self, rec: &Recording) -> Option<RateVar> {
+        self.kalman(rec)
+    }
+
     /// The Kalman baseline over the window: encoder angles (relative to the first count) and
     /// gyro rates merged in time order; its rate and rate variance at the end.
     fn kalman(&self, rec: &Recording) -> Option<RateVar> {
