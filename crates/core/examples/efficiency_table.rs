@@ -89,7 +89,17 @@ impl Counts {
 }
 
 #[allow(clippy::too_many_arguments)]
-fn cell(label: String, n: usize, reps: usize, crlb: f64, free: &Acc, cal: &Acc, known: &Acc, classical: &[f64], c: &Counts) -> Cell {
+fn cell(
+    label: String,
+    n: usize,
+    reps: usize,
+    crlb: f64,
+    free: &Acc,
+    cal: &Acc,
+    known: &Acc,
+    classical: &[f64],
+    c: &Counts,
+) -> Cell {
     let r = reps as f64;
     Cell {
         label,
@@ -196,7 +206,8 @@ fn encoder_cell(n: usize, reps: usize, seed: u64) -> Cell {
     let mut crlb = 0.0;
     for _ in 0..reps {
         let count0 = (1i64 << 31) - 1_000_000;
-        let w = encoder(&mut r, &mix, n + hop, 7_000_000_000, STEP, 0, PERIOD, count0, OMEGA * K, 1.0);
+        let w =
+            encoder(&mut r, &mix, n + hop, 7_000_000_000, STEP, 0, PERIOD, count0, OMEGA * K, 1.0);
         let (t1, c1) = (&w.ticks[..n], &w.counts[..n]);
         if crlb == 0.0 {
             crlb = calibrated.crlb(1.0, &w.times[..n]);
@@ -214,6 +225,35 @@ fn encoder_cell(n: usize, reps: usize, seed: u64) -> Cell {
     cell("encoder, 3-component mixture".into(), n, reps, crlb, &f, &c, &k, &ls, &counts)
 }
 
+/// What the table shows (the numbers it refers to are in the table above it).
+const READING: &str = "## Reading the table
+
+- **N = 1000.** The ML is within 10 % of the bound for the gyro at h = 0.01, 1 and 10 (all three \
+modes) and for the encoder's slope with the 3-component mixture, where the least-squares slope is \
+2.5 times the bound. At **h = 100** it is not: this example with `-- --reps 8000` gives 1.135 \
+with `sigma` estimated, 1.105 with `sigma` calibrated and 1.050 with `sigma` known. Two causes. In about 5 % of \
+windows the range is below `2d`: the joint likelihood then increases monotonically as \
+`sigma -> 0`, the joint ML does not exist, and the midrange fallback is 2.1 times the bound on \
+those windows (the one-parameter ML with the true `sigma`, 1.7). And with `d/sigma = 100` only \
+about 20 samples per window lie within the blurred edges that carry the information, so even the \
+known-`sigma` ML is a few per cent above its asymptote. The bound at h = 100 is met only in the \
+known-`sigma` mode (and, at 5 % above it, with a calibrated `sigma`); `tests/efficiency.rs` \
+asserts exactly that.
+- **Small windows.** At N = 10 and h >= 10 almost every window collapses (range below 2d) and \
+the estimate is the midrange: 13 times the regular bound at h = 100, which no estimator can \
+approach because the bound assumes samples in the edges. The observed information understates \
+the variance there (var. calib. 0.8 with `sigma` free); the calibrated mode's expected information \
+brings it to about 1. The encoder at N = 10 (three parameters from ten samples of a multi-modal \
+law) is no better than least squares, its observed information understates the variance 4 times \
+and even the expected information 2.5 times (the ML is not efficient there), so small encoder \
+windows should be weighted by the least-squares variance or fitted with `lambda` fixed.
+- **Iterations.** From the standard start the mean is at most 3.6 for the gyro and 4.7 for the \
+encoder (N = 10); near-Gaussian windows need none (the pilot's moments are the ML). From a warm \
+start (5 % hop) the gyro needs 1.8-1.9 and the encoder 2.0 at N = 1000, but 2.2 at N = 100 and \
+3.9 at N = 10: its likelihood is far from quadratic and a slope moves by 0.3 standard errors \
+even for a one-sample hop. The second table shows the dependence on the hop.
+";
+
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let mut reps = 2000;
@@ -226,7 +266,7 @@ fn main() {
                 i += 1;
             }
             "--out" => {
-                out = args.get(i + 1).expect("--out PATH").clone();
+                out.clone_from(args.get(i + 1).expect("--out PATH"));
                 i += 1;
             }
             other => panic!("unknown argument {other}"),
@@ -240,14 +280,20 @@ fn main() {
         for &n in &[10, 100, 1000] {
             seed += 1;
             let c = gyro_cell(n, h, reps, seed);
-            eprintln!("{} N={} ML/CRLB={:.3} iters={:.2}/{:.2}", c.label, c.n, c.free, c.iterations, c.warm_iterations);
+            eprintln!(
+                "{} N={} ML/CRLB={:.3} iters={:.2}/{:.2}",
+                c.label, c.n, c.free, c.iterations, c.warm_iterations
+            );
             cells.push(c);
         }
     }
     for &n in &[10, 100, 1000] {
         seed += 1;
         let c = encoder_cell(n, reps, seed);
-        eprintln!("{} N={} ML/CRLB={:.3} iters={:.2}/{:.2}", c.label, c.n, c.free, c.iterations, c.warm_iterations);
+        eprintln!(
+            "{} N={} ML/CRLB={:.3} iters={:.2}/{:.2}",
+            c.label, c.n, c.free, c.iterations, c.warm_iterations
+        );
         cells.push(c);
     }
     let hop_rows: [(&str, usize, f64); 6] = [
@@ -361,6 +407,8 @@ fn main() {
         "Mean over all rows: {all_it:.2} iterations from the standard start, {all_wit:.2} from a warm start."
     )
     .unwrap();
+    writeln!(md).unwrap();
+    md.push_str(READING);
     print!("{md}");
     if let Some(dir) = std::path::Path::new(&out).parent() {
         std::fs::create_dir_all(dir).unwrap();

@@ -19,7 +19,10 @@
 //! [`uninformative`](crate::Flags::uninformative) when `R omega_p^2 < 3 S`: the centripetal
 //! acceleration at the pilot rate is within three standard errors of zero.
 
-#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing))]
+#![cfg_attr(
+    not(test),
+    deny(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)
+)]
 
 use crate::Real;
 use crate::error::{Error, finite, positive};
@@ -124,11 +127,13 @@ impl<T: Real> Centripetal<T> {
         let omega_p = pilot_rate.map_or(magnitude, |p: T| p.max(-p));
         let se = acceleration.std_error();
         let four = T::cst(4.0);
-        let variance = acceleration.variance / (four * r * r * omega_p * omega_p + T::cst(2.5) * r * se);
+        let variance =
+            acceleration.variance / (four * r * r * omega_p * omega_p + T::cst(2.5) * r * se);
         let uninformative = r * omega_p * omega_p < T::cst(3.0) * se;
         let mut flags = acceleration.flags;
         flags.uninformative = uninformative;
-        let rate = Estimate { value: sign * magnitude, variance, flags, ..acceleration }.checked()?;
+        let rate =
+            Estimate { value: sign * magnitude, variance, flags, ..acceleration }.checked()?;
         Ok(CentripetalEstimate { rate, acceleration })
     }
 }

@@ -30,7 +30,10 @@
 //! variance `max(s_r^2, 1/12) / sum (t_i - tbar)^2` (`s_r` the residual standard deviation,
 //! `1/12` the variance of rounding to whole counts).
 
-#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing))]
+#![cfg_attr(
+    not(test),
+    deny(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)
+)]
 
 use nalgebra::{SMatrix, SVector};
 
@@ -430,7 +433,10 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         validate(n, self.needed(), pairs)?;
         let data = || {
             ticks.iter().zip(counts).map(move |(&k, &c)| {
-                (count_to_real::<T>(k.wrapping_sub(k0)) * period, count_to_real::<T>(c.wrapping_sub(c0)))
+                (
+                    count_to_real::<T>(k.wrapping_sub(k0)) * period,
+                    count_to_real::<T>(c.wrapping_sub(c0)),
+                )
             })
         };
         self.fit(&data, n, c0, warm)
@@ -516,24 +522,21 @@ impl<T: Real, const R: usize> Encoder<T, R> {
             l_max: ratio.ln(),
         };
         let k = self.counts_per_rad;
-        // Warm start: this window's LS pilot plus the previous window's ML - LS corrections
-        // (consecutive windows share most samples, so the corrections are close), and the
-        // previous scale.
+        // Warm start: the previous slope and scale; the angle from this window's LS pilot plus
+        // the previous window's ML - LS angle correction (consecutive windows share most
+        // samples, so the corrections are close; measured, this is nearer the new optimum than
+        // either the LS angle or, for the slope, the same correction applied to the LS slope).
         let warm_start = warm.and_then(|w| {
             let scale = k * fr.inv_l0;
             let a = (w.angle - w.ls_angle) * scale;
-            let b = (w.rate.value - w.ls_rate) * scale * fr.t_half;
+            let b = (w.rate.value * k * fr.t_half - fr.b_ls) * fr.inv_l0;
             let l = (w.rate.noise_scale * fr.inv_l0).ln();
-            let l = if l.finite() && l > problem.l_min && l < problem.l_max {
-                l
-            } else {
-                T::zero()
-            };
+            let l =
+                if l.finite() && l > problem.l_min && l < problem.l_max { l } else { T::zero() };
             if a.finite() && b.finite() { Some((a, b, l)) } else { None }
         });
         let flags = Flags { warm_start: warm_start.is_some(), ..Flags::default() };
-        let (a0, b0, l0) =
-            warm_start.unwrap_or((-self.mixture_mean, T::zero(), T::zero()));
+        let (a0, b0, l0) = warm_start.unwrap_or((-self.mixture_mean, T::zero(), T::zero()));
         if let NoiseScale::Known(_) = self.noise {
             return self.fit_fixed(&problem, warm_start.map(|w| (w.0, w.1)), flags, first_count);
         }
@@ -555,7 +558,17 @@ impl<T: Real, const R: usize> Encoder<T, R> {
                 let l0 = fr.lambda0;
                 let lambda = l0 * sol.x.z.exp();
                 let (va, vb) = (cov.m11 * l0 * l0, cov.m22 * l0 * l0);
-                let mut est = self.assemble(&fr, sol.x.x, sol.x.y, va, vb, lambda, sol.report, flags, first_count);
+                let mut est = self.assemble(
+                    &fr,
+                    sol.x.x,
+                    sol.x.y,
+                    va,
+                    vb,
+                    lambda,
+                    sol.report,
+                    flags,
+                    first_count,
+                );
                 if let (Some(lc), true) = (self.noise.value(), n < self.options.small_window) {
                     let e = self.expected_slope_variance(&fr, lc);
                     if e.finite() && e > est.rate.variance {
@@ -567,7 +580,8 @@ impl<T: Real, const R: usize> Encoder<T, R> {
             }
             other => {
                 let at_floor = other.as_ref().is_some_and(|f| f.2);
-                let flags = Flags { scale_collapsed: at_floor, not_identifiable: !at_floor, ..flags };
+                let flags =
+                    Flags { scale_collapsed: at_floor, not_identifiable: !at_floor, ..flags };
                 if self.noise.value().is_some() {
                     self.fit_fixed(&problem, warm_start.map(|w| (w.0, w.1)), flags, first_count)
                 } else {
@@ -613,7 +627,8 @@ impl<T: Real, const R: usize> Encoder<T, R> {
             return Self::checked(self.least_squares(&fr, flags, first_count));
         };
         let (va, vb) = (cov.m11 * l0 * l0, cov.m22 * l0 * l0);
-        let mut est = self.assemble(&fr, sol.x.x, sol.x.y, va, vb, lambda, sol.report, flags, first_count);
+        let mut est =
+            self.assemble(&fr, sol.x.x, sol.x.y, va, vb, lambda, sol.report, flags, first_count);
         if fr.n < self.options.small_window {
             let e = self.expected_slope_variance(&fr, lambda);
             if e.finite() && e > est.rate.variance {

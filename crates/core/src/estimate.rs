@@ -14,7 +14,10 @@
 //! [`VarianceSource`] says where it came from when it did not (expected information for small
 //! windows, a closed-form law for a collapsed or non-identifiable fit).
 
-#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing))]
+#![cfg_attr(
+    not(test),
+    deny(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)
+)]
 
 use crate::Real;
 use crate::error::{Error, Reason};
@@ -61,10 +64,10 @@ impl<T: Real> NoiseScale<T> {
 /// Which solver an estimator runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum Method {
-    /// Damped Newton ([`newton`](crate::solver::newton)): the default, 3-4 passes from a pilot.
+    /// Damped Newton ([`newton`](crate::solver::newton())): the default, 3-4 passes from a pilot.
     #[default]
     Newton,
-    /// BFGS ([`bfgs`](crate::solver::bfgs)); one more pass at the end for the Hessian.
+    /// BFGS ([`bfgs`](crate::solver::bfgs())); one more pass at the end for the Hessian.
     Bfgs,
 }
 
@@ -218,8 +221,7 @@ impl<T: Real> FitOptions<T> {
     /// which the joint fit is declared not identifiable, in `(0, 1)`.
     #[must_use]
     pub fn with_max_correlation(mut self, rho: T) -> Self {
-        self.max_correlation =
-            if rho > T::zero() && rho < T::one() { rho } else { T::cst(0.999) };
+        self.max_correlation = if rho > T::zero() && rho < T::one() { rho } else { T::cst(0.999) };
         self
     }
 

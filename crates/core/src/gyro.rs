@@ -12,7 +12,10 @@
 //! with `Var(mu)` the inverse observed information (see [`crate::location`] for the collapse
 //! and identifiability fallbacks).
 
-#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing))]
+#![cfg_attr(
+    not(test),
+    deny(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)
+)]
 
 use crate::Real;
 use crate::error::{Error, Reason, finite};

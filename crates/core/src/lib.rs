@@ -34,6 +34,7 @@ pub mod estimate;
 pub mod gyro;
 pub mod location;
 pub mod solver;
+pub mod stream;
 pub mod tangential;
 pub mod window;
 
@@ -43,5 +44,6 @@ pub use estimate::{Estimate, FitOptions, Flags, Method, NoiseScale, RateEstimate
 pub use gyro::Gyro;
 pub use location::{Start, UniformGaussLocation};
 pub use solver::{Options, Problem, Report, Solution, Termination};
+pub use stream::{StreamConfig, StreamEstimate, StreamingFusion};
 pub use tangential::{RateIntegrator, Tangential};
 pub use window::Window;

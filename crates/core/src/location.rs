@@ -32,11 +32,23 @@
 //! - After the joint fit: a fit at the floor, a Hessian that is not positive definite, or a
 //!   location/log-scale correlation above [`FitOptions::with_max_correlation`] is treated the
 //!   same way.
+//! - With `sigma` fixed, a window inside one step (range below `2d`) or with at most two levels
+//!   leaves the likelihood flat between the edges (a plateau) and its observed information
+//!   near zero; the variance is then capped by the closed form: `2 d^2/((N+1)(N+2))` plus the
+//!   expected variance, or the quantisation cell.
 //! - Small windows (below [`FitOptions::with_small_window`]) with a calibrated or known `sigma`
 //!   report the larger of the observed variance and the expected one, `sigma^2 / (N J(d/sigma))`:
 //!   the observed information understates the variance at N = 10.
+//!
+//! Known limitation: with `sigma` estimated and nothing calibrated, the uniform law's variance of
+//! a collapsed window is honest only when `sigma` is well below the sample spacing `2d/N`; for
+//! `sigma` comparable to it (h = 100 at N = 1000) it understates, and so does the midrange's
+//! efficiency (docs/efficiency.md). A calibrated `sigma` removes both.
 
-#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing))]
+#![cfg_attr(
+    not(test),
+    deny(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)
+)]
 
 use nalgebra::{SMatrix, SVector};
 
@@ -254,7 +266,11 @@ impl<T: Real> UniformGaussLocation<T> {
     /// # Errors
     /// `InvalidParameter { name: "half_width" }` unless `d` is finite and positive.
     pub fn new(d: T) -> Result<Self, Error> {
-        Ok(Self { d: positive("half_width", d)?, noise: NoiseScale::Estimated, options: FitOptions::new() })
+        Ok(Self {
+            d: positive("half_width", d)?,
+            noise: NoiseScale::Estimated,
+            options: FitOptions::new(),
+        })
     }
 
     /// How `sigma` is treated.
@@ -300,8 +316,14 @@ impl<T: Real> UniformGaussLocation<T> {
     /// The [`Estimate`]'s `value` is the location in the units of `y`.
     ///
     /// # Errors
-    /// `TooFewSamples` for an empty window, `NonFiniteSample` for a NaN or infinite sample.
+    /// `TooFewSamples` for an empty window, `NonFiniteSample` for a NaN or infinite sample,
+    /// `Degenerate` when the answer is not representable (extreme scales: a variance that
+    /// overflows).
     pub fn fit(&self, y: &[T], start: Option<Start<T>>) -> Result<Estimate<T>, Error> {
+        self.fit_unchecked(y, start)?.checked()
+    }
+
+    fn fit_unchecked(&self, y: &[T], start: Option<Start<T>>) -> Result<Estimate<T>, Error> {
         let sc = scan(y)?;
         let n = y.len();
         let half = T::cst(0.5);
@@ -399,11 +421,8 @@ impl<T: Real> UniformGaussLocation<T> {
             }
             other => {
                 let at_floor = other.as_ref().is_some_and(|f| f.3);
-                let flags = Flags {
-                    scale_collapsed: at_floor,
-                    not_identifiable: !at_floor,
-                    ..flags
-                };
+                let flags =
+                    Flags { scale_collapsed: at_floor, not_identifiable: !at_floor, ..flags };
                 Ok(self.fallback(&w, &pilot, calibrated, start.map(|s| s.0), flags, n, &sc))
             }
         }

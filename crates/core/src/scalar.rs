@@ -2,7 +2,7 @@
 //!
 //! `Real` is implemented for `f32` (MCUs with a single-precision FPU) and `f64` (the host).
 //! Elementary functions (`exp`, `ln`, `sqrt`, `ln_1p`, `exp_m1`, ...) come from nalgebra's
-//! [`RealField`](nalgebra::RealField), which in a `no_std` build calls the `libm` crate; the
+//! [`RealField`], which in a `no_std` build calls the `libm` crate; the
 //! error function and its complement are added here, also from `libm`. Branch points of the
 //! special functions that depend on the precision (where `erfc` underflows, where `exp(x^2)`
 //! overflows) are constants of the trait.

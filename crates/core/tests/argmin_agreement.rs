@@ -5,15 +5,29 @@
 //! For each estimator, at least 100 seeded datasets; the rates must agree to within 1e-6 of the
 //! core's reported standard error. Only windows where the joint ML exists are compared (the
 //! core's fallbacks are not maximum-likelihood answers); the test requires at least 100 of them.
+//!
+//! argmin is asked for `||g|| <= 1e-7 sqrt(N)` (the parameters here are scaled so that the
+//! Hessian is about `N`: within `1e-7` standard errors of the optimum). It often cannot get
+//! there: once the cost changes by less than its own rounding (a sum of N terms), the
+//! More-Thuente line search returns a zero step, the BFGS update divides by `y^T s = 0`, and the
+//! parameters become NaN, after which the line search never ends (METHOD.md section 6). So each
+//! problem here records the iterate with the smallest gradient norm (the gradient, unlike the
+//! cost, has no cancellation), the cost errors out on non-finite parameters or past a call
+//! limit, and argmin's answer is its best iterate by gradient. The check then needs that
+//! iterate to be within 1e-6 standard errors, which it is.
 
 mod estimation;
 
-use argmin::core::{CostFunction, Error as ArgminError, Executor, Gradient, State};
+use std::cell::RefCell;
+use std::rc::Rc;
+
+use argmin::core::{CostFunction, Error as ArgminError, Executor, Gradient};
 use argmin::solver::linesearch::MoreThuenteLineSearch;
 use argmin::solver::quasinewton::BFGS;
 use estimation::{encoder, encoder_mixture, mean, rng, uniform_gauss};
 use ratefuse_core::{
     Centripetal, Encoder, GaussMixture, Gyro, Method, NoiseScale, Tangential, UniformGauss,
+    VarianceSource,
 };
 
 /// Relative agreement required: |rate_core - rate_argmin| <= TOL * standard error.
@@ -27,6 +41,41 @@ struct UgNll<'a> {
     ybar: f64,
     s: f64,
     sigma: Option<f64>,
+    track: Track,
+}
+
+/// Cost evaluations allowed per argmin run.
+const MAX_CALLS: usize = 5000;
+
+/// Call count and the best iterate by gradient norm, shared with the driver.
+#[derive(Clone, Default)]
+struct Track(Rc<RefCell<(usize, f64, Vec<f64>)>>);
+
+impl Track {
+    fn count(&self, p: &[f64]) -> Result<(), ArgminError> {
+        let mut t = self.0.borrow_mut();
+        t.0 += 1;
+        if t.0 > MAX_CALLS {
+            return Err(ArgminError::msg("argmin exceeded the call limit"));
+        }
+        if p.iter().any(|x| !x.is_finite()) {
+            return Err(ArgminError::msg("argmin produced non-finite parameters"));
+        }
+        Ok(())
+    }
+
+    fn gradient(&self, p: &[f64], g: &[f64]) {
+        let norm = g.iter().map(|x| x * x).sum::<f64>().sqrt();
+        let mut t = self.0.borrow_mut();
+        if t.2.is_empty() || norm < t.1 {
+            t.1 = norm;
+            t.2 = p.to_vec();
+        }
+    }
+
+    fn best(&self) -> Vec<f64> {
+        self.0.borrow().2.clone()
+    }
 }
 
 impl UgNll<'_> {
@@ -41,6 +90,7 @@ impl CostFunction for UgNll<'_> {
     type Param = Vec<f64>;
     type Output = f64;
     fn cost(&self, p: &Vec<f64>) -> Result<f64, ArgminError> {
+        self.track.count(p)?;
         let (mu, sigma) = self.unpack(p);
         Ok(-self.y.iter().map(|&y| self.law.ln_pdf(y - mu, sigma)).sum::<f64>())
     }
@@ -57,28 +107,32 @@ impl Gradient for UgNll<'_> {
             gm += self.s * d.d_e;
             gl -= d.d_s;
         }
-        Ok(if self.sigma.is_some() { vec![gm] } else { vec![gm, gl] })
+        let g = if self.sigma.is_some() { vec![gm] } else { vec![gm, gl] };
+        self.track.gradient(p, &g);
+        Ok(g)
     }
 }
 
-/// Runs argmin's BFGS from `p0` with the initial inverse Hessian `scale * I`.
-fn argmin_bfgs<O>(problem: O, p0: Vec<f64>, scale: f64) -> Vec<f64>
+/// Runs argmin's BFGS from `p0` with the initial inverse Hessian `scale * I`; returns its best
+/// iterate by gradient norm (see the module doc).
+fn argmin_bfgs<O>(problem: O, track: &Track, p0: Vec<f64>, scale: f64, tol_grad: f64) -> Vec<f64>
 where
-    O: CostFunction<Param = Vec<f64>, Output = f64> + Gradient<Param = Vec<f64>, Gradient = Vec<f64>>,
+    O: CostFunction<Param = Vec<f64>, Output = f64>
+        + Gradient<Param = Vec<f64>, Gradient = Vec<f64>>,
 {
     let n = p0.len();
     let inv_h: Vec<Vec<f64>> =
         (0..n).map(|i| (0..n).map(|j| if i == j { scale } else { 0.0 }).collect()).collect();
     let solver = BFGS::new(MoreThuenteLineSearch::new())
-        .with_tolerance_grad(1e-11)
+        .with_tolerance_grad(tol_grad)
         .unwrap()
         .with_tolerance_cost(0.0)
         .unwrap();
-    let res = Executor::new(problem, solver)
+    // Ok or Err (a zero-step breakdown), the best iterate is what argmin found.
+    let _ = Executor::new(problem, solver)
         .configure(|s| s.param(p0).inv_hessian(inv_h).max_iters(400))
-        .run()
-        .expect("argmin runs");
-    res.state().get_best_param().expect("a best parameter").clone()
+        .run();
+    track.best()
 }
 
 /// argmin's ML location (and sigma) of a uniform + Gaussian window.
@@ -89,18 +143,27 @@ fn argmin_location(y: &[f64], d: f64, sigma: Option<f64>) -> f64 {
     let moment = (sd * sd - d * d / 3.0).max((0.2 * d).powi(2)).sqrt();
     let p0 = if sigma.is_some() { vec![0.0] } else { vec![0.0, (moment / s).ln()] };
     let law = UniformGauss::new(d).unwrap();
-    let problem = UgNll { y, law, ybar, s, sigma };
-    let p = argmin_bfgs(problem, p0, 1.0 / y.len() as f64);
+    let track = Track::default();
+    let problem = UgNll { y, law, ybar, s, sigma, track: track.clone() };
+    let n = y.len() as f64;
+    let p = argmin_bfgs(problem, &track, p0, 1.0 / n, 1e-7 * n.sqrt());
     ybar + s * p[0]
 }
 
-fn check(label: &str, i: usize, core: f64, se: f64, reference: f64) {
+/// Checks one dataset and returns the difference in standard errors.
+fn check(label: &str, i: usize, core: f64, se: f64, reference: f64) -> f64 {
     let diff = (core - reference).abs();
     assert!(
         diff <= TOL * se,
         "{label} dataset {i}: core {core} argmin {reference} differ by {:.3e} standard errors",
         diff / se
     );
+    diff / se
+}
+
+/// Prints the worst case (shown with `--nocapture`).
+fn report(label: &str, compared: usize, worst: f64) {
+    eprintln!("{label}: {compared} datasets, worst difference {worst:.2e} standard errors");
 }
 
 #[test]
@@ -109,6 +172,7 @@ fn gyro_joint_ml_agrees_with_argmin() {
     let gyro = Gyro::new(d, m, b).unwrap();
     let mut r = rng(101);
     let mut compared = 0;
+    let mut worst: f64 = 0.0;
     for i in 0..130 {
         let n = 30 + (i * 37) % 270;
         let h = [0.3, 1.0, 3.0][i % 3];
@@ -118,10 +182,11 @@ fn gyro_joint_ml_agrees_with_argmin() {
             continue;
         }
         let mu = argmin_location(&y, d, None);
-        check("gyro", i, e.value, e.std_error(), (mu - b) / m);
+        worst = worst.max(check("gyro", i, e.value, e.std_error(), (mu - b) / m));
         compared += 1;
     }
     assert!(compared >= 100, "only {compared} datasets compared");
+    report("gyro", compared, worst);
 }
 
 #[test]
@@ -133,6 +198,7 @@ fn gyro_bfgs_method_agrees_with_argmin() {
     let gyro = Gyro::new(d, m, b).unwrap().with_options(opts);
     let mut r = rng(102);
     let mut compared = 0;
+    let mut worst: f64 = 0.0;
     for i in 0..110 {
         let n = 50 + (i * 13) % 150;
         let h = [0.5, 2.0][i % 2];
@@ -141,25 +207,41 @@ fn gyro_bfgs_method_agrees_with_argmin() {
         if e.flags.fallback() {
             continue;
         }
-        check("gyro (core BFGS)", i, e.value, e.std_error(), argmin_location(&y, d, None));
+        worst = worst.max(check(
+            "gyro (core BFGS)",
+            i,
+            e.value,
+            e.std_error(),
+            argmin_location(&y, d, None),
+        ));
         compared += 1;
     }
     assert!(compared >= 100, "only {compared} datasets compared");
+    report("gyro (core BFGS)", compared, worst);
 }
 
 #[test]
 fn gyro_known_sigma_agrees_with_argmin() {
     let (d, m, b) = (0.5, 2.0, 0.1);
     let mut r = rng(103);
-    for i in 0..100 {
+    let mut compared = 0;
+    let mut worst: f64 = 0.0;
+    for i in 0..130 {
         let n = 20 + (i * 29) % 200;
         let sigma = d / [0.5, 2.0, 10.0, 40.0][i % 4];
         let gyro = Gyro::new(d, m, b).unwrap().with_noise(NoiseScale::Known(sigma)).unwrap();
         let y = uniform_gauss(&mut r, n, m * -1.3 + b, d, sigma);
         let e = gyro.estimate(&y, None).unwrap();
+        // a plateau (range below 2d, sigma far below the spacing): the ML is not unique
+        if e.variance_source == VarianceSource::ClosedForm {
+            continue;
+        }
         let mu = argmin_location(&y, d, Some(sigma));
-        check("gyro, sigma known", i, e.value, e.std_error(), (mu - b) / m);
+        worst = worst.max(check("gyro, sigma known", i, e.value, e.std_error(), (mu - b) / m));
+        compared += 1;
     }
+    assert!(compared >= 100, "only {compared} datasets compared");
+    report("gyro, sigma known", compared, worst);
 }
 
 #[test]
@@ -168,6 +250,7 @@ fn centripetal_agrees_with_argmin() {
     let acc = Centripetal::new(d, m, b, radius).unwrap();
     let mut r = rng(104);
     let mut compared = 0;
+    let mut worst: f64 = 0.0;
     for i in 0..130 {
         let n = 40 + (i * 17) % 200;
         let omega: f64 = if i % 2 == 0 { 3.0 } else { -5.0 };
@@ -179,10 +262,11 @@ fn centripetal_agrees_with_argmin() {
         }
         let a = (argmin_location(&y, d, None) - b) / m;
         let rate = omega.signum() * (a.max(0.0) / radius).sqrt();
-        check("centripetal", i, e.rate.value, e.rate.std_error(), rate);
+        worst = worst.max(check("centripetal", i, e.rate.value, e.rate.std_error(), rate));
         compared += 1;
     }
     assert!(compared >= 100, "only {compared} datasets compared");
+    report("centripetal", compared, worst);
 }
 
 #[test]
@@ -191,6 +275,7 @@ fn tangential_agrees_with_argmin() {
     let acc = Tangential::new(d, m, b, radius).unwrap();
     let mut r = rng(105);
     let mut compared = 0;
+    let mut worst: f64 = 0.0;
     for i in 0..130 {
         let n = 40 + (i * 23) % 200;
         let alpha = 0.5 * i as f64 - 20.0;
@@ -201,10 +286,11 @@ fn tangential_agrees_with_argmin() {
             continue;
         }
         let a = (argmin_location(&y, d, None) - b) / (m * radius);
-        check("tangential", i, e.value, e.std_error(), a);
+        worst = worst.max(check("tangential", i, e.value, e.std_error(), a));
         compared += 1;
     }
     assert!(compared >= 100, "only {compared} datasets compared");
+    report("tangential", compared, worst);
 }
 
 /// Minus the encoder log-likelihood in `p = (theta - cbar, (omega - omega_ls) T, ln lambda)`
@@ -218,6 +304,7 @@ struct EncNll<'a> {
     omega_ls: f64,
     span: f64,
     lambda: Option<f64>,
+    track: Track,
 }
 
 impl EncNll<'_> {
@@ -232,6 +319,7 @@ impl CostFunction for EncNll<'_> {
     type Param = Vec<f64>;
     type Output = f64;
     fn cost(&self, p: &Vec<f64>) -> Result<f64, ArgminError> {
+        self.track.count(p)?;
         let (theta, omega, lambda) = self.unpack(p);
         let f: f64 = self
             .t
@@ -255,7 +343,9 @@ impl Gradient for EncNll<'_> {
             gb += d.d_e * (t - self.tbar) / self.span;
             gl -= d.d_l;
         }
-        Ok(if self.lambda.is_some() { vec![ga, gb] } else { vec![ga, gb, gl] })
+        let g = if self.lambda.is_some() { vec![ga, gb] } else { vec![ga, gb, gl] };
+        self.track.gradient(p, &g);
+        Ok(g)
     }
 }
 
@@ -268,8 +358,12 @@ fn argmin_encoder_rate(times: &[f64], counts: &[i64], lambda: Option<f64>, k: f6
     let span = times[times.len() - 1] - times[0];
     let mix = encoder_mixture();
     let p0 = if lambda.is_some() { vec![-mix.mean(), 0.0] } else { vec![-mix.mean(), 0.0, 0.0] };
-    let problem = EncNll { t: times, c: &c, mix, tbar, cbar, omega_ls, span, lambda };
-    let p = argmin_bfgs(problem, p0, 4.0 / times.len() as f64);
+    let track = Track::default();
+    let problem =
+        EncNll { t: times, c: &c, mix, tbar, cbar, omega_ls, span, lambda, track: track.clone() };
+    let n = times.len() as f64;
+    // the Hessian of this parameterisation is about I_mix N (slope: I_mix N/3), I_mix ~ 0.07
+    let p = argmin_bfgs(problem, &track, p0, 4.0 / n, 1e-8 * n.sqrt());
     (omega_ls + p[1] / span) / k
 }
 
@@ -281,6 +375,8 @@ fn encoder_agrees_with_argmin() {
     let known = free.with_noise(NoiseScale::Known(1.0)).unwrap();
     let mut r = rng(106);
     let mut compared = 0;
+    let mut worst: f64 = 0.0;
+    let mut worst_known: f64 = 0.0;
     for i in 0..110 {
         let n = 30 + (i * 31) % 250;
         let omega = 0.7 + 0.01 * i as f64;
@@ -288,11 +384,26 @@ fn encoder_agrees_with_argmin() {
         let w = encoder(&mut r, &mix, n, 5_000_000, 200, 40, 1e-6, (1 << 31) + 777, omega * k, 1.0);
         let e = free.estimate_ticks(&w.ticks, 1e-6, &w.counts, None).unwrap();
         if !e.rate.flags.fallback() {
-            check("encoder", i, e.rate.value, e.rate.std_error(), argmin_encoder_rate(&w.times, &w.counts, None, k));
+            worst = worst.max(check(
+                "encoder",
+                i,
+                e.rate.value,
+                e.rate.std_error(),
+                argmin_encoder_rate(&w.times, &w.counts, None, k),
+            ));
             compared += 1;
         }
         let e = known.estimate_ticks(&w.ticks, 1e-6, &w.counts, None).unwrap();
-        check("encoder, lambda known", i, e.rate.value, e.rate.std_error(), argmin_encoder_rate(&w.times, &w.counts, Some(1.0), k));
+        let reference = argmin_encoder_rate(&w.times, &w.counts, Some(1.0), k);
+        worst_known = worst_known.max(check(
+            "encoder, lambda known",
+            i,
+            e.rate.value,
+            e.rate.std_error(),
+            reference,
+        ));
     }
     assert!(compared >= 100, "only {compared} datasets compared");
+    report("encoder", compared, worst);
+    report("encoder, lambda known", 110, worst_known);
 }

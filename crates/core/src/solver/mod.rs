@@ -1,4 +1,4 @@
-//! Allocation-free minimisers for small smooth problems: damped [`newton`] and [`bfgs`].
+//! Allocation-free minimisers for small smooth problems: damped [`newton()`] and [`bfgs()`].
 //!
 //! Both minimise an objective `F: R^P -> R` (the estimators pass minus the log-likelihood)
 //! given by a [`Problem`], which writes its gradient and Hessian into caller-owned fixed-size
@@ -20,7 +20,10 @@
 //! `Err` only when no answer can come from the start: a non-finite starting point or a
 //! non-finite objective there.
 
-#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing))]
+#![cfg_attr(
+    not(test),
+    deny(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)
+)]
 
 use nalgebra::{SMatrix, SVector};
 
@@ -133,7 +136,7 @@ pub struct Solution<T: Real, const P: usize> {
 /// The default tolerance on the squared Newton decrement.
 const DEFAULT_TOL_DECREMENT: f64 = 1e-6;
 
-/// Tolerances and limits shared by [`newton`] and [`bfgs`], set builder-style.
+/// Tolerances and limits shared by [`newton()`] and [`bfgs()`], set builder-style.
 ///
 /// Out-of-range values given to a `with_*` method are replaced by the default, so a solver
 /// never sees an unusable option (and never panics on one).

@@ -13,7 +13,13 @@ pub fn rng(seed: u64) -> Xoshiro256PlusPlus {
 }
 
 /// `n` samples of `location + U(-d, d) + N(0, sigma^2)`.
-pub fn uniform_gauss(rng: &mut Xoshiro256PlusPlus, n: usize, location: f64, d: f64, sigma: f64) -> Vec<f64> {
+pub fn uniform_gauss(
+    rng: &mut Xoshiro256PlusPlus,
+    n: usize,
+    location: f64,
+    d: f64,
+    sigma: f64,
+) -> Vec<f64> {
     (0..n)
         .map(|_| {
             let u: f64 = rng.random();
@@ -25,7 +31,13 @@ pub fn uniform_gauss(rng: &mut Xoshiro256PlusPlus, n: usize, location: f64, d: f
 
 /// The same, quantised to the output grid of step `2d` (a digital output): the reading is the
 /// nearest multiple of `2d` to `location + N(0, sigma^2)`.
-pub fn quantised(rng: &mut Xoshiro256PlusPlus, n: usize, location: f64, d: f64, sigma: f64) -> Vec<f64> {
+pub fn quantised(
+    rng: &mut Xoshiro256PlusPlus,
+    n: usize,
+    location: f64,
+    d: f64,
+    sigma: f64,
+) -> Vec<f64> {
     (0..n)
         .map(|_| {
             let z: f64 = StandardNormal.sample(rng);

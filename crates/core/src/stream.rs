@@ -1,0 +1,990 @@
+//! Streaming fusion: sample-by-sample input, a fused rate every control tick.
+//!
+//! A stand's control loop pushes each sensor's samples as they arrive and asks for a fused rate
+//! once per tick. [`StreamingFusion<T, N, R>`] holds one fixed window of `N` samples per sensor
+//! (no allocation: [`Window`]s inside the struct), the per-sensor estimators of a
+//! [`StreamConfig`], and the previous tick's estimates, from which every solve is warm-started.
+//! It is the data flow of `ratefuse_sim::pipeline::Pipeline::run` (the host's per-window
+//! processing) made incremental.
+//!
+//! # One tick
+//!
+//! [`update`](StreamingFusion::update) runs, in order (each stage only for a sensor whose window
+//! is full; a sensor without a new sample since the last tick keeps its previous estimate
+//! without a new solve):
+//!
+//! 1. gyro: `omega_g` by [`Gyro::estimate`] over the last `N` samples, warm from the previous
+//!    tick's estimate;
+//! 2. encoder: `omega_e` by [`Encoder::estimate_ticks`] over the last `N` (timestamp, count)
+//!    pairs, warm from the previous tick;
+//! 3. pilot: `omega_p` = the fusion (below) of gyro and encoder alone;
+//! 4. centripetal: `omega_c = sign(omega_p) sqrt(max(a_n, 0) / R)` by [`Centripetal::estimate`]
+//!    at the pilot rate, `Var(omega_c) = S^2 / (4 R^2 omega_p^2 + 2.5 R S)`; it is offered to
+//!    the fusion only when informative, as on the host:
+//!    `not flagged uninformative` and `Var(omega_c) + s_c(|omega_p|) < omega_p^2 / 9`;
+//! 5. tangential: the accelerometer's samples fill a *block* window (consecutive blocks do not
+//!    overlap, so their errors are independent); each full block gives `alpha_j` by
+//!    [`Tangential::estimate`] and advances a [`RateIntegrator`] started at a known rate
+//!    ([`start_integration`](StreamingFusion::start_integration), e.g. at rest):
+//!    `omega_t = omega_0 + sum_j alpha_j T_j`, `Var(omega_t) = Var(omega_0) + sum_j
+//!    Var(alpha_j) T_j^2`, with `T_j = N * tangential_period`. The integrated rate refers to the
+//!    end of the last complete block (up to `N * tangential_period` old: at constant rate that
+//!    does not matter; in a manoeuvre it lags);
+//! 6. fusion ([`fuse`], paper eq. 10 with systematic budgets): with `v_k` each estimate's
+//!    variance (observed Fisher information) and `s_k(omega)` its systematic budget,
+//!
+//! ```text
+//! p_k = 1 / (v_k + s_k(omega)),  omega = sum p_k omega_k / sum p_k,  Var(omega) = 1 / sum p_k
+//! s_gyro(omega)  = b^2 + (m omega)^2                              (Systematic)
+//! s_enc(omega)   = sum_i (omega A_i k_i / sqrt2)^2 / (1 + x_i^4 / 9),
+//!                  k_i = 2 pi / period_i,  x_i = k_i |omega| T_w / 2   (EncoderBudget)
+//! s_cen(omega)   = (m omega)^2 + (c / omega)^2                     (Systematic, inv_rate)
+//! s_tan(omega)   = (b_alpha t_int)^2 + (m omega)^2                 (TangentialBudget)
+//! ```
+//!
+//!    (`T_w` the encoder window's duration, `N` sample intervals; `t_int` the time integrated
+//!    since the known start).
+//!
+//! The weights, the consistency statistic `chi2 = sum p_k (omega_k - omega)^2`, the pilot and
+//! every per-sensor estimate come back in a [`StreamEstimate`].
+//!
+//! # Cost and failure
+//!
+//! A tick costs one warm-started solve per sensor with a new sample (1-2 Newton steps on a
+//! sliding window, METHOD.md section 6), `O(N)` moves to make each window contiguous, and three
+//! fusion passes. Nothing allocates and nothing panics: pushes return `Err` for a sample that
+//! cannot be used (non-finite, a timestamp that does not increase, a full tangential block), a
+//! failed per-sensor solve drops that sensor for the tick (its error is in
+//! [`StreamEstimate::errors`], and its next solve starts cold), and [`update`] returns `Err`
+//! only when no sensor can offer a rate.
+//!
+//! [`update`]: StreamingFusion::update
+//!
+//! ```
+//! use ratefuse_core::stream::{StreamConfig, StreamingFusion};
+//! use ratefuse_core::{Centripetal, Encoder, GaussMixture, Gyro, Tangential};
+//!
+//! let cfg = StreamConfig::new(
+//!     Gyro::new(0.5e-4_f64, 1.0, 0.0)?,
+//!     Encoder::new(GaussMixture::<f64, 1>::gaussian(0.3)?, 1.0e5)?,
+//!     1.0e-6, // encoder timestamps in microseconds
+//!     Centripetal::new(0.5e-4, 1.0, 0.0, 0.25)?,
+//!     Tangential::new(0.5e-4, 1.0, 0.0, 0.25)?,
+//!     1.0e-3, // tangential sample period, s
+//! );
+//! let mut fusion = StreamingFusion::<f64, 32, 1>::new(cfg);
+//! let rate = 0.5;
+//! for k in 0..64_i64 {
+//!     let t = k as f64 * 1e-3;
+//!     let wiggle = ((k * 37 % 11) as f64 - 5.0) * 1e-5; // a stand-in for noise
+//!     fusion.push_gyro(rate + wiggle)?;
+//!     fusion.push_encoder(k * 1000, (rate * t * 1.0e5).round() as i64)?;
+//!     fusion.push_centripetal(rate * rate * 0.25 + wiggle)?;
+//!     if k >= 31 {
+//!         let est = fusion.update()?;
+//!         assert!((est.rate - rate).abs() < 1e-3);
+//!     }
+//! }
+//! # Ok::<(), ratefuse_core::Error>(())
+//! ```
+
+#![cfg_attr(
+    not(test),
+    deny(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)
+)]
+
+use crate::Real;
+use crate::centripetal::{Centripetal, CentripetalEstimate};
+use crate::encoder::{Encoder, EncoderEstimate};
+use crate::error::{Error, Reason, finite, positive};
+use crate::estimate::Estimate;
+use crate::fusion::{Candidate, Systematic, fuse};
+use crate::gyro::Gyro;
+use crate::tangential::{RateIntegrator, Tangential};
+use crate::window::Window;
+
+/// Number of sensors (gyro, encoder, centripetal, tangential): the length of the weight and
+/// flag arrays, in that order.
+pub const SENSORS: usize = 4;
+/// Index of the gyro in [`StreamEstimate::weights`] and the other per-sensor arrays.
+pub const GYRO: usize = 0;
+/// Index of the encoder.
+pub const ENCODER: usize = 1;
+/// Index of the centripetal accelerometer.
+pub const CENTRIPETAL: usize = 2;
+/// Index of the tangential accelerometer (its integrated rate).
+pub const TANGENTIAL: usize = 3;
+
+/// Most periodic terms an [`EncoderBudget`] holds.
+pub const MAX_PERIODIC: usize = 4;
+
+/// The encoder's systematic budget: periodic angle errors (graduation harmonics, interpolation
+/// error) whose least-squares slope error over a window depends on the rate and the window
+/// (the formula of `ratefuse_sim::calibration::Calibration::encoder_systematic`).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct EncoderBudget<T> {
+    /// `(period, amplitude)` of each periodic error, rad; terms with a non-positive period or
+    /// amplitude are ignored.
+    pub periodic: [(T, T); MAX_PERIODIC],
+}
+
+impl<T: Real> EncoderBudget<T> {
+    /// No systematic encoder error.
+    pub fn none() -> Self {
+        Self { periodic: [(T::zero(), T::zero()); MAX_PERIODIC] }
+    }
+
+    /// A budget from up to [`MAX_PERIODIC`] `(period, amplitude)` terms (rad).
+    ///
+    /// # Errors
+    /// `InvalidParameter { name: "periodic" }` for more than [`MAX_PERIODIC`] terms, a term
+    /// that is not finite, or a negative one.
+    pub fn new(terms: &[(T, T)]) -> Result<Self, Error> {
+        if terms.len() > MAX_PERIODIC {
+            return Err(Error::invalid("periodic", Reason::TooMany));
+        }
+        let mut b = Self::none();
+        for (slot, &(p, a)) in b.periodic.iter_mut().zip(terms) {
+            finite("periodic", p)?;
+            finite("periodic", a)?;
+            if p < T::zero() || a < T::zero() {
+                return Err(Error::invalid("periodic", Reason::Negative));
+            }
+            *slot = (p, a);
+        }
+        Ok(b)
+    }
+
+    /// The budget at `rate` (rad/s) for a window of `window` seconds, as an equivalent bias.
+    pub fn systematic(&self, rate: T, window: T) -> Systematic<T> {
+        let w = rate.abs();
+        let span = w * window;
+        let mut var = T::zero();
+        for &(period, amp) in &self.periodic {
+            if !(period > T::zero() && amp > T::zero()) {
+                continue;
+            }
+            let k = T::two_pi() / period;
+            let x = T::cst(0.5) * k * span;
+            let x2 = x * x;
+            let atten = (T::one() + x2 * x2 / T::cst(9.0)).sqrt().recip();
+            let s = w * amp * k * atten * T::cst(core::f64::consts::FRAC_1_SQRT_2);
+            var += s * s;
+        }
+        let bias = var.sqrt();
+        Systematic { bias: if bias.finite() { bias } else { T::HUGE }, ..Systematic::none() }
+    }
+}
+
+/// The tangential accelerometer's systematic budget, for a rate integrated over `t` seconds:
+/// `s(omega) = (alpha_bias t)^2 + (scale omega)^2`.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct TangentialBudget<T> {
+    /// Residual bias of the angular acceleration, rad/s^2 (`b_res / (M R)`).
+    pub alpha_bias: T,
+    /// Relative scale-factor uncertainty.
+    pub scale: T,
+}
+
+/// The systematic budgets of the four sensors, in rate units.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Budgets<T> {
+    /// Gyro.
+    pub gyro: Systematic<T>,
+    /// Encoder.
+    pub encoder: EncoderBudget<T>,
+    /// Centripetal accelerometer (its `inv_rate` term carries the residual bias).
+    pub centripetal: Systematic<T>,
+    /// Tangential accelerometer.
+    pub tangential: TangentialBudget<T>,
+}
+
+impl<T: Real> Budgets<T> {
+    /// No systematic errors: fusion weighted by the random variances alone.
+    pub fn none() -> Self {
+        Self {
+            gyro: Systematic::none(),
+            encoder: EncoderBudget::none(),
+            centripetal: Systematic::none(),
+            tangential: TangentialBudget { alpha_bias: T::zero(), scale: T::zero() },
+        }
+    }
+}
+
+/// The estimators and constants of a stream.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StreamConfig<T, const R: usize> {
+    /// The gyro's estimator.
+    pub gyro: Gyro<T>,
+    /// The encoder's estimator.
+    pub encoder: Encoder<T, R>,
+    /// Seconds per encoder timestamp tick (the capture timer's period).
+    pub encoder_tick_period: T,
+    /// The centripetal accelerometer's estimator.
+    pub centripetal: Centripetal<T>,
+    /// The tangential accelerometer's estimator.
+    pub tangential: Tangential<T>,
+    /// Seconds between tangential samples (a block of `N` samples lasts `N` periods).
+    pub tangential_period: T,
+    /// Systematic budgets.
+    pub budgets: Budgets<T>,
+    /// Whether the tangential integrated rate is offered to the fusion (default `true`; the
+    /// pilot never includes it).
+    pub fuse_tangential: bool,
+}
+
+impl<T: Real, const R: usize> StreamConfig<T, R> {
+    /// A configuration with no systematic budgets ([`Budgets::none`]); set
+    /// [`budgets`](Self::budgets) from the stand's calibration.
+    pub fn new(
+        gyro: Gyro<T>,
+        encoder: Encoder<T, R>,
+        encoder_tick_period: T,
+        centripetal: Centripetal<T>,
+        tangential: Tangential<T>,
+        tangential_period: T,
+    ) -> Self {
+        Self {
+            gyro,
+            encoder,
+            encoder_tick_period,
+            centripetal,
+            tangential,
+            tangential_period,
+            budgets: Budgets::none(),
+            fuse_tangential: true,
+        }
+    }
+
+    /// The same with these budgets.
+    #[must_use]
+    pub fn with_budgets(mut self, budgets: Budgets<T>) -> Self {
+        self.budgets = budgets;
+        self
+    }
+}
+
+/// The tangential sensor's integrated rate.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct IntegratedRate<T> {
+    /// Rate at the end of the last complete block, rad/s.
+    pub rate: T,
+    /// Its random variance, (rad/s)^2.
+    pub variance: T,
+    /// Time integrated since the known start, s.
+    pub elapsed: T,
+    /// Blocks integrated.
+    pub blocks: u32,
+    /// The last block's angular acceleration estimate (rad/s^2).
+    pub last_alpha: Option<Estimate<T>>,
+}
+
+/// The result of one tick.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StreamEstimate<T> {
+    /// Fused rate, rad/s.
+    pub rate: T,
+    /// Its variance `1 / sum p_k`, (rad/s)^2.
+    pub variance: T,
+    /// Normalised weights (gyro, encoder, centripetal, tangential); 0 for a sensor not used.
+    pub weights: [T; SENSORS],
+    /// Sensors used.
+    pub used: usize,
+    /// Consistency statistic `sum p_k (omega_k - omega)^2`.
+    pub chi2: T,
+    /// The pilot (gyro + encoder fusion) at which the centripetal rate was taken.
+    pub pilot: Option<T>,
+    /// The gyro's estimate (None while its window fills or when its solve failed).
+    pub gyro: Option<Estimate<T>>,
+    /// The encoder's estimate.
+    pub encoder: Option<EncoderEstimate<T>>,
+    /// The centripetal accelerometer's estimate (offered to the fusion only when informative,
+    /// see [`weights`](Self::weights)).
+    pub centripetal: Option<CentripetalEstimate<T>>,
+    /// The tangential accelerometer's integrated rate, while integrating.
+    pub tangential: Option<IntegratedRate<T>>,
+    /// Which estimators ran a solve this tick (the others kept their previous estimate).
+    pub solved: [bool; SENSORS],
+    /// The error of a per-sensor solve that failed this tick.
+    pub errors: [Option<Error>; SENSORS],
+}
+
+impl<T: Real> StreamEstimate<T> {
+    /// Standard error of the fused rate.
+    pub fn std_error(&self) -> T {
+        self.variance.sqrt()
+    }
+
+    fn empty() -> Self {
+        Self {
+            rate: T::NAN,
+            variance: T::NAN,
+            weights: [T::zero(); SENSORS],
+            used: 0,
+            chi2: T::zero(),
+            pilot: None,
+            gyro: None,
+            encoder: None,
+            centripetal: None,
+            tangential: None,
+            solved: [false; SENSORS],
+            errors: [None; SENSORS],
+        }
+    }
+}
+
+/// A stage of [`StreamingFusion::update_probed`], reported to the probe when it has finished.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Stage {
+    /// The gyro's solve (or its reuse).
+    Gyro,
+    /// The encoder's solve.
+    Encoder,
+    /// The gyro + encoder pilot fusion.
+    Pilot,
+    /// The centripetal accelerometer's solve.
+    Centripetal,
+    /// The tangential block solve and integration.
+    Tangential,
+    /// The final fusion.
+    Fusion,
+}
+
+/// Which windows received a sample since their last solve.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[allow(clippy::struct_excessive_bools)]
+struct Fresh {
+    gyro: bool,
+    encoder: bool,
+    centripetal: bool,
+}
+
+/// Streaming estimation and fusion over windows of `N` samples per sensor, in `T`, with an
+/// encoder error mixture of at most `R` components (see the [module docs](self)).
+#[derive(Clone, Debug)]
+pub struct StreamingFusion<T: Real, const N: usize, const R: usize> {
+    cfg: StreamConfig<T, R>,
+    gyro: Window<T, N>,
+    enc_ticks: Window<i64, N>,
+    enc_counts: Window<i64, N>,
+    centripetal: Window<T, N>,
+    tangential: Window<T, N>,
+    fresh: Fresh,
+    integrator: Option<RateIntegrator<T>>,
+    blocks: u32,
+    last: StreamEstimate<T>,
+}
+
+fn candidate<T: Real>(rate: T, variance: T, systematic: Systematic<T>) -> Option<Candidate<T>> {
+    Candidate::new(rate, variance, systematic).ok()
+}
+
+impl<T: Real, const N: usize, const R: usize> StreamingFusion<T, N, R> {
+    /// An empty stream (every window empty, no integration running).
+    pub fn new(cfg: StreamConfig<T, R>) -> Self {
+        Self {
+            cfg,
+            gyro: Window::new(),
+            enc_ticks: Window::new(),
+            enc_counts: Window::new(),
+            centripetal: Window::new(),
+            tangential: Window::new(),
+            fresh: Fresh::default(),
+            integrator: None,
+            blocks: 0,
+            last: StreamEstimate::empty(),
+        }
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &StreamConfig<T, R> {
+        &self.cfg
+    }
+
+    /// The window length `N`.
+    pub const fn window_len(&self) -> usize {
+        N
+    }
+
+    /// Bytes of sample storage (the five windows: gyro, encoder timestamps and counts,
+    /// centripetal, tangential).
+    pub const fn window_bytes() -> usize {
+        3 * N * core::mem::size_of::<T>() + 2 * N * core::mem::size_of::<i64>()
+    }
+
+    /// Empties every window and forgets the previous estimates (the next solves start cold);
+    /// stops the tangential integration.
+    pub fn reset(&mut self) {
+        *self = Self::new(self.cfg);
+    }
+
+    /// Appends a gyro sample (output units).
+    ///
+    /// # Errors
+    /// `NonFiniteSample` (the window is unchanged).
+    pub fn push_gyro(&mut self, y: T) -> Result<(), Error> {
+        if !y.finite() {
+            return Err(Error::NonFiniteSample { index: self.gyro.len() });
+        }
+        self.gyro.push_sliding(y);
+        self.fresh.gyro = true;
+        Ok(())
+    }
+
+    /// Appends an encoder sample: its timestamp in ticks of
+    /// [`encoder_tick_period`](StreamConfig::encoder_tick_period) and its absolute count.
+    ///
+    /// # Errors
+    /// `NonIncreasingTime` for a timestamp not after the previous one (the window is unchanged).
+    pub fn push_encoder(&mut self, tick: i64, count: i64) -> Result<(), Error> {
+        if let Some(&prev) = self.enc_ticks.newest()
+            && tick <= prev
+        {
+            return Err(Error::NonIncreasingTime { index: self.enc_ticks.len() });
+        }
+        self.enc_ticks.push_sliding(tick);
+        self.enc_counts.push_sliding(count);
+        self.fresh.encoder = true;
+        Ok(())
+    }
+
+    /// Appends a centripetal accelerometer sample (output units).
+    ///
+    /// # Errors
+    /// `NonFiniteSample` (the window is unchanged).
+    pub fn push_centripetal(&mut self, y: T) -> Result<(), Error> {
+        if !y.finite() {
+            return Err(Error::NonFiniteSample { index: self.centripetal.len() });
+        }
+        self.centripetal.push_sliding(y);
+        self.fresh.centripetal = true;
+        Ok(())
+    }
+
+    /// Appends a tangential accelerometer sample (output units) to the current block. Samples
+    /// are kept only while an integration runs (see
+    /// [`start_integration`](Self::start_integration)); otherwise they are dropped.
+    ///
+    /// # Errors
+    /// `NonFiniteSample`; `CapacityExceeded` when the block is full because
+    /// [`update`](Self::update) has not consumed it (the sample is dropped, and the integrated
+    /// rate would miss it: call `update` at least once per `N` tangential samples).
+    pub fn push_tangential(&mut self, y: T) -> Result<(), Error> {
+        if !y.finite() {
+            return Err(Error::NonFiniteSample { index: self.tangential.len() });
+        }
+        if self.integrator.is_none() {
+            return Ok(());
+        }
+        self.tangential.push(y).map_err(|_| Error::CapacityExceeded { capacity: N })
+    }
+
+    /// Starts integrating the tangential accelerometer from a known `rate` (rad/s) with
+    /// `variance` (0 for an exactly known start, such as rest). Samples pushed from now on form
+    /// the blocks.
+    ///
+    /// # Errors
+    /// `InvalidParameter` for a non-finite rate or a negative or non-finite variance.
+    pub fn start_integration(&mut self, rate: T, variance: T) -> Result<(), Error> {
+        self.integrator = Some(RateIntegrator::new(rate, variance)?);
+        self.tangential.clear();
+        self.blocks = 0;
+        self.last.tangential = None;
+        Ok(())
+    }
+
+    /// Stops the tangential integration (its rate is no longer offered).
+    pub fn stop_integration(&mut self) {
+        self.integrator = None;
+        self.tangential.clear();
+        self.last.tangential = None;
+    }
+
+    /// The last tick's result (NaN rate before the first successful update).
+    pub fn last(&self) -> &StreamEstimate<T> {
+        &self.last
+    }
+
+    /// One tick: the per-sensor solves (warm from the previous tick) and the fusion. The result
+    /// is kept in the stream (see [`last`](Self::last)) and returned by reference, so a tick
+    /// copies no estimate.
+    ///
+    /// # Errors
+    /// `TooFewSamples { needed: N, .. }` while no window is full; `Degenerate` when no sensor
+    /// offers a usable rate.
+    pub fn update(&mut self) -> Result<&StreamEstimate<T>, Error> {
+        self.update_probed(|_| {})
+    }
+
+    /// [`update`](Self::update), calling `probe` after each [`Stage`] (to time the stages).
+    ///
+    /// # Errors
+    /// As [`update`](Self::update).
+    pub fn update_probed(
+        &mut self,
+        mut probe: impl FnMut(Stage),
+    ) -> Result<&StreamEstimate<T>, Error> {
+        let out = &mut self.last;
+        out.solved = [false; SENSORS];
+        out.errors = [None; SENSORS];
+        out.weights = [T::zero(); SENSORS];
+        out.used = 0;
+        out.chi2 = T::zero();
+        out.rate = T::NAN;
+        out.variance = T::NAN;
+
+        self.gyro_stage();
+        probe(Stage::Gyro);
+        self.encoder_stage();
+        probe(Stage::Encoder);
+
+        let budgets = self.cfg.budgets;
+        let c_gyro = self.last.gyro.and_then(|e| candidate(e.value, e.variance, budgets.gyro));
+        let window_s = self.encoder_window_duration();
+        let c_enc = self.last.encoder.and_then(|e| {
+            let sys = budgets.encoder.systematic(e.rate.value, window_s);
+            candidate(e.rate.value, e.rate.variance, sys)
+        });
+        let pilot = fuse(&[c_gyro, c_enc]).ok().map(|f| f.rate).filter(|r| r.finite());
+        self.last.pilot = pilot;
+        probe(Stage::Pilot);
+
+        self.centripetal_stage(pilot);
+        let c_cen = self.last.centripetal.and_then(|e| {
+            let p = pilot.unwrap_or(e.rate.value).abs();
+            let informative = !e.rate.flags.uninformative
+                && e.rate.variance + budgets.centripetal.variance_at(p) < p * p / T::cst(9.0);
+            if informative {
+                candidate(e.rate.value, e.rate.variance, budgets.centripetal)
+            } else {
+                None
+            }
+        });
+        probe(Stage::Centripetal);
+
+        self.tangential_stage();
+        let c_tan = self.last.tangential.filter(|_| self.cfg.fuse_tangential).and_then(|t| {
+            let sys = Systematic {
+                bias: budgets.tangential.alpha_bias * t.elapsed,
+                scale: budgets.tangential.scale,
+                inv_rate: T::zero(),
+            };
+            candidate(t.rate, t.variance, sys)
+        });
+        probe(Stage::Tangential);
+
+        let fused = fuse(&[c_gyro, c_enc, c_cen, c_tan]);
+        probe(Stage::Fusion);
+        let result = match fused {
+            Ok(f) => {
+                self.last.rate = f.rate;
+                self.last.variance = f.variance;
+                self.last.weights = f.weights;
+                self.last.used = f.used;
+                self.last.chi2 = f.chi2;
+                Ok(())
+            }
+            Err(e) => {
+                let most = self.gyro.len().max(self.enc_ticks.len()).max(self.centripetal.len());
+                if most < N { Err(Error::TooFewSamples { needed: N, got: most }) } else { Err(e) }
+            }
+        };
+        result.map(|()| &self.last)
+    }
+
+    /// The encoder window's duration: `N` sample intervals (the host's nominal window length),
+    /// from the span of its timestamps.
+    fn encoder_window_duration(&self) -> T {
+        let (Some(&first), Some(&last)) = (self.enc_ticks.get(0), self.enc_ticks.newest()) else {
+            return T::zero();
+        };
+        let n = self.enc_ticks.len();
+        if n < 2 {
+            return T::zero();
+        }
+        let span = T::cst(last.wrapping_sub(first) as f64) * self.cfg.encoder_tick_period;
+        span * T::count(n) / T::count(n - 1)
+    }
+
+    fn gyro_stage(&mut self) {
+        if !self.gyro.is_full() {
+            self.last.gyro = None;
+            return;
+        }
+        if !self.fresh.gyro {
+            return;
+        }
+        let warm = self.last.gyro;
+        let y = self.gyro.make_contiguous();
+        match self.cfg.gyro.estimate(y, warm.as_ref()) {
+            Ok(e) => self.last.gyro = Some(e),
+            Err(e) => {
+                self.last.gyro = None;
+                *slot(&mut self.last.errors, GYRO) = Some(e);
+            }
+        }
+        *slot(&mut self.last.solved, GYRO) = true;
+        self.fresh.gyro = false;
+    }
+
+    fn encoder_stage(&mut self) {
+        if !self.enc_ticks.is_full() {
+            self.last.encoder = None;
+            return;
+        }
+        if !self.fresh.encoder {
+            return;
+        }
+        let warm = self.last.encoder;
+        let ticks = self.enc_ticks.make_contiguous();
+        let counts = self.enc_counts.make_contiguous();
+        let period = self.cfg.encoder_tick_period;
+        match self.cfg.encoder.estimate_ticks(ticks, period, counts, warm.as_ref()) {
+            Ok(e) => self.last.encoder = Some(e),
+            Err(e) => {
+                self.last.encoder = None;
+                *slot(&mut self.last.errors, ENCODER) = Some(e);
+            }
+        }
+        *slot(&mut self.last.solved, ENCODER) = true;
+        self.fresh.encoder = false;
+    }
+
+    fn centripetal_stage(&mut self, pilot: Option<T>) {
+        if !self.centripetal.is_full() {
+            self.last.centripetal = None;
+            return;
+        }
+        if !self.fresh.centripetal {
+            return;
+        }
+        let warm = self.last.centripetal;
+        let y = self.centripetal.make_contiguous();
+        match self.cfg.centripetal.estimate(y, pilot, warm.as_ref()) {
+            Ok(e) => self.last.centripetal = Some(e),
+            Err(e) => {
+                self.last.centripetal = None;
+                *slot(&mut self.last.errors, CENTRIPETAL) = Some(e);
+            }
+        }
+        *slot(&mut self.last.solved, CENTRIPETAL) = true;
+        self.fresh.centripetal = false;
+    }
+
+    fn tangential_stage(&mut self) {
+        let Some(mut integ) = self.integrator else {
+            self.last.tangential = None;
+            return;
+        };
+        if self.tangential.is_full() {
+            let warm = self.last.tangential.and_then(|t| t.last_alpha);
+            let duration = T::count(N) * self.cfg.tangential_period;
+            let y = self.tangential.make_contiguous();
+            let step = self
+                .cfg
+                .tangential
+                .estimate(y, warm.as_ref())
+                .and_then(|a| positive("tangential_period", duration).map(|d| (a, d)))
+                .and_then(|(a, d)| integ.advance(&a, d).map(|()| a));
+            self.tangential.clear();
+            *slot(&mut self.last.solved, TANGENTIAL) = true;
+            match step {
+                Ok(alpha) => {
+                    self.integrator = Some(integ);
+                    self.blocks = self.blocks.saturating_add(1);
+                    self.last.tangential = Some(IntegratedRate {
+                        rate: integ.rate(),
+                        variance: integ.variance(),
+                        elapsed: integ.elapsed(),
+                        blocks: self.blocks,
+                        last_alpha: Some(alpha),
+                    });
+                }
+                Err(e) => {
+                    // an increment is lost: the integrated rate is no longer known
+                    self.integrator = None;
+                    self.last.tangential = None;
+                    *slot(&mut self.last.errors, TANGENTIAL) = Some(e);
+                }
+            }
+        } else if self.last.tangential.is_none() {
+            self.last.tangential = Some(IntegratedRate {
+                rate: integ.rate(),
+                variance: integ.variance(),
+                elapsed: integ.elapsed(),
+                blocks: self.blocks,
+                last_alpha: None,
+            });
+        }
+    }
+}
+
+/// The `i`-th slot of a per-sensor array, or a scratch value when out of range (never, for
+/// the index constants above).
+fn slot<X>(a: &mut [X; SENSORS], i: usize) -> &mut X {
+    let [g, e, c, t] = a;
+    match i {
+        GYRO => g,
+        ENCODER => e,
+        CENTRIPETAL => c,
+        _ => t,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::GaussMixture;
+    use crate::estimate::NoiseScale;
+    use rand::{RngExt, SeedableRng};
+    use rand_distr::{Distribution, Normal, StandardNormal};
+    use rand_xoshiro::Xoshiro256PlusPlus;
+
+    const D: f64 = 6e-5;
+    const SIGMA: f64 = 2e-5;
+    const K: f64 = 166_886.0;
+    const R_M: f64 = 0.25;
+
+    fn config<T: Real>() -> StreamConfig<T, 2> {
+        let t = T::cst;
+        let gyro = Gyro::new(t(D), t(1.0), t(0.0))
+            .unwrap()
+            .with_noise(NoiseScale::Calibrated(t(SIGMA)))
+            .unwrap();
+        let mix =
+            GaussMixture::new(&[t(0.5), t(0.5)], &[t(-0.2), t(0.2)], &[t(0.3), t(0.3)]).unwrap();
+        let encoder = Encoder::new(mix, t(K)).unwrap();
+        let centripetal = Centripetal::new(t(5e-5), t(1.0), t(0.0), t(R_M))
+            .unwrap()
+            .with_noise(NoiseScale::Calibrated(t(2e-4)))
+            .unwrap();
+        let tangential = Tangential::new(t(5e-5), t(1.0), t(0.0), t(R_M))
+            .unwrap()
+            .with_noise(NoiseScale::Calibrated(t(2e-4)))
+            .unwrap();
+        StreamConfig::new(gyro, encoder, t(1e-6), centripetal, tangential, t(2e-3))
+    }
+
+    /// Samples of tick `k` (1 kHz; accelerometers at 500 Hz) at rate `omega(t)`.
+    struct Stand {
+        rng: Xoshiro256PlusPlus,
+        angle: f64,
+    }
+
+    #[derive(Clone, Copy)]
+    struct Tick {
+        gyro: f64,
+        enc: (i64, i64),
+        acc: Option<(f64, f64)>,
+    }
+
+    impl Stand {
+        fn new(seed: u64) -> Self {
+            Self { rng: Xoshiro256PlusPlus::seed_from_u64(seed), angle: 0.0 }
+        }
+
+        fn tick(&mut self, k: i64, omega: f64, alpha: f64) -> Tick {
+            let n: f64 = StandardNormal.sample(&mut self.rng);
+            let q = 2.0 * D;
+            let gyro = ((omega + SIGMA * n) / q).round() * q;
+            self.angle += omega * 1e-3;
+            let e: f64 = Normal::new(0.0, 0.3).unwrap().sample(&mut self.rng);
+            let count = (self.angle * K + e + 1e9).floor() as i64;
+            let tick = k * 1000 + self.rng.random_range(-2..=2);
+            let acc = (k % 2 == 0).then(|| {
+                let a: f64 = StandardNormal.sample(&mut self.rng);
+                let b: f64 = StandardNormal.sample(&mut self.rng);
+                let q = 1e-4;
+                (
+                    ((omega * omega * R_M + 2e-4 * a) / q).round() * q,
+                    ((alpha * R_M + 2e-4 * b) / q).round() * q,
+                )
+            });
+            Tick { gyro, enc: (tick, count), acc }
+        }
+    }
+
+    fn push<T: Real, const N: usize>(s: &mut StreamingFusion<T, N, 2>, x: Tick) {
+        s.push_gyro(T::cst(x.gyro)).unwrap();
+        s.push_encoder(x.enc.0, x.enc.1).unwrap();
+        if let Some((c, t)) = x.acc {
+            s.push_centripetal(T::cst(c)).unwrap();
+            s.push_tangential(T::cst(t)).unwrap();
+        }
+    }
+
+    #[test]
+    fn constant_rate_is_recovered_every_tick_after_the_windows_fill() {
+        let mut s = StreamingFusion::<f64, 64, 2>::new(config());
+        let mut stand = Stand::new(1);
+        let omega = 0.7;
+        let mut z_max: f64 = 0.0;
+        for k in 0..400 {
+            push(&mut s, stand.tick(k, omega, 0.0));
+            let r = s.update();
+            if k < 63 {
+                assert!(matches!(r, Err(Error::TooFewSamples { needed: 64, .. })), "{k}: {r:?}");
+                continue;
+            }
+            let e = r.unwrap();
+            assert!(e.used >= 2, "{e:?}");
+            let sum: f64 = e.weights.iter().sum();
+            assert!((sum - 1.0).abs() < 1e-12);
+            assert!(e.solved[GYRO] && e.solved[ENCODER]);
+            z_max = z_max.max((e.rate - omega).abs() / e.std_error());
+            if k > 130 {
+                assert!(e.centripetal.is_some());
+                let g = e.gyro.unwrap();
+                assert!(g.flags.warm_start || g.flags.scale_fixed, "{g:?}");
+                assert!(e.encoder.unwrap().rate.flags.warm_start);
+            }
+        }
+        assert!(z_max < 5.0, "largest error {z_max} se");
+    }
+
+    #[test]
+    fn warm_started_estimates_match_cold_solves_of_the_same_window() {
+        let cfg = config::<f64>();
+        let mut s = StreamingFusion::<f64, 64, 2>::new(cfg);
+        let mut stand = Stand::new(2);
+        let mut ticks = std::vec::Vec::new();
+        for k in 0..200 {
+            let x = stand.tick(k, -0.4, 0.0);
+            ticks.push(x);
+            push(&mut s, x);
+            let Ok(e) = s.update() else { continue };
+            let w = &ticks[ticks.len() - 64..];
+            let gy: std::vec::Vec<f64> = w.iter().map(|x| x.gyro).collect();
+            let cold = cfg.gyro.estimate(&gy, None).unwrap();
+            let g = e.gyro.unwrap();
+            assert!((g.value - cold.value).abs() < 1e-2 * cold.std_error(), "{g:?} {cold:?}");
+            let tk: std::vec::Vec<i64> = w.iter().map(|x| x.enc.0).collect();
+            let ct: std::vec::Vec<i64> = w.iter().map(|x| x.enc.1).collect();
+            let cold = cfg.encoder.estimate_ticks(&tk, 1e-6, &ct, None).unwrap();
+            let en = e.encoder.unwrap();
+            let se = cold.rate.std_error();
+            assert!((en.rate.value - cold.rate.value).abs() < 1e-2 * se, "{en:?} {cold:?}");
+        }
+    }
+
+    #[test]
+    fn stale_sensors_keep_their_estimate_without_a_solve() {
+        let mut s = StreamingFusion::<f64, 32, 2>::new(config());
+        let mut stand = Stand::new(3);
+        for k in 0..80 {
+            push(&mut s, stand.tick(k, 0.3, 0.0));
+        }
+        let a = *s.update().unwrap();
+        assert!(a.solved[GYRO] && a.solved[ENCODER] && a.solved[CENTRIPETAL]);
+        let b = *s.update().unwrap();
+        assert_eq!(b.solved, [false; SENSORS]);
+        assert_eq!(a.gyro, b.gyro);
+        assert_eq!(a.rate, b.rate);
+        s.push_gyro(a.gyro.unwrap().value).unwrap();
+        let c = s.update().unwrap();
+        assert_eq!(c.solved, [true, false, false, false]);
+    }
+
+    #[test]
+    fn pushes_reject_what_cannot_be_used() {
+        let mut s = StreamingFusion::<f32, 8, 2>::new(config());
+        assert!(matches!(s.push_gyro(f32::NAN), Err(Error::NonFiniteSample { .. })));
+        assert!(s.push_centripetal(f32::INFINITY).is_err());
+        s.push_encoder(10, 0).unwrap();
+        assert!(matches!(s.push_encoder(10, 1), Err(Error::NonIncreasingTime { index: 1 })));
+        // tangential samples are dropped until an integration starts, then fill a block
+        for _ in 0..20 {
+            s.push_tangential(0.0).unwrap();
+        }
+        s.start_integration(0.0, 0.0).unwrap();
+        for _ in 0..8 {
+            s.push_tangential(0.0).unwrap();
+        }
+        assert!(matches!(s.push_tangential(0.0), Err(Error::CapacityExceeded { capacity: 8 })));
+        assert!(s.start_integration(f32::NAN, 0.0).is_err());
+        // the full block is consumed: the integrated rate is the only sensor
+        let e = s.update().unwrap();
+        assert_eq!((e.used, e.weights[TANGENTIAL]), (1, 1.0));
+        assert!(s.push_tangential(0.0).is_ok());
+        s.stop_integration();
+        assert!(matches!(s.update(), Err(Error::TooFewSamples { needed: 8, got: 1 })));
+        assert!(EncoderBudget::new(&[(1.0_f64, -1.0)]).is_err());
+        assert!(EncoderBudget::new(&[(1.0_f64, 1.0); 5]).is_err());
+    }
+
+    #[test]
+    fn tangential_integration_follows_a_run_up_from_rest() {
+        let mut s = StreamingFusion::<f64, 32, 2>::new(config());
+        s.start_integration(0.0, 0.0).unwrap();
+        let mut stand = Stand::new(4);
+        let alpha = 2.0;
+        let mut last = None;
+        for k in 0..640 {
+            // accelerate for 0.256 s (two blocks of 32 samples at 500 Hz), then hold
+            let t = k as f64 * 1e-3;
+            let (omega, a) = if t < 0.256 { (alpha * t, alpha) } else { (alpha * 0.256, 0.0) };
+            push(&mut s, stand.tick(k, omega, a));
+            if let Ok(e) = s.update() {
+                last = Some(*e);
+            }
+        }
+        let e = last.unwrap();
+        let t = e.tangential.unwrap();
+        assert_eq!(t.blocks, 10);
+        let se = t.variance.sqrt();
+        assert!((t.rate - 0.512).abs() < 5.0 * se, "{t:?}");
+        assert!(e.weights[TANGENTIAL] > 0.0 && e.used == 4, "{e:?}");
+        let mut cfg = config::<f64>();
+        cfg.fuse_tangential = false;
+        let mut s2 = StreamingFusion::<f64, 32, 2>::new(cfg);
+        s2.start_integration(0.0, 0.0).unwrap();
+        let mut stand = Stand::new(4);
+        for k in 0..100 {
+            push(&mut s2, stand.tick(k, 0.1, 0.0));
+            let _ = s2.update();
+        }
+        let e2 = s2.update().unwrap();
+        assert!(e2.tangential.is_some() && e2.weights[TANGENTIAL] == 0.0);
+    }
+
+    #[test]
+    fn f32_agrees_with_f64_on_the_same_samples() {
+        let mut a = StreamingFusion::<f32, 64, 2>::new(config());
+        let mut b = StreamingFusion::<f64, 64, 2>::new(config());
+        a.start_integration(0.0, 0.0).unwrap();
+        b.start_integration(0.0, 0.0).unwrap();
+        let mut stand = Stand::new(5);
+        let mut worst: f64 = 0.0;
+        for k in 0..300 {
+            let mut x = stand.tick(k, 0.25, 0.0);
+            // the f64 stream sees exactly the f32 samples
+            x.gyro = f64::from(x.gyro as f32);
+            x.acc = x.acc.map(|(c, t)| (f64::from(c as f32), f64::from(t as f32)));
+            push(&mut a, x);
+            push(&mut b, x);
+            match (a.update(), b.update()) {
+                (Ok(ea), Ok(eb)) => {
+                    let z = (f64::from(ea.rate) - eb.rate).abs() / eb.std_error();
+                    worst = worst.max(z);
+                }
+                (Err(_), Err(_)) => {}
+                (x, y) => panic!("{k}: {x:?} vs {y:?}"),
+            }
+        }
+        assert!(worst < 0.05, "f32 off by {worst} se");
+    }
+
+    #[test]
+    fn encoder_budget_matches_the_host_formula() {
+        // one term of period 2 pi / 32768 and 0.05" at 0.5 rad/s over 0.128 s
+        let amp = 0.05 / 206_264.806;
+        let period = core::f64::consts::TAU / 32768.0;
+        let b = EncoderBudget::new(&[(period, amp)]).unwrap();
+        let s = b.systematic(0.5, 0.128);
+        let k = 32768.0;
+        let x: f64 = 0.5 * k * 0.5 * 0.128;
+        let expected = 0.5 * amp * k / (1.0 + x.powi(4) / 9.0).sqrt() / 2f64.sqrt();
+        assert!((s.bias - expected).abs() < 1e-15 + 1e-12 * expected);
+        assert_eq!(EncoderBudget::<f64>::none().systematic(1.0, 1.0).bias, 0.0);
+    }
+}
