@@ -4,9 +4,20 @@ The numerical work happens in the Rust core (``ratefuse-core``); this package re
 bindings (``ratefuse._native``) with numpy arrays in and out. Plots are in
 :mod:`ratefuse.plotting` (needs the ``plot`` extra: ``pip install 'ratefuse[plot]'``).
 
+The stand simulator, calibration and the study are bound from ``ratefuse-sim``:
+:func:`simulate` and :func:`read_recording` give a :class:`Recording` (numpy arrays per sensor;
+:meth:`Recording.to_csv` writes the CSV format of ``crates/sim/RECORDING.md``);
+:func:`calibrate` gives a :class:`Calibration`; :func:`estimate` runs every estimator and method
+over consecutive windows of a recording; :func:`reproduce` redoes the paper's study and gives a
+:class:`Study` whose tables :func:`ratefuse.plotting.fig2` and :func:`ratefuse.plotting.fig3`
+draw. Units: rates passed in are rad/s (the simulator is SI); the tables that come out have the
+columns of the command line's CSV files, in deg/s as their names say (``rate_deg_s``, ...).
+
 Errors: ``ValueError`` (naming the argument) for values outside a function's domain — NaN or
-infinite data, empty arrays, mismatched lengths, non-positive scales; ``TypeError`` for what
-cannot be converted to real numbers (strings, objects, complex or boolean arrays).
+infinite data, empty arrays, mismatched lengths, non-positive scales, or (naming the file, the
+line and the field) a malformed recording, stand profile or calibration; ``TypeError`` for what
+cannot be converted to real numbers (strings, objects, complex or boolean arrays); ``OSError``
+for a file that cannot be read or written.
 """
 
 from ratefuse._native import (
@@ -15,19 +26,26 @@ from ratefuse._native import (
     AllanDeviation,
     AllanReadout,
     BatchEstimate,
+    Calibration,
     CentripetalEstimate,
+    EncoderCalibration,
     EncoderEstimate,
     FusedEstimate,
     GaussMixture,
     KalmanCV,
     MixtureFit,
     RateEstimate,
+    Recording,
     ScaleFit,
+    SensorCalibration,
+    Study,
     Systematic,
     UniformGauss,
     __version__,
     allan_deviation,
     allan_readout,
+    calibrate,
+    estimate,
     fit_centripetal,
     fit_encoder,
     fit_encoder_batch,
@@ -38,8 +56,12 @@ from ratefuse._native import (
     fit_tangential,
     fuse,
     ls_slope,
+    read_recording,
+    reproduce,
     sample_mean_rate,
     scale_asymmetry,
+    simulate,
+    study_calibration,
 )
 
 __all__ = [
@@ -48,19 +70,26 @@ __all__ = [
     "AllanDeviation",
     "AllanReadout",
     "BatchEstimate",
+    "Calibration",
     "CentripetalEstimate",
+    "EncoderCalibration",
     "EncoderEstimate",
     "FusedEstimate",
     "GaussMixture",
     "KalmanCV",
     "MixtureFit",
     "RateEstimate",
+    "Recording",
     "ScaleFit",
+    "SensorCalibration",
+    "Study",
     "Systematic",
     "UniformGauss",
     "__version__",
     "allan_deviation",
     "allan_readout",
+    "calibrate",
+    "estimate",
     "fit_centripetal",
     "fit_encoder",
     "fit_encoder_batch",
@@ -71,6 +100,10 @@ __all__ = [
     "fit_tangential",
     "fuse",
     "ls_slope",
+    "read_recording",
+    "reproduce",
     "sample_mean_rate",
     "scale_asymmetry",
+    "simulate",
+    "study_calibration",
 ]

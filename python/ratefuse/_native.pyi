@@ -1,6 +1,8 @@
 """Type stubs of the extension module ``ratefuse._native`` (checked by mypy's stubtest)."""
 
-from typing import final, overload
+import os
+from collections.abc import Mapping, Sequence
+from typing import Any, ClassVar, final, overload
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -14,19 +16,26 @@ __all__ = [
     "AllanDeviation",
     "AllanReadout",
     "BatchEstimate",
+    "Calibration",
     "CentripetalEstimate",
+    "EncoderCalibration",
     "EncoderEstimate",
     "FusedEstimate",
     "GaussMixture",
     "KalmanCV",
     "MixtureFit",
     "RateEstimate",
+    "Recording",
     "ScaleFit",
+    "SensorCalibration",
+    "Study",
     "Systematic",
     "UniformGauss",
     "__version__",
     "allan_deviation",
     "allan_readout",
+    "calibrate",
+    "estimate",
     "fit_centripetal",
     "fit_encoder",
     "fit_encoder_batch",
@@ -37,14 +46,19 @@ __all__ = [
     "fit_tangential",
     "fuse",
     "ls_slope",
+    "read_recording",
+    "reproduce",
     "sample_mean_rate",
     "scale_asymmetry",
+    "simulate",
+    "study_calibration",
 ]
 
 __version__: str
 MAX_COMPONENTS: int
 MAX_SENSORS: int
 
+_Path: TypeAlias = str | os.PathLike[str]
 _Estimate: TypeAlias = RateEstimate | tuple[float, float] | None
 _Budget: TypeAlias = Systematic | tuple[float, float] | tuple[float, float, float] | None
 
@@ -380,3 +394,192 @@ def fit_tangential(
     sigma: float | None = None,
     fix_sigma: bool = False,
 ) -> RateEstimate: ...
+
+# The simulator, calibration and the study (over ratefuse-sim). Rates given to these are in
+# rad/s; the tables they return are in deg/s, as their column names say.
+
+_Motion: TypeAlias = Mapping[str, object]
+
+@final
+class Recording:
+    """Per-sensor sample streams of the stand with their metadata (times in s, encoder counts,
+    gyro in rad/s, accelerometers in m/s^2)."""
+
+    def __new__(
+        cls,
+        counts_per_revolution: int,
+        radius: float,
+        *,
+        encoder_times: ArrayLike | None = None,
+        encoder_counts: ArrayLike | None = None,
+        gyro_times: ArrayLike | None = None,
+        gyro: ArrayLike | None = None,
+        centripetal_times: ArrayLike | None = None,
+        centripetal: ArrayLike | None = None,
+        tangential_times: ArrayLike | None = None,
+        tangential: ArrayLike | None = None,
+        profile: str = "",
+        metadata: dict[str, str] | None = None,
+    ) -> Recording: ...
+    @property
+    def encoder_times(self) -> NDArray[np.float64]: ...
+    @property
+    def encoder_counts(self) -> NDArray[np.int64]: ...
+    @property
+    def encoder_angles(self) -> NDArray[np.float64]: ...
+    @property
+    def gyro_times(self) -> NDArray[np.float64]: ...
+    @property
+    def gyro(self) -> NDArray[np.float64]: ...
+    @property
+    def centripetal_times(self) -> NDArray[np.float64]: ...
+    @property
+    def centripetal(self) -> NDArray[np.float64]: ...
+    @property
+    def tangential_times(self) -> NDArray[np.float64]: ...
+    @property
+    def tangential(self) -> NDArray[np.float64]: ...
+    @property
+    def counts_per_revolution(self) -> int: ...
+    @property
+    def radius(self) -> float: ...
+    @property
+    def profile(self) -> str: ...
+    @property
+    def metadata(self) -> dict[str, str]: ...
+    def to_csv(self, path: _Path) -> None: ...
+    def __eq__(self, value: object, /) -> bool: ...
+    def __ne__(self, value: object, /) -> bool: ...
+    __hash__: ClassVar[None]  # type: ignore[assignment]
+
+def read_recording(path: _Path) -> Recording: ...
+def simulate(
+    rate: float | None = None,
+    duration: float | None = None,
+    motion: _Motion | _Path | None = None,
+    scenario: str = "with_systematic",
+    seed: int = 1,
+    stand: _Path | None = None,
+) -> Recording: ...
+
+@final
+class SensorCalibration:
+    """A gyro's or accelerometer's calibration, in the sensor's output units."""
+
+    @property
+    def half_width(self) -> float: ...
+    @property
+    def sigma(self) -> float: ...
+    @property
+    def scale_factor(self) -> float: ...
+    @property
+    def scale_factor_se(self) -> float: ...
+    @property
+    def bias(self) -> float: ...
+    @property
+    def bias_se(self) -> float: ...
+    @property
+    def bias_budget(self) -> float: ...
+    @property
+    def scale_budget(self) -> float: ...
+    @property
+    def nonlinearity_ppm(self) -> float: ...
+    @property
+    def asymmetry_ppm(self) -> float: ...
+
+@final
+class EncoderCalibration:
+    """The encoder's calibration: its error mixture in counts and its periodic errors."""
+
+    @property
+    def counts_per_revolution(self) -> int: ...
+    @property
+    def lines(self) -> int: ...
+    @property
+    def weights(self) -> NDArray[np.float64]: ...
+    @property
+    def means(self) -> NDArray[np.float64]: ...
+    @property
+    def sigmas(self) -> NDArray[np.float64]: ...
+    @property
+    def mixture(self) -> GaussMixture: ...
+    @property
+    def noise_rad(self) -> float: ...
+    @property
+    def periodic(self) -> NDArray[np.float64]: ...
+
+@final
+class Calibration:
+    """A calibration of the whole stand (the TOML file of ``ratefuse calibrate``)."""
+
+    @staticmethod
+    def from_toml(text: str, source: str = "<string>") -> Calibration: ...
+    @staticmethod
+    def load(path: _Path) -> Calibration: ...
+    def to_toml(self) -> str: ...
+    @property
+    def report(self) -> str | None: ...
+    @property
+    def stand(self) -> str: ...
+    @property
+    def radius(self) -> float: ...
+    @property
+    def gyro(self) -> SensorCalibration: ...
+    @property
+    def centripetal(self) -> SensorCalibration: ...
+    @property
+    def tangential(self) -> SensorCalibration: ...
+    @property
+    def encoder(self) -> EncoderCalibration: ...
+
+_Rotation: TypeAlias = tuple[Recording, float] | tuple[Recording, float, str]
+
+def calibrate(
+    rest: Recording,
+    rotations: Sequence[_Rotation],
+    stand: _Path | None = None,
+) -> Calibration: ...
+def study_calibration(
+    stand: _Path | None = None, scenario: str = "with_systematic", seed: int = 1
+) -> Calibration: ...
+def estimate(
+    recording: Recording,
+    window: float = 0.1,
+    calibration: Calibration | _Path | None = None,
+    *,
+    stand: _Path | None = None,
+) -> dict[str, NDArray[np.float64]]: ...
+
+@final
+class Study:
+    """The results of ``reproduce``: the tables of Fig. 2 and Fig. 3 and the summary."""
+
+    @property
+    def per_sensor(self) -> dict[str, NDArray[Any]]: ...
+    @property
+    def methods(self) -> dict[str, NDArray[Any]]: ...
+    @property
+    def summary(self) -> str: ...
+    @property
+    def trials(self) -> int: ...
+    @property
+    def seed(self) -> int: ...
+    @property
+    def rates_deg_s(self) -> NDArray[np.float64]: ...
+    @property
+    def windows_s(self) -> NDArray[np.float64]: ...
+    @property
+    def scenarios(self) -> list[str]: ...
+    @property
+    def calibrations(self) -> dict[str, Calibration]: ...
+    @property
+    def elapsed(self) -> float: ...
+    def write(self, out: _Path) -> None: ...
+
+def reproduce(
+    trials: int | None = None,
+    seed: int = 20190301,
+    quick: bool = False,
+    stand: _Path | None = None,
+    out: _Path | None = None,
+) -> Study: ...

@@ -1,14 +1,15 @@
-"""The study's figures from the tables ``ratefuse reproduce`` writes.
+"""The study's figures from the tables of :func:`ratefuse.reproduce` or ``ratefuse reproduce``.
 
 - :func:`fig2`: per-sensor RMS rate error against the rate (``per_sensor.csv``: columns
   scenario, window_s, rate_deg_s, sensor, estimator, rms_error_deg_s);
 - :func:`fig3`: RMS rate error of the fusion methods and the baselines against the rate
   (``methods.csv``: columns scenario, window_s, rate_deg_s, method, rms_error_deg_s).
 
-Both are log-log, one panel per window length (columns) and scenario (rows). A table is a path
-to the CSV, a mapping of column names to sequences (a ``dict`` of arrays, a pandas DataFrame),
-or a sequence of row mappings. matplotlib (the ``plot`` extra) is imported only when a figure is
-drawn.
+Both are log-log, one panel per window length (columns) and scenario (rows). A table is a
+:class:`ratefuse.Study` (the result of :func:`ratefuse.reproduce`: :func:`fig2` takes its
+``per_sensor`` table, :func:`fig3` its ``methods``), a path to the CSV, a mapping of column names
+to sequences (a ``dict`` of arrays such as ``Study.methods``, a pandas DataFrame), or a sequence
+of row mappings. matplotlib (the ``plot`` extra) is imported only when a figure is drawn.
 """
 
 from __future__ import annotations
@@ -23,9 +24,13 @@ if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
+    from ratefuse._native import Study
+
 __all__ = ["METHODS_COLUMNS", "PER_SENSOR_COLUMNS", "fig2", "fig3", "read_table"]
 
-Table = Union[str, "os.PathLike[str]", Mapping[str, Sequence[Any]], Sequence[Mapping[str, Any]]]
+Table = Union[str, "os.PathLike[str]", Mapping[str, Iterable[Any]], Sequence[Mapping[str, Any]]]
+# what fig2 and fig3 take: a table, or the Study holding both
+FigureTable = Union["Study", Table]
 
 PER_SENSOR_COLUMNS = (
     "scenario",
@@ -42,12 +47,21 @@ _NUMERIC = ("window_s", "rate_deg_s", "rms_error_deg_s")
 # Readable names for the method keys of methods.csv.
 _METHOD_LABELS = {
     "ml_fusion": "ML fusion",
+    "ml_fusion_random": "ML fusion, random variances only",
     "switching": "switching by speed range",
     "mean": "arithmetic mean",
     "ivw_classical": "inverse-variance fusion of classical estimates",
     "kalman": "Kalman filter (CV)",
     "crlb": "Cramér–Rao bound",
 }
+
+# fig3's (line style, marker, marker size, line width, z-order) by method: ML fusion thick and
+# on top, the variant weighted without the budgets (often on the same points) dashed beneath it
+_METHOD_STYLES = {
+    "ml_fusion": ("-", "o", 4.0, 2.4, 4),
+    "ml_fusion_random": ("--", "x", 4.0, 1.3, 3),
+}
+_OTHER_STYLE = ("-", "o", 3.0, 1.1, 2)
 
 
 def read_table(table: Table, columns: Sequence[str]) -> dict[str, list[Any]]:
@@ -62,7 +76,7 @@ def read_table(table: Table, columns: Sequence[str]) -> dict[str, list[Any]]:
         source = os.fspath(table)
         data = _from_rows(rows, columns, source)
     elif isinstance(table, Mapping) or hasattr(table, "columns"):
-        cols = cast("Mapping[str, Sequence[Any]]", table)
+        cols = cast("Mapping[str, Iterable[Any]]", table)
         data = {}
         for c in columns:
             try:
@@ -173,28 +187,46 @@ def _label_axes(axes: list[list[Axes]], scenarios: list[str], windows: list[floa
                 ax.set_ylabel("RMS rate error (deg/s)")
 
 
+def _table(table: FigureTable, part: str) -> Table:
+    """``table``, or its ``part`` when it is a :class:`ratefuse.Study`."""
+    from ratefuse._native import Study
+
+    if isinstance(table, Study):
+        return cast("Table", getattr(table, part))
+    return table
+
+
+def _is_ml(estimator: str) -> bool:
+    e = estimator.lower()
+    return e in ("ml", "mle") or e.startswith("ml_")
+
+
 def fig2(
-    per_sensor: Table,
+    per_sensor: FigureTable,
     *,
     scenario: str | None = None,
     out: str | os.PathLike[str] | None = None,
     figsize: tuple[float, float] | None = None,
 ) -> Figure:
-    """Fig. 2: each sensor's RMS rate error against the rate, ML (solid) beside the classical
-    estimators (dashed), one panel per window length and scenario.
+    """Fig. 2: each sensor's RMS rate error against the rate, ML (solid; ``ml``, ``ml_runup``)
+    beside the classical estimators (dashed, dotted, dash-dotted), one panel per window length
+    and scenario.
 
-    ``per_sensor``: the ``per_sensor.csv`` table (see :data:`PER_SENSOR_COLUMNS`);
-    ``scenario``: draw only this one; ``out``: also save the figure there (format from the
-    suffix). Returns the matplotlib ``Figure``.
+    ``per_sensor``: a :class:`ratefuse.Study`, its ``per_sensor`` table, or the
+    ``per_sensor.csv`` table in another form (see :data:`PER_SENSOR_COLUMNS`); ``scenario``: draw
+    only this one; ``out``: also save the figure there (format from the suffix). Returns the
+    matplotlib ``Figure``.
     """
-    data = read_table(per_sensor, PER_SENSOR_COLUMNS)
+    data = read_table(_table(per_sensor, "per_sensor"), PER_SENSOR_COLUMNS)
     fig, scenarios, windows, axes = _grid(data, scenario, "Per-sensor RMS rate error", figsize)
     sensors = _unique(data["sensor"])
     estimators = _unique(data["estimator"])
     colours = {s: f"C{i % 10}" for i, s in enumerate(sensors)}
+    # ML estimators (``ml``, ``mle``, ``ml_runup``, ...) solid and on top; the classical ones
+    # dashed, dotted, dash-dotted in turn
+    classical = [e for e in estimators if not _is_ml(e)]
     styles = {
-        e: ("-" if e.lower() in ("ml", "mle") else ("--", ":", "-.")[i % 3])
-        for i, e in enumerate(estimators)
+        e: "-" if _is_ml(e) else ("--", ":", "-.")[classical.index(e) % 3] for e in estimators
     }
     for i, scen in enumerate(scenarios):
         for j, w in enumerate(windows):
@@ -210,6 +242,8 @@ def fig2(
                             color=colours[s],
                             marker="o",
                             markersize=3,
+                            linewidth=1.8 if _is_ml(e) else 1.1,
+                            zorder=3 if _is_ml(e) else 2,
                             label=f"{s} ({e})",
                         )
     _label_axes(axes, scenarios, windows)
@@ -220,20 +254,22 @@ def fig2(
 
 
 def fig3(
-    methods: Table,
+    methods: FigureTable,
     *,
     scenario: str | None = None,
     out: str | os.PathLike[str] | None = None,
     figsize: tuple[float, float] | None = None,
 ) -> Figure:
-    """Fig. 3: RMS rate error of ML fusion and the baselines against the rate, with the
-    Cramér–Rao bound of the fused estimate (black, dashed), one panel per window length and
-    scenario.
+    """Fig. 3: RMS rate error of ML fusion (thick, drawn on top) and the baselines against the
+    rate, with the Cramér–Rao bound of the fused estimate (black, dashed), one panel per window
+    length and scenario; ``ml_fusion_random`` (the fusion weighted without the systematic
+    budgets), where the table has it, is dashed.
 
-    ``methods``: the ``methods.csv`` table (see :data:`METHODS_COLUMNS`); ``scenario``: draw
-    only this one; ``out``: also save the figure there. Returns the matplotlib ``Figure``.
+    ``methods``: a :class:`ratefuse.Study`, its ``methods`` table, or the ``methods.csv`` table
+    in another form (see :data:`METHODS_COLUMNS`); ``scenario``: draw only this one; ``out``:
+    also save the figure there. Returns the matplotlib ``Figure``.
     """
-    data = read_table(methods, METHODS_COLUMNS)
+    data = read_table(_table(methods, "methods"), METHODS_COLUMNS)
     fig, scenarios, windows, axes = _grid(data, scenario, "RMS rate error of the methods", figsize)
     names = _unique(data["method"])
     others = [m for m in names if m != "crlb"]
@@ -247,18 +283,19 @@ def fig3(
                     continue
                 label = _METHOD_LABELS.get(m, m)
                 if m == "crlb":
-                    ax.plot(x, y, "--", color="black", linewidth=1.2, label=label)
+                    ax.plot(x, y, "--", color="black", linewidth=1.2, label=label, zorder=5)
                 else:
-                    width = 2.2 if m == "ml_fusion" else 1.2
+                    ls, marker, size, width, z = _METHOD_STYLES.get(m, _OTHER_STYLE)
                     ax.plot(
                         x,
                         y,
-                        "-",
+                        ls,
                         color=colours[m],
-                        marker="o",
-                        markersize=3,
+                        marker=marker,
+                        markersize=size,
                         linewidth=width,
                         label=label,
+                        zorder=z,
                     )
     _label_axes(axes, scenarios, windows)
     _legend(fig, axes)

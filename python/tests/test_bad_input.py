@@ -3,6 +3,7 @@ cannot be converted; never a crash."""
 
 import re
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -170,3 +171,162 @@ def test_read_only_and_non_contiguous_arrays_are_accepted() -> None:
     np.testing.assert_array_equal(
         UG.logpdf(big_endian, 1.0), UG.logpdf(np.linspace(0.0, 1.0, 5), 1.0)
     )
+
+
+# The simulator, calibration and the study.
+
+REC = rf.simulate(rate=0.1, duration=0.3, seed=1)
+
+SIM_VALUE_ERRORS = [
+    (lambda: rf.simulate(rate=np.nan), "rate"),
+    (lambda: rf.simulate(rate=-np.inf), "rate"),
+    (lambda: rf.simulate(rate=0.1, duration=-1.0), "duration"),
+    (lambda: rf.simulate(duration=0.0), "duration"),
+    (lambda: rf.simulate(rate=0.1, duration=np.nan), "duration"),
+    (lambda: rf.simulate(rate=0.1, duration=1e9), "duration"),
+    (lambda: rf.simulate(rate=0.1, scenario="both"), "scenario"),
+    (lambda: rf.simulate(rate=0.1, motion={"kind": "rest", "duration": 1.0}), "motion"),
+    (lambda: rf.simulate(motion={"kind": "spin", "duration": 1.0}), "motion"),
+    (lambda: rf.simulate(motion={"kind": "constant", "rate": 1.0}), "duration"),
+    (lambda: rf.simulate(motion={"kind": "constant", "rate": np.nan, "duration": 1}), "rate"),
+    (lambda: rf.simulate(motion={"kind": "constant", "rate": 1, "duration": -1}), "duration"),
+    (
+        lambda: rf.simulate(
+            motion={"kind": "sequence", "segments": [{"kind": "rest", "duration": 0}]}
+        ),
+        "motion.segments[0].duration",
+    ),
+    (lambda: rf.simulate(motion={"kind": "rest", "duration": 1, "rate": 2}), "rate"),
+    (lambda: rf.simulate(motion={"kind": "constant", "rate": "fast", "duration": 1}), "motion"),
+    (lambda: rf.simulate(rate=0.1, seed=-1), "seed"),
+    (lambda: rf.simulate(rate=0.1, seed=2**64), "seed"),
+    (lambda: rf.estimate(REC, window=0.0), "window"),
+    (lambda: rf.estimate(REC, window=np.nan), "window"),
+    (lambda: rf.estimate(REC, window=1e-12), "window"),
+    (lambda: rf.calibrate(REC, [(REC, 0.1)]), "rotations"),
+    (lambda: rf.calibrate(REC, [(REC, np.nan)] * 3), "rotations[0]"),
+    (lambda: rf.calibrate(rf.Recording(4096, 0.1), [(REC, 0.1), (REC, -0.1), (REC, 0.2)]), "rest"),
+    (lambda: rf.reproduce(trials=0), "trials"),
+    (lambda: rf.reproduce(trials=-3), "trials"),
+    (lambda: rf.reproduce(trials=1, seed=-1), "seed"),
+    (lambda: rf.study_calibration(scenario="x"), "scenario"),
+    (lambda: rf.Recording(0, 0.1), "counts_per_revolution"),
+    (lambda: rf.Recording(-5, 0.1), "counts_per_revolution"),
+    (lambda: rf.Recording(4096, 0.0), "radius"),
+    (lambda: rf.Recording(4096, 0.1, gyro_times=[0, 1], gyro=[1.0]), "gyro"),
+    (lambda: rf.Recording(4096, 0.1, gyro_times=[0, 1]), "gyro"),
+    (lambda: rf.Recording(4096, 0.1, gyro_times=[1, 0], gyro=[1.0, 2.0]), "gyro_times[1]"),
+    (lambda: rf.Recording(4096, 0.1, gyro_times=[0, 1], gyro=[1.0, np.nan]), "gyro[1]"),
+    (lambda: rf.Recording(4096, 0.1, tangential_times=[np.inf], tangential=[0.0]), "tangential"),
+    (lambda: rf.Recording(4096, 0.1, encoder_times=[0, 1], encoder_counts=[1]), "encoder_counts"),
+    (lambda: rf.Recording(4096, 0.1, centripetal_times=[[0]], centripetal=[[1.0]]), "centripetal"),
+    (lambda: rf.Recording(4096, 0.1, metadata={"seed": "1\n2"}), "seed"),
+    (lambda: rf.Recording(4096, 0.1, metadata={"radius_m": "1"}), "radius_m"),
+    (lambda: rf.Recording(4096, 0.1, profile="a\nb"), "profile"),
+    (lambda: rf.Calibration.from_toml("x = 1", "cal.toml"), "cal.toml:1: x"),
+]
+
+
+@pytest.mark.parametrize(("call", "name"), SIM_VALUE_ERRORS)
+def test_sim_value_error_names_the_argument(call, name: str) -> None:
+    with pytest.raises(ValueError, match=re.escape(name)):
+        call()
+
+
+SIM_TYPE_ERRORS = [
+    (lambda: rf.simulate(rate="fast"), "rate"),
+    (lambda: rf.simulate(rate=0.1, seed=1.5), "seed"),
+    (lambda: rf.simulate(rate=0.1, seed=True), "seed"),
+    (lambda: rf.simulate(rate=0.1, stand=42), "stand"),
+    (lambda: rf.simulate(motion=42), "motion"),
+    (lambda: rf.simulate(motion={1: "constant"}), "motion"),
+    (lambda: rf.simulate(motion={"kind": "rest", "duration": object()}), "motion"),
+    (lambda: rf.estimate("recording.csv"), "recording"),
+    (lambda: rf.estimate(REC, calibration=3), "calibration"),
+    (lambda: rf.calibrate(3, []), "rest"),
+    (lambda: rf.calibrate(REC, "abc"), "rotations"),
+    (lambda: rf.calibrate(REC, [REC] * 3), "rotations[0]"),
+    (lambda: rf.calibrate(REC, [(REC, "fast")] * 3), "rotations[0]"),
+    (lambda: rf.reproduce(trials=2.5), "trials"),
+    (lambda: rf.Recording(4096, 0.1, encoder_times=[0, 1], encoder_counts=[1.0, 2.0]), "encoder"),
+    (lambda: rf.Recording(4096, 0.1, gyro_times=["a"], gyro=[1.0]), "gyro_times"),
+]
+
+
+@pytest.mark.parametrize(("call", "name"), SIM_TYPE_ERRORS)
+def test_sim_type_error_names_the_argument(call, name: str) -> None:
+    with pytest.raises(TypeError) as info:
+        call()
+    if sys.version_info >= (3, 11):
+        assert re.search(rf"(^|\W){re.escape(name)}", message(info.value)), message(info.value)
+
+
+GOOD_CSV = """# format = ratefuse-recording 1
+# counts_per_revolution = 4096
+# radius_m = 0.1
+time_s,sensor,value
+0.0,encoder,10
+0.0,gyro,0.001
+0.001,encoder,12
+"""
+
+MALFORMED_CSV = [
+    # (what to replace in GOOD_CSV, by what, the located error the message must hold)
+    ("0.0,gyro,0.001", "0.0,gyro,abc", "log.csv:6: value: not a number: `abc`"),
+    (
+        "0.001,encoder,12",
+        "0.001,encoder,12.5",
+        "log.csv:7: value: encoder count must be an integer",
+    ),
+    ("0.0,gyro,0.001", "0.0,magnetometer,1", "log.csv:6: sensor: unknown sensor `magnetometer`"),
+    ("0.0,gyro,0.001", "0.0,gyro,1,2", "log.csv:6: expected 3 columns"),
+    ("0.0,gyro,0.001", "0.0,gyro,NaN", "log.csv:6: value: must be finite"),
+    ("0.001,encoder,12", "-1.0,encoder,12", "log.csv:7: time_s: time goes back for encoder"),
+    ("# counts_per_revolution = 4096\n", "", "log.csv:3: counts_per_revolution: missing"),
+    ("# radius_m = 0.1", "# radius_m = -0.1", "log.csv:3: radius_m: must be positive"),
+    ("# format = ratefuse-recording 1", "# format = ratefuse-recording 9", "log.csv:1: format"),
+    ("time_s,sensor,value", "t,sensor,value", "log.csv:4: expected the header"),
+]
+
+
+@pytest.mark.parametrize(("old", "new", "where"), MALFORMED_CSV)
+def test_malformed_csv_names_file_line_and_field(tmp_path, old: str, new: str, where: str) -> None:
+    assert old in GOOD_CSV
+    path = tmp_path / "log.csv"
+    path.write_text(GOOD_CSV.replace(old, new))
+    with pytest.raises(ValueError, match=re.escape(where)) as info:
+        rf.read_recording(path)
+    assert str(path) in str(info.value)
+
+
+def test_good_csv_reads_and_missing_files_are_os_errors(tmp_path) -> None:
+    path = tmp_path / "log.csv"
+    path.write_text(GOOD_CSV)
+    rec = rf.read_recording(path)
+    assert rec.encoder_counts.tolist() == [10, 12]
+    assert rec.gyro.tolist() == [0.001]
+    with pytest.raises(FileNotFoundError, match=r"nothing\.csv"):
+        rf.read_recording(tmp_path / "nothing.csv")
+    with pytest.raises(FileNotFoundError, match=r"nothing\.toml"):
+        rf.simulate(rate=0.1, stand=tmp_path / "nothing.toml")
+    with pytest.raises(FileNotFoundError, match=r"nothing\.toml"):
+        rf.estimate(REC, calibration=tmp_path / "nothing.toml")
+    with pytest.raises(FileNotFoundError, match=r"nothing\.toml"):
+        rf.simulate(motion=tmp_path / "nothing.toml")
+    with pytest.raises(OSError, match="missing"):
+        REC.to_csv(tmp_path / "missing" / "out.csv")
+
+
+def test_bad_stand_profile_names_file_line_and_field(tmp_path) -> None:
+    good = (Path(__file__).resolve().parents[2] / "stands" / "default.toml").read_text()
+    path = tmp_path / "stand.toml"
+    path.write_text(good.replace("sigma = 2.0e-5", "sigma = -1.0"))
+    line = next(i for i, s in enumerate(path.read_text().splitlines(), 1) if s == "sigma = -1.0")
+    with pytest.raises(ValueError, match=re.escape(f"stand.toml:{line}: gyro.sigma: must be")):
+        rf.simulate(rate=0.1, stand=path)
+    with pytest.raises(ValueError, match=re.escape(f"stand.toml:{line}: gyro.sigma")):
+        rf.reproduce(trials=1, quick=True, stand=path)
+    bad_motion = tmp_path / "motion.toml"
+    bad_motion.write_text('kind = "constant"\nrate = 1.0\nduration = -2.0\n')
+    with pytest.raises(ValueError, match=re.escape("motion.toml:3: duration")):
+        rf.simulate(motion=bad_motion)

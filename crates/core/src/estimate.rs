@@ -164,6 +164,7 @@ pub struct FitOptions<T> {
     pub(crate) small_window: usize,
     pub(crate) max_scale_ratio: T,
     pub(crate) max_correlation: T,
+    pub(crate) grouping: bool,
 }
 
 impl<T: Real> Default for FitOptions<T> {
@@ -183,6 +184,7 @@ impl<T: Real> FitOptions<T> {
             small_window: 30,
             max_scale_ratio: T::cst(1e4),
             max_correlation: T::cst(0.999),
+            grouping: true,
         }
     }
 
@@ -223,6 +225,22 @@ impl<T: Real> FitOptions<T> {
     pub fn with_max_correlation(mut self, rho: T) -> Self {
         self.max_correlation = if rho > T::zero() && rho < T::one() { rho } else { T::cst(0.999) };
         self
+    }
+
+    /// Whether a uniform + Gaussian fit sums its likelihood once per distinct value when the
+    /// window lies on the output grid `min + k 2d` (a digital output's samples repeat on it),
+    /// instead of once per sample: the same likelihood (terms of equal values added first),
+    /// at a cost per distinct value. On by default; windows off the grid (continuous outputs)
+    /// or spanning more than [`GROUPS`](crate::location::GROUPS) steps are summed per sample.
+    #[must_use]
+    pub fn with_grouping(mut self, on: bool) -> Self {
+        self.grouping = on;
+        self
+    }
+
+    /// Whether grouping is on.
+    pub fn grouping(&self) -> bool {
+        self.grouping
     }
 
     /// The solver options.

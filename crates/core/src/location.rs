@@ -64,6 +64,63 @@ pub struct UniformGaussLocation<T> {
     d: T,
     noise: NoiseScale<T>,
     options: FitOptions<T>,
+    /// `J(d / sigma)` at the calibrated or known `sigma` (NaN without one): the quadrature
+    /// runs once, at configuration, not in every small-window fit.
+    j_cal: T,
+}
+
+/// Capacity of the grouped (quantised) form: windows whose samples fall on at most this many
+/// consecutive steps of the output grid are summed once per distinct value.
+pub const GROUPS: usize = 32;
+
+/// Distinct values of a quantised window and their counts.
+#[derive(Clone, Copy)]
+struct Groups<T> {
+    values: [T; GROUPS],
+    counts: [T; GROUPS],
+    len: usize,
+}
+
+/// Groups `y` by its position on the grid `min + k step` (`step = 2d`, the output step of a
+/// digital sensor), if every sample lies on it (to 1e-6 of a step) within `GROUPS` steps.
+/// Each group keeps the exact value of its first sample, so the grouped likelihood is the
+/// per-sample one with the terms of equal values added first.
+fn group<T: Real>(y: &[T], min: T, step: T) -> Option<Groups<T>> {
+    let inv = step.recip();
+    if !inv.finite() {
+        return None;
+    }
+    let mut values = [T::zero(); GROUPS];
+    let mut counts = [T::zero(); GROUPS];
+    let tol = T::cst(1e-6);
+    for &v in y {
+        let k = (v - min) * inv;
+        let kr = k.round();
+        if (k - kr).abs() > tol || !(kr >= T::zero()) || kr >= T::count(GROUPS) {
+            return None;
+        }
+        let i = kr.to_f64() as usize;
+        let c = counts.get_mut(i)?;
+        if *c == T::zero() {
+            if let Some(slot) = values.get_mut(i) {
+                *slot = v;
+            }
+        }
+        *c += T::one();
+    }
+    // compact the occupied bins to the front
+    let mut len = 0;
+    for i in 0..GROUPS {
+        let (Some(&c), Some(&v)) = (counts.get(i), values.get(i)) else { break };
+        if c > T::zero() {
+            if let (Some(cs), Some(vs)) = (counts.get_mut(len), values.get_mut(len)) {
+                *cs = c;
+                *vs = v;
+            }
+            len += 1;
+        }
+    }
+    Some(Groups { values, counts, len })
 }
 
 /// A starting point: location and (if known) the noise scale, in the data's units.
@@ -123,11 +180,29 @@ struct Scaled<'a, T> {
     /// `d / s`.
     d: T,
     law: UniformGauss<T>,
+    groups: Option<Groups<T>>,
 }
 
 impl<T: Real> Scaled<'_, T> {
     fn x(&self, y: T) -> T {
         (y - self.c) * self.inv_s
+    }
+
+    /// Calls `f(y, weight)` once per sample, or once per distinct value with its count.
+    #[inline]
+    fn each(&self, mut f: impl FnMut(T, T)) {
+        match &self.groups {
+            Some(g) => {
+                for (&v, &c) in g.values.iter().zip(&g.counts).take(g.len) {
+                    f(v, c);
+                }
+            }
+            None => {
+                for &y in self.y {
+                    f(y, T::one());
+                }
+            }
+        }
     }
 }
 
@@ -146,9 +221,7 @@ impl<T: Real> Problem<T, 2> for Joint<'_, T> {
         }
         let sigma = l.exp();
         let mut f = T::zero();
-        for &y in self.w.y {
-            f -= self.w.law.ln_pdf(self.w.x(y) - m, sigma);
-        }
+        self.w.each(|y, c| f -= c * self.w.law.ln_pdf(self.w.x(y) - m, sigma));
         f
     }
 
@@ -165,15 +238,15 @@ impl<T: Real> Problem<T, 2> for Joint<'_, T> {
         let sigma = l.exp();
         let (mut f, mut gm, mut gl) = (T::zero(), T::zero(), T::zero());
         let (mut hmm, mut hml, mut hll) = (T::zero(), T::zero(), T::zero());
-        for &y in self.w.y {
+        self.w.each(|y, c| {
             let d = self.w.law.derivs(self.w.x(y) - m, sigma);
-            f -= d.ln_f;
-            gm += d.d_e;
-            gl -= d.d_s;
-            hmm -= d.d_ee;
-            hml += d.d_es;
-            hll -= d.d_ss;
-        }
+            f -= c * d.ln_f;
+            gm += c * d.d_e;
+            gl -= c * d.d_s;
+            hmm -= c * d.d_ee;
+            hml += c * d.d_es;
+            hll -= c * d.d_ss;
+        });
         *g = SVector::<T, 2>::new(gm, gl);
         *h = SMatrix::<T, 2, 2>::new(hmm, hml, hml, hll);
         f
@@ -193,9 +266,7 @@ impl<T: Real> Problem<T, 1> for Fixed<'_, T> {
             return T::INF;
         }
         let mut f = T::zero();
-        for &y in self.w.y {
-            f -= self.w.law.ln_pdf(self.w.x(y) - m, self.sigma);
-        }
+        self.w.each(|y, c| f -= c * self.w.law.ln_pdf(self.w.x(y) - m, self.sigma));
         f
     }
 
@@ -210,12 +281,12 @@ impl<T: Real> Problem<T, 1> for Fixed<'_, T> {
             return T::INF;
         }
         let (mut f, mut gm, mut hmm) = (T::zero(), T::zero(), T::zero());
-        for &y in self.w.y {
+        self.w.each(|y, c| {
             let d = self.w.law.derivs(self.w.x(y) - m, self.sigma);
-            f -= d.ln_f;
-            gm += d.d_e;
-            hmm -= d.d_ee;
-        }
+            f -= c * d.ln_f;
+            gm += c * d.d_e;
+            hmm -= c * d.d_ee;
+        });
         g.x = gm;
         h.x = hmm;
         f
@@ -270,6 +341,7 @@ impl<T: Real> UniformGaussLocation<T> {
             d: positive("half_width", d)?,
             noise: NoiseScale::Estimated,
             options: FitOptions::new(),
+            j_cal: T::NAN,
         })
     }
 
@@ -280,6 +352,10 @@ impl<T: Real> UniformGaussLocation<T> {
     /// and positive.
     pub fn with_noise(mut self, noise: NoiseScale<T>) -> Result<Self, Error> {
         self.noise = noise.validated("sigma")?;
+        self.j_cal = self
+            .noise
+            .value()
+            .map_or(T::NAN, |s| crate::fisher::uniform_gauss_location(self.d / s));
         Ok(self)
     }
 
@@ -307,7 +383,11 @@ impl<T: Real> UniformGaussLocation<T> {
 
     /// The expected (Fisher-information) variance of the location from `n` samples at `sigma`.
     pub fn expected_variance(&self, sigma: T, n: usize) -> T {
-        let j = crate::fisher::uniform_gauss_location(self.d / sigma);
+        let j = if self.noise.value() == Some(sigma) && self.j_cal.finite() {
+            self.j_cal
+        } else {
+            crate::fisher::uniform_gauss_location(self.d / sigma)
+        };
         sigma * sigma / (T::count(n) * j)
     }
 
@@ -334,7 +414,8 @@ impl<T: Real> UniformGaussLocation<T> {
         // d relative to the window's scale; negligible d is kept positive for the kernel
         let d_rel = (self.d * inv_s).max(T::EPS * T::EPS).min(T::one());
         let law = UniformGauss::new(d_rel)?;
-        let w = Scaled { y, c, s, inv_s, d: d_rel, law };
+        let groups = if self.options.grouping { group(y, sc.min, self.d + self.d) } else { None };
+        let w = Scaled { y, c, s, inv_s, d: d_rel, law, groups };
         // pilot moments in scaled units
         let mut sum = T::zero();
         for &v in y {

@@ -1,9 +1,12 @@
 //! `ratefuse._native`: the PyO3 bindings of ratefuse.
 //!
-//! Thin by design: every formula lives in `ratefuse-core`; this crate converts Python objects
-//! to slices and back (module `convert`), releases the GIL around the loops, and maps the core's
-//! errors to Python exceptions (`ValueError` naming the argument, `TypeError` for what cannot be
-//! converted). The Python package `ratefuse` (under `python/`) re-exports these names.
+//! Thin by design: every formula lives in `ratefuse-core` (the estimators) and `ratefuse-sim`
+//! (the simulator, calibration and the study, bound in modules `sim` and `study`); this crate
+//! converts Python objects to slices and back (module `convert`), releases the GIL around the
+//! loops, and maps the core's and the simulator's errors to Python exceptions (`ValueError`
+//! naming the argument, or the file, line and field; `TypeError` for what cannot be converted;
+//! `OSError` for files that cannot be read or written). The Python package `ratefuse` (under
+//! `python/`) re-exports these names.
 //!
 //! pyo3's `extension-module` feature is switched on by maturin (`pyproject.toml`), never here,
 //! so `cargo test -p ratefuse-py` links against libpython and runs the unit tests.
@@ -15,6 +18,8 @@ mod convert;
 mod estimate;
 mod estimators;
 mod laws;
+mod sim;
+mod study;
 
 /// The extension module.
 #[pymodule]
@@ -49,5 +54,16 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<baselines::ScaleFit>()?;
     m.add_function(wrap_pyfunction!(baselines::fit_scale_factor, m)?)?;
     m.add_function(wrap_pyfunction!(baselines::scale_asymmetry, m)?)?;
+    m.add_class::<sim::Recording>()?;
+    m.add_function(wrap_pyfunction!(sim::read_recording, m)?)?;
+    m.add_function(wrap_pyfunction!(sim::simulate, m)?)?;
+    m.add_class::<study::SensorCalibration>()?;
+    m.add_class::<study::EncoderCalibration>()?;
+    m.add_class::<study::Calibration>()?;
+    m.add_function(wrap_pyfunction!(study::calibrate, m)?)?;
+    m.add_function(wrap_pyfunction!(study::study_calibration, m)?)?;
+    m.add_function(wrap_pyfunction!(study::estimate, m)?)?;
+    m.add_class::<study::Study>()?;
+    m.add_function(wrap_pyfunction!(study::reproduce, m)?)?;
     Ok(())
 }

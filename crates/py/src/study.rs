@@ -1,0 +1,752 @@
+//! Calibration, windowed estimation and the study of the paper's Fig. 2 and Fig. 3, over
+//! `ratefuse_sim::{calibrate, pipeline, experiment, report, summary}`.
+//!
+//! Rates given to these functions are in rad/s (the simulator's SI units). The tables they
+//! return (`estimate`, `Study.per_sensor`, `Study.methods`) are dicts of numpy arrays with the
+//! columns and units of the CSV files the `ratefuse` command line writes, in deg/s as their
+//! names say (`rate_deg_s`, `rms_error_deg_s`, ...).
+
+// pyo3 hands path arguments over as owned `PathBuf`s
+#![allow(clippy::needless_pass_by_value)]
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use numpy::ndarray::Array2;
+use numpy::{IntoPyArray, PyArray1, PyArray2};
+use pyo3::exceptions::{PyOSError, PyTypeError, PyValueError};
+use pyo3::intern;
+use pyo3::prelude::*;
+use pyo3::types::{IntoPyDict, PyDict, PyList, PyString, PyTuple};
+use ratefuse_sim::Recording as SimRecording;
+use ratefuse_sim::calibrate::{Rotation, calibrate as sim_calibrate};
+use ratefuse_sim::calibration::{Calibration as SimCalibration, UgSensor};
+use ratefuse_sim::experiment::{DEG, Study as SimStudy, StudyConfig, run_study, scenario_name};
+use ratefuse_sim::pipeline::{Pipeline, RateVar};
+use ratefuse_sim::report::write_all;
+use ratefuse_sim::summary::summary_md;
+
+use crate::convert::{Need, check_scalar};
+use crate::laws::GaussMixture;
+use crate::sim::{Recording, config_err, load_stand, non_negative_int, scenario_arg};
+
+/// Most windows one `estimate` call makes (a guard against a window far shorter than the
+/// recording's sample period).
+pub(crate) const MAX_WINDOWS: f64 = 1e7;
+
+/// A gyro's or accelerometer's calibration, in the sensor's output units (rad/s for the gyro,
+/// m/s^2 for the accelerometers).
+#[pyclass(frozen, module = "ratefuse._native")]
+#[derive(Clone, Debug)]
+pub(crate) struct SensorCalibration {
+    inner: UgSensor,
+}
+
+#[pymethods]
+impl SensorCalibration {
+    /// Half the output step `d`, output units.
+    #[getter]
+    fn half_width(&self) -> f64 {
+        self.inner.half_width
+    }
+
+    /// Noise `sigma` of the Gaussian part, output units.
+    #[getter]
+    fn sigma(&self) -> f64 {
+        self.inner.sigma
+    }
+
+    /// Scale factor `M` (output units per measured unit).
+    #[getter]
+    fn scale_factor(&self) -> f64 {
+        self.inner.scale_factor
+    }
+
+    /// Standard error of the scale factor (0 if not measured).
+    #[getter]
+    fn scale_factor_se(&self) -> f64 {
+        self.inner.scale_factor_se
+    }
+
+    /// Bias `b`, output units.
+    #[getter]
+    fn bias(&self) -> f64 {
+        self.inner.bias
+    }
+
+    /// Standard error of the bias (0 if not measured).
+    #[getter]
+    fn bias_se(&self) -> f64 {
+        self.inner.bias_se
+    }
+
+    /// Residual bias budget (1-sigma), output units.
+    #[getter]
+    fn bias_budget(&self) -> f64 {
+        self.inner.bias_budget
+    }
+
+    /// Residual scale-factor budget (1-sigma), relative.
+    #[getter]
+    fn scale_budget(&self) -> f64 {
+        self.inner.scale_budget
+    }
+
+    /// Scale-factor nonlinearity (IEEE 952), ppm of full scale.
+    #[getter]
+    fn nonlinearity_ppm(&self) -> f64 {
+        self.inner.nonlinearity_ppm
+    }
+
+    /// Scale-factor asymmetry CW/CCW (IEEE 952), ppm.
+    #[getter]
+    fn asymmetry_ppm(&self) -> f64 {
+        self.inner.asymmetry_ppm
+    }
+
+    fn __repr__(&self) -> String {
+        let s = &self.inner;
+        format!(
+            "SensorCalibration(half_width={:?}, sigma={:?}, scale_factor={:?}, scale_factor_se={:?}, bias={:?}, bias_se={:?}, bias_budget={:?}, scale_budget={:?})",
+            s.half_width,
+            s.sigma,
+            s.scale_factor,
+            s.scale_factor_se,
+            s.bias,
+            s.bias_se,
+            s.bias_budget,
+            s.scale_budget
+        )
+    }
+}
+
+/// The encoder's calibration: its error mixture in counts and its periodic errors.
+#[pyclass(frozen, module = "ratefuse._native")]
+#[derive(Clone, Debug)]
+pub(crate) struct EncoderCalibration {
+    inner: ratefuse_sim::calibration::EncoderCal,
+}
+
+#[pymethods]
+impl EncoderCalibration {
+    /// Counts per revolution.
+    #[getter]
+    fn counts_per_revolution(&self) -> u64 {
+        self.inner.counts_per_revolution
+    }
+
+    /// Graduation lines per revolution.
+    #[getter]
+    fn lines(&self) -> u64 {
+        self.inner.lines
+    }
+
+    /// Error mixture weights.
+    #[getter]
+    fn weights<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.inner.weights.clone().into_pyarray(py)
+    }
+
+    /// Error mixture means, counts.
+    #[getter]
+    fn means<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.inner.means.clone().into_pyarray(py)
+    }
+
+    /// Error mixture standard deviations, counts.
+    #[getter]
+    fn sigmas<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.inner.sigmas.clone().into_pyarray(py)
+    }
+
+    /// The error mixture (counts) as a `GaussMixture`, for `fit_encoder`.
+    #[getter]
+    fn mixture(&self) -> PyResult<GaussMixture> {
+        let e = &self.inner;
+        let inner = ratefuse_core::GaussMixture::new(&e.weights, &e.means, &e.sigmas)
+            .map_err(|err| PyValueError::new_err(format!("encoder mixture: {err}")))?;
+        Ok(GaussMixture { inner })
+    }
+
+    /// White angle noise, rad (1-sigma).
+    #[getter]
+    fn noise_rad(&self) -> f64 {
+        self.inner.noise_rad
+    }
+
+    /// Periodic angle errors, one `(period, amplitude)` row each, rad; shape `(n, 2)`.
+    #[getter]
+    fn periodic<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        let p = &self.inner.periodic;
+        Array2::from_shape_fn((p.len(), 2), |(i, j)| p[i][j]).into_pyarray(py)
+    }
+
+    fn __repr__(&self) -> String {
+        let e = &self.inner;
+        format!(
+            "EncoderCalibration(counts_per_revolution={}, lines={}, weights={:?}, means={:?}, sigmas={:?})",
+            e.counts_per_revolution, e.lines, e.weights, e.means, e.sigmas
+        )
+    }
+}
+
+/// A calibration of the whole stand: what the estimators are told about each sensor and its
+/// systematic error budget (the TOML file of `ratefuse calibrate`).
+#[pyclass(frozen, module = "ratefuse._native")]
+#[derive(Clone, Debug)]
+pub(crate) struct Calibration {
+    pub(crate) inner: SimCalibration,
+    report: Option<String>,
+}
+
+#[pymethods]
+impl Calibration {
+    /// Parses and validates a calibration from TOML text; errors (`ValueError`) name `source`,
+    /// the line and the field.
+    #[staticmethod]
+    #[pyo3(signature = (text, source = "<string>"))]
+    fn from_toml(text: &str, source: &str) -> PyResult<Self> {
+        let inner = SimCalibration::from_toml_str(text, source).map_err(|e| config_err(&e))?;
+        Ok(Self { inner, report: None })
+    }
+
+    /// Loads a calibration file (TOML); errors name the file, the line and the field.
+    #[staticmethod]
+    fn load(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
+        let inner = py.detach(|| SimCalibration::load(&path)).map_err(|e| config_err(&e))?;
+        Ok(Self { inner, report: None })
+    }
+
+    /// The calibration as TOML text (what `ratefuse calibrate` writes; `Calibration.from_toml`
+    /// reads it back).
+    fn to_toml(&self) -> PyResult<String> {
+        self.inner.to_toml_string().map_err(PyValueError::new_err)
+    }
+
+    /// The calibration report in Markdown (None for a calibration that was loaded, not made).
+    #[getter]
+    fn report(&self) -> Option<&str> {
+        self.report.as_deref()
+    }
+
+    /// The stand (profile) the calibration belongs to.
+    #[getter]
+    fn stand(&self) -> &str {
+        &self.inner.stand
+    }
+
+    /// Radius of the accelerometers, m.
+    #[getter]
+    fn radius(&self) -> f64 {
+        self.inner.radius
+    }
+
+    /// The gyro (rad/s).
+    #[getter]
+    fn gyro(&self) -> SensorCalibration {
+        SensorCalibration { inner: self.inner.gyro.clone() }
+    }
+
+    /// The centripetal accelerometer (m/s^2).
+    #[getter]
+    fn centripetal(&self) -> SensorCalibration {
+        SensorCalibration { inner: self.inner.centripetal.clone() }
+    }
+
+    /// The tangential accelerometer (m/s^2).
+    #[getter]
+    fn tangential(&self) -> SensorCalibration {
+        SensorCalibration { inner: self.inner.tangential.clone() }
+    }
+
+    /// The encoder.
+    #[getter]
+    fn encoder(&self) -> EncoderCalibration {
+        EncoderCalibration { inner: self.inner.encoder.clone() }
+    }
+
+    fn __repr__(&self) -> String {
+        let c = &self.inner;
+        format!(
+            "Calibration(stand={:?}, radius={:?}, gyro scale_factor={:?} bias={:?}, encoder mixture of {})",
+            c.stand,
+            c.radius,
+            c.gyro.scale_factor,
+            c.gyro.bias,
+            c.encoder.weights.len()
+        )
+    }
+}
+
+/// `(recording, rate)` or `(recording, rate, name)`.
+fn rotation(ob: &Bound<'_, PyAny>, i: usize) -> PyResult<Rotation> {
+    let bad = || {
+        PyTypeError::new_err(format!(
+            "rotations[{i}] must be a (Recording, rate_rad_s) pair or a (Recording, rate_rad_s, \
+             name) triple"
+        ))
+    };
+    let t = if let Ok(t) = ob.cast::<PyTuple>() {
+        t.clone()
+    } else if let Ok(l) = ob.cast::<PyList>() {
+        l.to_tuple()
+    } else {
+        return Err(bad());
+    };
+    if !(t.len() == 2 || t.len() == 3) {
+        return Err(bad());
+    }
+    let rec = t.get_item(0)?;
+    let rec = rec.cast::<Recording>().map_err(|_| bad())?;
+    let rate: f64 = t.get_item(1)?.extract().map_err(|_| bad())?;
+    check_scalar(&format!("rotations[{i}] rate"), rate, Need::Finite)?;
+    let name = if t.len() == 3 {
+        t.get_item(2)?.extract::<String>().map_err(|_| bad())?
+    } else {
+        format!("rotations[{i}]")
+    };
+    Ok(Rotation { recording: rec.get().inner.clone(), rate, name })
+}
+
+/// Calibrates the stand from a recording at rest and rotations at known constant rates
+/// (paper section 3): biases and noise at rest by ML, the gyro's Allan deviation, scale
+/// factors by weighted least squares with nonlinearity and CW/CCW asymmetry, the encoder's
+/// error mixture by EM with BIC, and the systematic budgets.
+///
+/// `rest`: a `Recording` of the table at rest; `rotations`: `(Recording, rate)` pairs (or
+/// `(Recording, rate, name)` triples, the name for the report), the commanded `rate` in
+/// **rad/s**, at least 3, both directions; `stand`: the stand profile's path (its budgets, and
+/// output steps where the data show none), by default the built-in one. The GIL is released
+/// during the fits.
+#[pyfunction]
+#[pyo3(signature = (rest, rotations, stand = None))]
+pub(crate) fn calibrate(
+    py: Python<'_>,
+    rest: &Bound<'_, Recording>,
+    rotations: &Bound<'_, PyAny>,
+    stand: Option<PathBuf>,
+) -> PyResult<Calibration> {
+    if rotations.is_instance_of::<PyString>() {
+        return Err(PyTypeError::new_err(
+            "rotations must be a sequence of (Recording, rate) pairs",
+        ));
+    }
+    let items = rotations.try_iter().map_err(|_| {
+        PyTypeError::new_err("rotations must be a sequence of (Recording, rate) pairs")
+    })?;
+    let mut rots = Vec::new();
+    for (i, item) in items.enumerate() {
+        rots.push(rotation(&item?, i)?);
+    }
+    let profile = load_stand(stand.as_deref())?;
+    let rest = rest.get().inner.clone();
+    let result = py.detach(|| sim_calibrate(&profile, &rest, &rots)).map_err(|e| {
+        let e = if e.starts_with("need at least") {
+            format!("rotations: {e}")
+        } else if e.starts_with("static recording") {
+            format!("rest: {e}")
+        } else {
+            e
+        };
+        PyValueError::new_err(e)
+    })?;
+    Ok(Calibration { inner: result.calibration, report: Some(result.markdown) })
+}
+
+/// The calibration the study (and `estimate`, when given none) uses: the stand profile's
+/// nominal values and budgets (zero in the `random_only` scenario), and the encoder's error
+/// mixture identified by EM from a simulated 4 s rotation of the `seed`.
+#[pyfunction]
+#[pyo3(
+    signature = (stand = None, scenario = "with_systematic", seed = None),
+    text_signature = "(stand=None, scenario=\"with_systematic\", seed=1)"
+)]
+pub(crate) fn study_calibration(
+    py: Python<'_>,
+    stand: Option<PathBuf>,
+    scenario: &str,
+    seed: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Calibration> {
+    let scenario = scenario_arg(scenario)?;
+    let seed = seed.map_or(Ok(1), |s| non_negative_int(s, "seed"))?;
+    let profile = load_stand(stand.as_deref())?;
+    let inner = py
+        .detach(|| ratefuse_sim::experiment::study_calibration(&profile, scenario, seed))
+        .map_err(PyValueError::new_err)?;
+    Ok(Calibration { inner, report: None })
+}
+
+/// The columns of `estimate`, as the CLI's `ratefuse estimate` writes them.
+const ESTIMATE_COLUMNS: [&str; 17] = [
+    "t_start_s",
+    "t_end_s",
+    "gyro_ml_deg_s",
+    "gyro_ml_se",
+    "encoder_ml_deg_s",
+    "encoder_ml_se",
+    "centripetal_ml_deg_s",
+    "centripetal_ml_se",
+    "ml_fusion_deg_s",
+    "ml_fusion_se",
+    "w_gyro",
+    "w_encoder",
+    "w_centripetal",
+    "switching_deg_s",
+    "mean_deg_s",
+    "ivw_classical_deg_s",
+    "kalman_deg_s",
+];
+
+/// Copies the samples of `[t0, t1)` of every sensor into `out` (as the CLI does).
+fn slice_into(rec: &SimRecording, out: &mut SimRecording, t0: f64, t1: f64) {
+    out.clear_samples();
+    for (t, v) in rec.encoder.iter().filter(|(t, _)| *t >= t0 && *t < t1) {
+        out.encoder.push(t, v);
+    }
+    for (src, dst) in [
+        (&rec.gyro, &mut out.gyro),
+        (&rec.centripetal, &mut out.centripetal),
+        (&rec.tangential, &mut out.tangential),
+    ] {
+        for (t, v) in src.iter().filter(|(t, _)| *t >= t0 && *t < t1) {
+            dst.push(t, v);
+        }
+    }
+}
+
+/// The time span of the gyro, encoder and centripetal streams (None if all are empty).
+fn span(rec: &SimRecording) -> Option<(f64, f64)> {
+    let streams = [rec.gyro.times(), rec.encoder.times(), rec.centripetal.times()];
+    let first = streams.iter().filter_map(|t| t.first().copied()).fold(f64::INFINITY, f64::min);
+    let last = streams.iter().filter_map(|t| t.last().copied()).fold(f64::NEG_INFINITY, f64::max);
+    first.is_finite().then_some((first, last))
+}
+
+/// The per-window table of the CLI's `estimate_table` (src/commands.rs), as columns; the
+/// windows are stepped exactly as there.
+fn estimate_columns(rec: &SimRecording, pipe: &Pipeline, window: f64) -> Vec<Vec<f64>> {
+    let mut cols: Vec<Vec<f64>> = vec![Vec::new(); ESTIMATE_COLUMNS.len()];
+    let Some((t_first, t_last)) = span(rec) else { return cols };
+    let deg = |r: Option<RateVar>| r.map_or(f64::NAN, |r| r.rate * DEG);
+    let se = |r: Option<RateVar>| r.map_or(f64::NAN, |r| r.variance.sqrt() * DEG);
+    // the last sample of a full window sits one sample period before its end
+    let period =
+        rec.gyro.times().windows(2).map(|w| w[1] - w[0]).fold(f64::INFINITY, f64::min).min(window);
+    let slack = if period.is_finite() { period } else { 0.0 };
+    let mut w = rec.clone();
+    let mut t0 = t_first;
+    while t0 + window <= t_last + slack * 1.000001 {
+        let t1 = t0 + window;
+        slice_into(rec, &mut w, t0, t1);
+        let r = pipe.run(&w, window);
+        let row = [
+            t0,
+            t1,
+            deg(r.gyro_ml),
+            se(r.gyro_ml),
+            deg(r.encoder_ml),
+            se(r.encoder_ml),
+            deg(r.centripetal_ml),
+            se(r.centripetal_ml),
+            deg(r.ml_fusion),
+            se(r.ml_fusion),
+            r.ml_weights[0],
+            r.ml_weights[1],
+            r.ml_weights[2],
+            deg(r.switching),
+            deg(r.mean),
+            deg(r.ivw_classical),
+            deg(r.kalman),
+        ];
+        for (c, v) in cols.iter_mut().zip(row) {
+            c.push(v);
+        }
+        t0 = t1;
+    }
+    cols
+}
+
+/// Runs every estimator and method of the pipeline over consecutive windows of `window`
+/// seconds of `recording`, as the CLI's `ratefuse estimate` does, with the GIL released.
+///
+/// Returns a dict of 1-D float arrays, one entry per window, with the CLI's columns:
+/// `t_start_s`, `t_end_s` (s); per sensor `gyro_ml_deg_s`, `encoder_ml_deg_s`,
+/// `centripetal_ml_deg_s` and their standard errors `*_ml_se` (deg/s); `ml_fusion_deg_s`,
+/// `ml_fusion_se`, its weights `w_gyro`, `w_encoder`, `w_centripetal`; the baselines
+/// `switching_deg_s`, `mean_deg_s`, `ivw_classical_deg_s`, `kalman_deg_s`. Rates are in
+/// **deg/s** as the names say; NaN where a method gave no estimate (the CLI's empty cells).
+///
+/// `calibration`: a `Calibration` or the path of a calibration TOML file; by default
+/// `study_calibration(stand)` (the stand profile's own values with an encoder mixture
+/// identified on a simulated rotation).
+#[pyfunction]
+#[pyo3(signature = (recording, window = 0.1, calibration = None, *, stand = None))]
+pub(crate) fn estimate<'py>(
+    py: Python<'py>,
+    recording: &Bound<'py, Recording>,
+    window: f64,
+    calibration: Option<&Bound<'py, PyAny>>,
+    stand: Option<PathBuf>,
+) -> PyResult<Bound<'py, PyDict>> {
+    check_scalar("window", window, Need::Positive)?;
+    let rec = &recording.get().inner;
+    if let Some((a, b)) = span(rec) {
+        let n = (b - a) / window;
+        if !(n <= MAX_WINDOWS) {
+            return Err(PyValueError::new_err(format!(
+                "window = {window} s would cut the recording's {:.3} s into {n:.3e} windows: at \
+                 most {MAX_WINDOWS:.0e}",
+                b - a
+            )));
+        }
+    }
+    let cal = if let Some(c) = calibration.filter(|c| !c.is_none()) {
+        if let Ok(c) = c.cast::<Calibration>() {
+            c.get().inner.clone()
+        } else {
+            let path: PathBuf = c.extract().map_err(|_| {
+                PyTypeError::new_err(
+                    "calibration must be a Calibration or the path of a calibration TOML file",
+                )
+            })?;
+            py.detach(|| SimCalibration::load(&path)).map_err(|e| config_err(&e))?
+        }
+    } else {
+        let profile = load_stand(stand.as_deref())?;
+        py.detach(|| {
+            ratefuse_sim::experiment::study_calibration(
+                &profile,
+                ratefuse_sim::Scenario::WithSystematic,
+                1,
+            )
+        })
+        .map_err(PyValueError::new_err)?
+    };
+    let pipe =
+        Pipeline::new(&cal).map_err(|e| PyValueError::new_err(format!("calibration: {e}")))?;
+    let cols = py.detach(|| estimate_columns(rec, &pipe, window));
+    let out = PyDict::new(py);
+    for (name, col) in ESTIMATE_COLUMNS.iter().zip(cols) {
+        out.set_item(name, col.into_pyarray(py))?;
+    }
+    Ok(out)
+}
+
+/// A numpy array of strings.
+fn str_array<'py>(py: Python<'py>, values: Vec<&str>) -> PyResult<Bound<'py, PyAny>> {
+    let np = py.import(intern!(py, "numpy"))?;
+    let kw = [(intern!(py, "dtype"), intern!(py, "str"))].into_py_dict(py)?;
+    np.call_method(intern!(py, "asarray"), (PyList::new(py, values)?,), Some(&kw))
+}
+
+/// The results of `reproduce`: the per-sensor table (Fig. 2) and the methods table (Fig. 3),
+/// the summary, the configuration and the calibrations used.
+#[pyclass(frozen, module = "ratefuse._native")]
+#[derive(Clone, Debug)]
+pub(crate) struct Study {
+    inner: SimStudy,
+    summary: String,
+    elapsed: f64,
+}
+
+#[pymethods]
+impl Study {
+    /// Fig. 2's table, the CLI's per_sensor.csv: a dict of 1-D arrays `scenario`, `window_s`
+    /// (s), `rate_deg_s` (deg/s), `sensor`, `estimator`, `rms_error_deg_s` (deg/s), `n` (trials
+    /// that gave an estimate).
+    #[getter]
+    fn per_sensor<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let rows = &self.inner.sensors;
+        let d = PyDict::new(py);
+        d.set_item("scenario", str_array(py, rows.iter().map(|r| r.scenario).collect())?)?;
+        d.set_item(
+            "window_s",
+            rows.iter().map(|r| r.window_s).collect::<Vec<_>>().into_pyarray(py),
+        )?;
+        d.set_item(
+            "rate_deg_s",
+            rows.iter().map(|r| r.rate_deg_s).collect::<Vec<_>>().into_pyarray(py),
+        )?;
+        d.set_item("sensor", str_array(py, rows.iter().map(|r| r.sensor).collect())?)?;
+        d.set_item("estimator", str_array(py, rows.iter().map(|r| r.estimator).collect())?)?;
+        d.set_item(
+            "rms_error_deg_s",
+            rows.iter().map(|r| r.rms_error_deg_s).collect::<Vec<_>>().into_pyarray(py),
+        )?;
+        d.set_item("n", rows.iter().map(|r| r.n as i64).collect::<Vec<_>>().into_pyarray(py))?;
+        Ok(d)
+    }
+
+    /// Fig. 3's table, the CLI's methods.csv: a dict of 1-D arrays `scenario`, `window_s` (s),
+    /// `rate_deg_s` (deg/s), `method`, `rms_error_deg_s` (deg/s; for `crlb` the root of the
+    /// mean bound), `n`, `coverage95` (fraction of trials whose error lay inside the reported
+    /// 95 % interval; NaN where a method reports no variance).
+    #[getter]
+    fn methods<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let rows = &self.inner.methods;
+        let d = PyDict::new(py);
+        d.set_item("scenario", str_array(py, rows.iter().map(|r| r.scenario).collect())?)?;
+        d.set_item(
+            "window_s",
+            rows.iter().map(|r| r.window_s).collect::<Vec<_>>().into_pyarray(py),
+        )?;
+        d.set_item(
+            "rate_deg_s",
+            rows.iter().map(|r| r.rate_deg_s).collect::<Vec<_>>().into_pyarray(py),
+        )?;
+        d.set_item("method", str_array(py, rows.iter().map(|r| r.method).collect())?)?;
+        d.set_item(
+            "rms_error_deg_s",
+            rows.iter().map(|r| r.rms_error_deg_s).collect::<Vec<_>>().into_pyarray(py),
+        )?;
+        d.set_item("n", rows.iter().map(|r| r.n as i64).collect::<Vec<_>>().into_pyarray(py))?;
+        d.set_item(
+            "coverage95",
+            rows.iter().map(|r| r.coverage95).collect::<Vec<_>>().into_pyarray(py),
+        )?;
+        Ok(d)
+    }
+
+    /// The summary (Markdown): the paper's claims beside the study's numbers, and the physics
+    /// checks (the CLI's summary.md).
+    #[getter]
+    fn summary(&self) -> &str {
+        &self.summary
+    }
+
+    /// Windows per point.
+    #[getter]
+    fn trials(&self) -> usize {
+        self.inner.config.trials
+    }
+
+    /// The run seed.
+    #[getter]
+    fn seed(&self) -> u64 {
+        self.inner.config.seed
+    }
+
+    /// The rates of the sweep, deg/s.
+    #[getter]
+    fn rates_deg_s<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.inner.config.rates_deg_s.clone().into_pyarray(py)
+    }
+
+    /// The window lengths, s.
+    #[getter]
+    fn windows_s<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.inner.config.windows_s.clone().into_pyarray(py)
+    }
+
+    /// The scenarios, by name.
+    #[getter]
+    fn scenarios(&self) -> Vec<&'static str> {
+        self.inner.config.scenarios.iter().map(|&s| scenario_name(s)).collect()
+    }
+
+    /// The calibration used in each scenario, by scenario name.
+    #[getter]
+    fn calibrations<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        for (s, c) in &self.inner.calibrations {
+            d.set_item(scenario_name(*s), Calibration { inner: c.clone(), report: None })?;
+        }
+        Ok(d)
+    }
+
+    /// Wall-clock time of the run, s.
+    #[getter]
+    fn elapsed(&self) -> f64 {
+        self.elapsed
+    }
+
+    /// Writes the CLI's five files into the directory `out` (created if missing):
+    /// per_sensor.csv, methods.csv, fig2.png, fig3.png, summary.md; nothing is left there if
+    /// any of them fails (`OSError`).
+    fn write(&self, py: Python<'_>, out: PathBuf) -> PyResult<()> {
+        py.detach(|| write_all(&self.inner, &self.summary, &out)).map_err(PyOSError::new_err)
+    }
+
+    fn __repr__(&self) -> String {
+        let c = &self.inner.config;
+        format!(
+            "Study(trials={}, seed={}, rates={}, windows_s={:?}, scenarios={:?}, elapsed={:.1})",
+            c.trials,
+            c.seed,
+            c.rates_deg_s.len(),
+            c.windows_s,
+            c.scenarios.iter().map(|&s| scenario_name(s)).collect::<Vec<_>>(),
+            self.elapsed
+        )
+    }
+}
+
+/// Redoes the paper's study (Fig. 2 and Fig. 3), as `ratefuse reproduce` does: for each
+/// scenario (`random_only`, `with_systematic`), window length (1, 0.1, 0.01 s) and rate of a
+/// log-spaced sweep from 1e-3 to 1e3 deg/s (13 rates; 7 with `quick=True`), `trials`
+/// independent windows (default 1000, or 200 with `quick`) through every estimator and
+/// method. Deterministic for a `seed`, whatever the thread count. The GIL is released while it
+/// runs (on all cores); it cannot be interrupted.
+///
+/// Returns a `Study` (its `per_sensor` and `methods` tables in deg/s, its `summary`); with
+/// `out`, also writes the CLI's five files into that directory. `stand`: the stand profile's
+/// path, by default the built-in one.
+#[pyfunction]
+#[pyo3(
+    signature = (trials = None, seed = None, quick = false, stand = None, out = None),
+    text_signature = "(trials=None, seed=20190301, quick=False, stand=None, out=None)"
+)]
+pub(crate) fn reproduce(
+    py: Python<'_>,
+    trials: Option<&Bound<'_, PyAny>>,
+    seed: Option<&Bound<'_, PyAny>>,
+    quick: bool,
+    stand: Option<PathBuf>,
+    out: Option<PathBuf>,
+) -> PyResult<Study> {
+    let n = match trials.filter(|t| !t.is_none()) {
+        None => None,
+        Some(t) => {
+            let n = non_negative_int(t, "trials")?;
+            if n == 0 {
+                return Err(PyValueError::new_err("trials must be at least 1, got 0"));
+            }
+            Some(usize::try_from(n).map_err(|_| {
+                PyValueError::new_err(format!("trials = {n} is more than this machine can index"))
+            })?)
+        }
+    };
+    let seed = seed.map_or(Ok(20190301), |s| non_negative_int(s, "seed"))?;
+    let profile = load_stand(stand.as_deref())?;
+    let cfg = if quick {
+        StudyConfig::quick(n.unwrap_or(200), seed)
+    } else {
+        StudyConfig::full(n.unwrap_or(1000), seed)
+    };
+    let mut command = String::from("ratefuse.reproduce(");
+    let mut args = Vec::new();
+    if let Some(n) = n {
+        args.push(format!("trials={n}"));
+    }
+    args.push(format!("seed={seed}"));
+    if quick {
+        args.push("quick=True".to_owned());
+    }
+    if let Some(s) = &stand {
+        args.push(format!("stand={:?}", s.display().to_string()));
+    }
+    command.push_str(&args.join(", "));
+    command.push(')');
+    let (study, elapsed) = py.detach(|| {
+        let t0 = Instant::now();
+        let study = run_study(&profile, &cfg, &|| {});
+        (study, t0.elapsed().as_secs_f64())
+    });
+    let study = study.map_err(PyValueError::new_err)?;
+    let summary = summary_md(&study, &command, elapsed);
+    let result = Study { inner: study, summary, elapsed };
+    if let Some(dir) = out {
+        result.write(py, dir)?;
+    }
+    Ok(result)
+}
