@@ -101,10 +101,10 @@ fn group<T: Real>(y: &[T], min: T, step: T) -> Option<Groups<T>> {
         }
         let i = kr.to_f64() as usize;
         let c = counts.get_mut(i)?;
-        if *c == T::zero() {
-            if let Some(slot) = values.get_mut(i) {
-                *slot = v;
-            }
+        if *c == T::zero()
+            && let Some(slot) = values.get_mut(i)
+        {
+            *slot = v;
         }
         *c += T::one();
     }

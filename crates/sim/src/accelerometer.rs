@@ -129,6 +129,11 @@ impl Accelerometer {
         &self.channel
     }
 
+    /// The channel, to change (an experiment shifting the bias within the output grid).
+    pub fn channel_mut(&mut self) -> &mut Channel {
+        &mut self.channel
+    }
+
     /// One reading for the table state with bias instability `beta`, m/s^2.
     #[inline]
     pub fn read(&self, state: &State, beta: f64, rng: &mut SimRng) -> f64 {

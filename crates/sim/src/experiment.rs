@@ -26,7 +26,6 @@ use ratefuse_core::estimate::{FitOptions, NoiseScale};
 use ratefuse_core::tangential::{RateIntegrator, Tangential};
 use rayon::prelude::*;
 
-use crate::bound;
 use crate::calibration::{Calibration, identify_encoder_mixture};
 use crate::motion::Motion;
 use crate::pipeline::{Pipeline, RateVar, WindowResult};
@@ -147,38 +146,78 @@ fn point_seed(seed: u64, a: usize, b: usize, c: usize) -> u64 {
     splitmix64(splitmix64(splitmix64(seed ^ 0x5EED) ^ a as u64) ^ ((b as u64) << 16 | c as u64))
 }
 
+/// Puts the digital sensors' output grids at a random phase for this trial: each one's bias is
+/// shifted by `u ~ U(-d, d)` (the sub-step part of a bias is never known in advance of
+/// calibration; calibration measures the whole bias), and the readings are later corrected by
+/// the same `u`, as a calibrated bias would be. Without it every trial at a rate shares one
+/// grid phase, and a rate that happens to sit on a grid value looks better (or worse) than the
+/// same rate a fraction of a step away. Returns the shifts (gyro, centripetal, tangential).
+fn grid_phase(inst: &mut crate::stand::StandInstance, seed: u64, trial: u64) -> [f64; 3] {
+    use rand::RngExt;
+    let mut rng =
+        crate::rng::stream_rng(splitmix64(seed ^ 0x6A1D), trial, crate::rng::Stream::Systematic);
+    let mut shift = |ch: &mut crate::digital::Channel| {
+        let u: f64 = rng.random_range(-0.5..0.5) * ch.quantum;
+        ch.bias += u;
+        u
+    };
+    [
+        shift(inst.gyro.channel_mut()),
+        shift(inst.centripetal.channel_mut()),
+        shift(inst.tangential.channel_mut()),
+    ]
+}
+
+/// Draws trial `trial`'s instance, shifts its grids ([`grid_phase`]), samples the window and
+/// removes the shifts from the readings.
+fn phased_trial(
+    sim: &Simulator,
+    trial: u64,
+    duration: f64,
+    inst: &mut crate::stand::StandInstance,
+    rec: &mut crate::recording::Recording,
+) {
+    inst.redraw(sim.profile(), sim.scenario(), sim.seed(), trial);
+    let [ug, uc, ut] = grid_phase(inst, sim.seed(), trial);
+    sim.window_into(inst, trial, 0.0, duration, rec);
+    for (samples, u) in [(&mut rec.gyro, ug), (&mut rec.centripetal, uc), (&mut rec.tangential, ut)]
+    {
+        let t = samples.times().to_vec();
+        let v: Vec<f64> = samples.values().iter().map(|&y| y - u).collect();
+        if let Some(s) = crate::recording::Samples::from_parts(t, v) {
+            *samples = s;
+        }
+    }
+}
+
 /// Trials per point whose exact bound is computed (it is averaged, and costs a pass over
 /// every sample's quantisation grid).
 pub const BOUND_TRIALS: usize = 64;
 
 /// The random-error Cramér-Rao bounds of this trial's readings (gyro, encoder, centripetal),
-/// from the instance's true parameters ([`crate::bound`]).
-fn exact_crlb(
+/// averaged over the phase of each output grid (which [`grid_phase`] makes random): the
+/// information of a quantised Gaussian reading averaged over its phase is that of the
+/// uniform-plus-Gaussian law, `J(d/sigma)/sigma^2` ([`crate::bound`] checks the identity), so
+/// this is the van Trees bound for the phase-averaged mean square error the tables report. (The
+/// bound at a fixed phase, `1 / I_q(mu)`, is not a bound here: at most phases every estimator
+/// of quantised data is biased.) The encoder's noise is its white noise with the jitter at this
+/// rate, on a grid of one count.
+fn phase_averaged_crlb(
     profile: &StandProfile,
-    inst: &crate::stand::StandInstance,
+    pipe: &Pipeline,
     rec: &crate::recording::Recording,
     omega: f64,
 ) -> [f64; 3] {
-    let g = inst.gyro.channel();
-    let gyro =
-        bound::location_bound(g.ideal(omega), g.quantum, g.sigma, rec.gyro.len(), g.scale_factor);
-    let c = inst.centripetal.channel();
-    let r = inst.centripetal.radius();
-    let cen = bound::location_bound(
-        c.ideal(omega * omega * r),
-        c.quantum,
-        c.sigma,
-        rec.centripetal.len(),
-        c.scale_factor * 2.0 * omega * r,
-    );
+    let [g, _, c] = pipe.crlb(rec, omega);
     let e = &profile.encoder;
     let k = e.counts_per_revolution() as f64 / std::f64::consts::TAU;
     let noise = (e.noise_arcsec * crate::encoder::RAD_PER_ARCSEC).hypot(omega * e.jitter_s) * k;
+    let j = ratefuse_core::fisher::uniform_gauss_location(0.5 / noise) / (noise * noise);
     let t = rec.encoder.times();
-    let start = inst.encoder.start_angle();
-    let mu: Vec<f64> = t.iter().map(|&ti| k * (start + omega * ti)).collect();
-    let enc = bound::line_bound(&mu, t, 1.0, noise, k);
-    [gyro, enc, cen]
+    let n = t.len().max(1) as f64;
+    let tbar = t.iter().sum::<f64>() / n;
+    let stt: f64 = t.iter().map(|&x| (x - tbar) * (x - tbar)).sum();
+    [g, 1.0 / (j * stt) / (k * k), c]
 }
 
 /// One trial's errors (rad/s) and reported variances.
@@ -242,10 +281,10 @@ pub fn run_study(
                     .map_init(
                         || (sim.instance(0), sim.new_recording(), sim_up.new_recording()),
                         |(inst, rec, rec_up), trial| {
-                            sim.trial_into(trial, 0.0, window, inst, rec);
+                            phased_trial(&sim, trial, window, inst, rec);
                             let w = pipe.run(rec, window);
                             let bound = if (trial as usize) < BOUND_TRIALS {
-                                let crlb = exact_crlb(profile, inst, rec, omega);
+                                let crlb = phase_averaged_crlb(profile, &pipe, rec, omega);
                                 let s = if sys {
                                     [
                                         cal.gyro_systematic().variance_at(omega),
@@ -264,7 +303,7 @@ pub fn run_study(
                             } else {
                                 f64::NAN
                             };
-                            sim_up.trial_into(trial, 0.0, cfg.runup_s, inst, rec_up);
+                            phased_trial(&sim_up, trial, cfg.runup_s, inst, rec_up);
                             let (tan_ml, tan_mean) = runup_rate(&tangential, &cal, rec_up, window);
                             TrialOut {
                                 window: w,

@@ -94,6 +94,11 @@ impl Gyro {
         &self.channel
     }
 
+    /// The channel, to change (an experiment shifting the bias within the output grid).
+    pub fn channel_mut(&mut self) -> &mut Channel {
+        &mut self.channel
+    }
+
     /// One reading at rate `omega` with bias instability `beta`, rad/s.
     #[inline]
     pub fn read(&self, omega: f64, beta: f64, rng: &mut SimRng) -> f64 {

@@ -109,7 +109,13 @@ pub fn violations(s: &Study) -> Vec<String> {
                     .count()
                     .max(1);
                 let g = best / m.rms_error_deg_s;
-                if g > (k as f64).sqrt() * (1.0 + tol(m.n)) {
+                // with per-window variances that differ (a quantised sensor's information
+                // depends on its grid phase) inverse-variance weights can gain more than
+                // sqrt(K) over a sensor's RMS; the fused error must then still sit at or above
+                // the Cramér-Rao bound, which the first check tests
+                let at_bound = method(s, sc, w, r, "crlb")
+                    .is_some_and(|b| m.rms_error_deg_s >= b.rms_error_deg_s * (1.0 - tol(m.n)));
+                if g > (k as f64).sqrt() * (1.0 + tol(m.n)) && !(sc == "random_only" && at_bound) {
                     out.push(format!(
                         "{sc} T={w} s {r:.3e} deg/s: fusion gains {g:.2}x over the best sensor, more than sqrt({k})"
                     ));
@@ -245,7 +251,7 @@ pub fn summary_md(s: &Study, command: &str, elapsed_s: f64) -> String {
     let _ = writeln!(o, "\n## Physics checks\n");
     let _ = writeln!(
         o,
-        "No method below the Cramér-Rao bound (random-only scenario), ML fusion never worse than the arithmetic mean, and fusion's gain over the best single ML sensor within sqrt(number of informative sensors), each within three Monte Carlo standard errors.\n"
+        "No method below the Cramér-Rao bound (random-only scenario; the bound averaged over the output grids' phase, which is random per trial), ML fusion never worse than the arithmetic mean, and fusion's gain over the best single ML sensor within sqrt(number of informative sensors) unless the fused error sits at the bound (per-window weights of a quantised sensor whose information varies with its grid phase can gain more than sqrt(K) over its RMS), each within three Monte Carlo standard errors.\n"
     );
     if v.is_empty() {
         let _ = writeln!(o, "All hold.");
