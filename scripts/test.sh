@@ -33,4 +33,7 @@ cargo test --workspace --release --locked
 step "the Python package: venv, pip install ., ruff, mypy, stubtest, pytest"
 scripts/python_env.sh
 
+step "the firmware: Cortex-M4F under QEMU, f32 against the host's f64, no-panic link check"
+scripts/firmware.sh
+
 printf '\nall checks passed in %ss\n' "$(( $(date +%s) - t0 ))"

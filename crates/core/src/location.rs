@@ -180,7 +180,8 @@ struct Scaled<'a, T> {
     /// `d / s`.
     d: T,
     law: UniformGauss<T>,
-    groups: Option<Groups<T>>,
+    /// Borrowed, so the solver's problem structs stay small (the table is 2 x GROUPS values).
+    groups: Option<&'a Groups<T>>,
 }
 
 impl<T: Real> Scaled<'_, T> {
@@ -191,7 +192,7 @@ impl<T: Real> Scaled<'_, T> {
     /// Calls `f(y, weight)` once per sample, or once per distinct value with its count.
     #[inline]
     fn each(&self, mut f: impl FnMut(T, T)) {
-        match &self.groups {
+        match self.groups {
             Some(g) => {
                 for (&v, &c) in g.values.iter().zip(&g.counts).take(g.len) {
                     f(v, c);
@@ -414,8 +415,8 @@ impl<T: Real> UniformGaussLocation<T> {
         // d relative to the window's scale; negligible d is kept positive for the kernel
         let d_rel = (self.d * inv_s).max(T::EPS * T::EPS).min(T::one());
         let law = UniformGauss::new(d_rel)?;
-        let groups = if self.options.grouping { group(y, sc.min, self.d + self.d) } else { None };
-        let w = Scaled { y, c, s, inv_s, d: d_rel, law, groups };
+        let table = if self.options.grouping { group(y, sc.min, self.d + self.d) } else { None };
+        let w = Scaled { y, c, s, inv_s, d: d_rel, law, groups: table.as_ref() };
         // pilot moments in scaled units
         let mut sum = T::zero();
         for &v in y {

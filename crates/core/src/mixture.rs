@@ -95,11 +95,11 @@ impl<T: Real, const R: usize> GaussMixture<T, R> {
             mu_hi: [T::zero(); R],
             mu_lo: [T::zero(); R],
         };
-        for j in 0..m.len {
-            let mu = finite("means", means[j])?;
-            let s = positive("sigmas", sigmas[j])?;
+        for (j, ((&wj, &mj), &sj)) in weights.iter().zip(means).zip(sigmas).enumerate().take(R) {
+            let mu = finite("means", mj)?;
+            let s = positive("sigmas", sj)?;
             // renormalise exactly so ln f integrates to 1 at working precision
-            let w = weights[j] / sum;
+            let w = wj / sum;
             m.weights[j] = w;
             m.means[j] = mu;
             m.sigmas[j] = s;
@@ -128,23 +128,23 @@ impl<T: Real, const R: usize> GaussMixture<T, R> {
 
     /// The weights.
     pub fn weights(&self) -> &[T] {
-        &self.weights[..self.len]
+        &self.weights[..self.len.min(R)]
     }
 
     /// The means.
     pub fn means(&self) -> &[T] {
-        &self.means[..self.len]
+        &self.means[..self.len.min(R)]
     }
 
     /// The standard deviations.
     pub fn sigmas(&self) -> &[T] {
-        &self.sigmas[..self.len]
+        &self.sigmas[..self.len.min(R)]
     }
 
     /// The mixture's mean `sum rho_j mu_j`.
     pub fn mean(&self) -> T {
         let mut m = T::zero();
-        for j in 0..self.len {
+        for j in 0..self.len.min(R) {
             m += self.weights[j] * self.means[j];
         }
         m
@@ -154,7 +154,7 @@ impl<T: Real, const R: usize> GaussMixture<T, R> {
     pub fn variance(&self) -> T {
         let mean = self.mean();
         let mut v = T::zero();
-        for j in 0..self.len {
+        for j in 0..self.len.min(R) {
             let d = self.means[j] - mean;
             v += self.weights[j] * (self.sigmas[j] * self.sigmas[j] + d * d);
         }
@@ -195,7 +195,7 @@ impl<T: Real, const R: usize> GaussMixture<T, R> {
     fn log_terms(&self, t: &[T; R]) -> ([T; R], T) {
         let mut lt = [-T::INF; R];
         let mut mx = -T::INF;
-        for j in 0..self.len {
+        for j in 0..self.len.min(R) {
             let v = self.ln_norm[j] - T::cst(0.5) * t[j] * t[j];
             lt[j] = v;
             if v > mx {
@@ -213,7 +213,7 @@ impl<T: Real, const R: usize> GaussMixture<T, R> {
             return mx;
         }
         let mut s = T::zero();
-        for &v in &lt[..self.len] {
+        for &v in &lt[..self.len.min(R)] {
             s += (v - mx).exp();
         }
         mx + s.ln()
@@ -227,7 +227,7 @@ impl<T: Real, const R: usize> GaussMixture<T, R> {
         }
         let mut r = [T::zero(); R];
         let mut s = T::zero();
-        for j in 0..self.len {
+        for j in 0..self.len.min(R) {
             r[j] = (lt[j] - mx).exp();
             s += r[j];
         }
@@ -235,7 +235,7 @@ impl<T: Real, const R: usize> GaussMixture<T, R> {
         let mut kbar = T::zero();
         let mut prec = T::zero();
         let mut k = [T::zero(); R];
-        for j in 0..self.len {
+        for j in 0..self.len.min(R) {
             r[j] *= inv;
             // a component with no responsibility left adds nothing (and its k_j may be infinite)
             if r[j] > T::zero() {
@@ -245,7 +245,7 @@ impl<T: Real, const R: usize> GaussMixture<T, R> {
             }
         }
         let mut var_k = T::zero();
-        for j in 0..self.len {
+        for j in 0..self.len.min(R) {
             if r[j] > T::zero() {
                 let d = k[j] - kbar;
                 var_k += r[j] * d * d;

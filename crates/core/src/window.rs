@@ -180,7 +180,7 @@ impl<S: Copy + Default, const N: usize> Window<S, N> {
     /// `O(N)` moves, no allocation.
     pub fn make_contiguous(&mut self) -> &[S] {
         if self.head + self.len > N || self.head != 0 {
-            self.buf.rotate_left(self.head);
+            self.buf.rotate_left(self.head.min(N));
             self.head = 0;
         }
         self.buf.get(..self.len).unwrap_or(&[])
