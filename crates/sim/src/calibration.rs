@@ -4,7 +4,7 @@
 //! A [`Calibration`] records per sensor the bias, scale factor and error model (half-step `d`
 //! and noise `sigma` for the gyro and accelerometers; the Gaussian mixture, in counts, for the
 //! encoder) and the systematic budget in the sensor's own units (residual bias, relative
-//! scale-factor uncertainty). [`Calibration::systematic`] turns a budget into rate units:
+//! scale-factor uncertainty). The `*_systematic` methods turn a budget into rate units:
 //!
 //! ```text
 //! gyro:         s(omega) = b_res^2 + ((sf_res^2 + nl^2)^(1/2) omega)^2

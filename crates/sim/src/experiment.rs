@@ -4,7 +4,7 @@
 //! each rate of a log-spaced sweep, `trials` independent windows are simulated at constant rate
 //! (each trial a fresh stand instance: start angle, and in the systematic scenario its
 //! residual biases, scale factors, encoder error phases) and pushed through the
-//! [`Pipeline`](crate::pipeline::Pipeline). The tables hold RMS errors over the trials:
+//! pipeline ([`crate::pipeline::Pipeline`]). The tables hold RMS errors over the trials:
 //!
 //! - per sensor (Fig. 2): gyro `ml`/`mean`, encoder `ml`/`ls`/`two_point`, centripetal
 //!   `ml`/`mean` (at the pilot rate), and the tangential accelerometer through a run-up from
