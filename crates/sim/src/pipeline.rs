@@ -101,6 +101,10 @@ pub struct Pipeline {
     centripetal: Centripetal<f64>,
     encoder_angle_var: f64,
     gyro_var: f64,
+    /// Per-sample information of the encoder's counts about the line, averaged over the
+    /// count grid's phase: `J(0.5 / s) / s^2` with `s` the calibrated white angle noise in
+    /// counts (the quantised-Gaussian reading's law).
+    encoder_count_info: f64,
 }
 
 impl Pipeline {
@@ -126,7 +130,21 @@ impl Pipeline {
         let encoder_angle_var = mixture.variance() / (k * k);
         let gyro_var = (g.sigma * g.sigma + g.half_width * g.half_width / 3.0)
             / (g.scale_factor * g.scale_factor);
-        Ok(Self { cal: cal.clone(), gyro, encoder, centripetal, encoder_angle_var, gyro_var })
+        let s = cal.encoder.noise_rad * k;
+        let encoder_count_info = if s > 0.0 {
+            ratefuse_core::fisher::uniform_gauss_location(0.5 / s) / (s * s)
+        } else {
+            f64::INFINITY
+        };
+        Ok(Self {
+            cal: cal.clone(),
+            gyro,
+            encoder,
+            centripetal,
+            encoder_angle_var,
+            gyro_var,
+            encoder_count_info,
+        })
     }
 
     /// The calibration.
@@ -184,7 +202,12 @@ impl Pipeline {
         // encoder
         let (et, ec) = (rec.encoder.times(), rec.encoder.values());
         let enc_ml = self.encoder.estimate(et, ec, None).ok();
-        out.encoder_ml = enc_ml.and_then(|e| rv(e.rate.value, e.rate.variance));
+        // the mixture (identified over many angles) treats the errors as independent; when
+        // the window spans few counts they are not (the count barely changes), and the
+        // mixture's variance is too small. The expected variance of a line through quantised
+        // Gaussian counts, averaged over the grid's phase, is the floor.
+        let floor = self.encoder_line_floor(et);
+        out.encoder_ml = enc_ml.and_then(|e| rv(e.rate.value, e.rate.variance.max(floor)));
         let k = cal.counts_per_rad();
         if let (Some(&c0), Some(&t0)) = (ec.first(), et.first()) {
             let th: Vec<f64> = ec.iter().map(|&c| (c - c0) as f64 / k).collect();
@@ -256,6 +279,16 @@ impl Pipeline {
         }
         out.kalman = self.kalman(rec);
         out
+    }
+
+    /// `1 / (I sum (t - tbar)^2) / K^2`: the phase-averaged variance floor of the encoder's rate.
+    fn encoder_line_floor(&self, t: &[f64]) -> f64 {
+        let n = t.len().max(1) as f64;
+        let tbar = t.iter().sum::<f64>() / n;
+        let stt: f64 = t.iter().map(|&x| (x - tbar) * (x - tbar)).sum();
+        let k = self.cal.counts_per_rad();
+        let v = 1.0 / (self.encoder_count_info * stt) / (k * k);
+        if v.is_finite() { v } else { 0.0 }
     }
 
     /// The Kalman baseline alone (for cost measurements).

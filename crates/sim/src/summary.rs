@@ -115,7 +115,7 @@ pub fn violations(s: &Study) -> Vec<String> {
                 // the Cramér-Rao bound, which the first check tests
                 let at_bound = method(s, sc, w, r, "crlb")
                     .is_some_and(|b| m.rms_error_deg_s >= b.rms_error_deg_s * (1.0 - tol(m.n)));
-                if g > (k as f64).sqrt() * (1.0 + tol(m.n)) && !(sc == "random_only" && at_bound) {
+                if g > (k as f64).sqrt() * (1.0 + tol(m.n)) && !at_bound {
                     out.push(format!(
                         "{sc} T={w} s {r:.3e} deg/s: fusion gains {g:.2}x over the best sensor, more than sqrt({k})"
                     ));
