@@ -5,9 +5,10 @@
 //! best single sensor, while weighting by random noise alone is much worse somewhere.
 //!
 //! 300 windows per point: the RMS's relative Monte Carlo error is about 1/sqrt(600) = 4 %, and
-//! the checks allow three of them. Rates from 0.01 deg/s: below that, in 0.1 s windows the
-//! encoder moves less than a count and its reported variance is too small (the full run's
-//! summary lists that point).
+//! the checks allow three of them. From 0.01 deg/s: at 1e-3 deg/s in 0.1 s windows with
+//! systematic errors, 300 windows are too few for the 5 % criterion (the per-instance errors
+//! are heavy-tailed there: the ratio read 1.25 with this seed, 1.01 at 3e-3 deg/s and below
+//! 1.014 everywhere in the default 1000-window run, whose summary shows it).
 
 use ratefuse_sim::StandProfile;
 use ratefuse_sim::experiment::{StudyConfig, run_study};
