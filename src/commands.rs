@@ -24,8 +24,8 @@ pub enum Other {
         #[arg(long)]
         stand: Option<PathBuf>,
         /// Motion profile (TOML, e.g. `kind = "constant"`, `rate = 0.1`, `duration = 2.0`);
-        /// without it, a constant --rate for --duration.
-        #[arg(long)]
+        /// without it, a constant --rate for --duration. Also `--profile`.
+        #[arg(long, visible_alias = "profile")]
         motion: Option<PathBuf>,
         /// Constant rate, deg/s (without --motion).
         #[arg(long, default_value_t = 10.0, allow_negative_numbers = true)]
