@@ -170,32 +170,12 @@ pub fn estimate_table(rec: &Recording, pipe: &Pipeline, window: f64) -> String {
     let mut s = String::from(
         "t_start_s,t_end_s,gyro_ml_deg_s,gyro_ml_se,encoder_ml_deg_s,encoder_ml_se,centripetal_ml_deg_s,centripetal_ml_se,ml_fusion_deg_s,ml_fusion_se,w_gyro,w_encoder,w_centripetal,switching_deg_s,mean_deg_s,ivw_classical_deg_s,kalman_deg_s\n",
     );
-    let t_first = [rec.gyro.times(), rec.encoder.times(), rec.centripetal.times()]
-        .iter()
-        .filter_map(|t| t.first().copied())
-        .fold(f64::INFINITY, f64::min);
-    let t_last = [rec.gyro.times(), rec.encoder.times(), rec.centripetal.times()]
-        .iter()
-        .filter_map(|t| t.last().copied())
-        .fold(f64::NEG_INFINITY, f64::max);
-    if !t_first.is_finite() {
-        return s;
-    }
     let cell = |r: Option<RateVar>| -> (String, String) {
         r.map_or((String::new(), String::new()), |r| {
             (format!("{:.9e}", r.rate * DEG), format!("{:.3e}", r.variance.sqrt() * DEG))
         })
     };
-    // the last sample of a full window sits one sample period before its end
-    let period =
-        rec.gyro.times().windows(2).map(|w| w[1] - w[0]).fold(f64::INFINITY, f64::min).min(window);
-    let slack = if period.is_finite() { period } else { 0.0 };
-    let mut w = rec.clone();
-    let mut t0 = t_first;
-    while t0 + window <= t_last + slack * 1.000001 {
-        let t1 = t0 + window;
-        slice_into(rec, &mut w, t0, t1);
-        let r = pipe.run(&w, window);
+    for (t0, t1, r) in pipe.run_windows(rec, window) {
         let (g, gse) = cell(r.gyro_ml);
         let (e, ese) = cell(r.encoder_ml);
         let (c, cse) = cell(r.centripetal_ml);
@@ -212,24 +192,6 @@ pub fn estimate_table(rec: &Recording, pipe: &Pipeline, window: f64) -> String {
             one(r.ivw_classical),
             one(r.kalman)
         );
-        t0 = t1;
     }
     s
-}
-
-/// Copies the samples of `[t0, t1)` of every sensor into `out`.
-fn slice_into(rec: &Recording, out: &mut Recording, t0: f64, t1: f64) {
-    out.clear_samples();
-    for (t, v) in rec.encoder.iter().filter(|(t, _)| *t >= t0 && *t < t1) {
-        out.encoder.push(t, v);
-    }
-    for (src, dst) in [
-        (&rec.gyro, &mut out.gyro),
-        (&rec.centripetal, &mut out.centripetal),
-        (&rec.tangential, &mut out.tangential),
-    ] {
-        for (t, v) in src.iter().filter(|(t, _)| *t >= t0 && *t < t1) {
-            dst.push(t, v);
-        }
-    }
 }

@@ -397,23 +397,6 @@ const ESTIMATE_COLUMNS: [&str; 17] = [
     "kalman_deg_s",
 ];
 
-/// Copies the samples of `[t0, t1)` of every sensor into `out` (as the CLI does).
-fn slice_into(rec: &SimRecording, out: &mut SimRecording, t0: f64, t1: f64) {
-    out.clear_samples();
-    for (t, v) in rec.encoder.iter().filter(|(t, _)| *t >= t0 && *t < t1) {
-        out.encoder.push(t, v);
-    }
-    for (src, dst) in [
-        (&rec.gyro, &mut out.gyro),
-        (&rec.centripetal, &mut out.centripetal),
-        (&rec.tangential, &mut out.tangential),
-    ] {
-        for (t, v) in src.iter().filter(|(t, _)| *t >= t0 && *t < t1) {
-            dst.push(t, v);
-        }
-    }
-}
-
 /// The time span of the gyro, encoder and centripetal streams (None if all are empty).
 fn span(rec: &SimRecording) -> Option<(f64, f64)> {
     let streams = [rec.gyro.times(), rec.encoder.times(), rec.centripetal.times()];
@@ -422,23 +405,13 @@ fn span(rec: &SimRecording) -> Option<(f64, f64)> {
     first.is_finite().then_some((first, last))
 }
 
-/// The per-window table of the CLI's `estimate_table` (src/commands.rs), as columns; the
-/// windows are stepped exactly as there.
+/// The per-window table of the CLI's `estimate_table` (src/commands.rs), as columns; both
+/// step the windows with `Pipeline::run_windows`.
 fn estimate_columns(rec: &SimRecording, pipe: &Pipeline, window: f64) -> Vec<Vec<f64>> {
     let mut cols: Vec<Vec<f64>> = vec![Vec::new(); ESTIMATE_COLUMNS.len()];
-    let Some((t_first, t_last)) = span(rec) else { return cols };
     let deg = |r: Option<RateVar>| r.map_or(f64::NAN, |r| r.rate * DEG);
     let se = |r: Option<RateVar>| r.map_or(f64::NAN, |r| r.variance.sqrt() * DEG);
-    // the last sample of a full window sits one sample period before its end
-    let period =
-        rec.gyro.times().windows(2).map(|w| w[1] - w[0]).fold(f64::INFINITY, f64::min).min(window);
-    let slack = if period.is_finite() { period } else { 0.0 };
-    let mut w = rec.clone();
-    let mut t0 = t_first;
-    while t0 + window <= t_last + slack * 1.000001 {
-        let t1 = t0 + window;
-        slice_into(rec, &mut w, t0, t1);
-        let r = pipe.run(&w, window);
+    for (t0, t1, r) in pipe.run_windows(rec, window) {
         let row = [
             t0,
             t1,
@@ -461,7 +434,6 @@ fn estimate_columns(rec: &SimRecording, pipe: &Pipeline, window: f64) -> Vec<Vec
         for (c, v) in cols.iter_mut().zip(row) {
             c.push(v);
         }
-        t0 = t1;
     }
     cols
 }

@@ -281,6 +281,51 @@ impl Pipeline {
         out
     }
 
+    /// Runs [`Pipeline::run`] over consecutive windows of `window` seconds of a recording,
+    /// from its first sample (gyro, encoder or centripetal) to the last full window: the
+    /// `(start, end, result)` of each. A window is full when its last sample, one sample
+    /// period before its end, is in the recording. Used by `ratefuse estimate` and Python's
+    /// `ratefuse.estimate`.
+    pub fn run_windows(&self, rec: &Recording, window: f64) -> Vec<(f64, f64, WindowResult)> {
+        let mut out = Vec::new();
+        let streams = [rec.gyro.times(), rec.encoder.times(), rec.centripetal.times()];
+        let first = streams.iter().filter_map(|t| t.first().copied()).fold(f64::INFINITY, f64::min);
+        let last =
+            streams.iter().filter_map(|t| t.last().copied()).fold(f64::NEG_INFINITY, f64::max);
+        if !(first.is_finite() && window.is_finite() && window > 0.0) {
+            return out;
+        }
+        let period = rec
+            .gyro
+            .times()
+            .windows(2)
+            .map(|w| w[1] - w[0])
+            .fold(f64::INFINITY, f64::min)
+            .min(window);
+        let slack = if period.is_finite() { period } else { 0.0 };
+        let mut w = rec.clone();
+        let mut t0 = first;
+        while t0 + window <= last + slack * 1.000001 {
+            let t1 = t0 + window;
+            w.clear_samples();
+            for (t, v) in rec.encoder.iter().filter(|(t, _)| *t >= t0 && *t < t1) {
+                w.encoder.push(t, v);
+            }
+            for (src, dst) in [
+                (&rec.gyro, &mut w.gyro),
+                (&rec.centripetal, &mut w.centripetal),
+                (&rec.tangential, &mut w.tangential),
+            ] {
+                for (t, v) in src.iter().filter(|(t, _)| *t >= t0 && *t < t1) {
+                    dst.push(t, v);
+                }
+            }
+            out.push((t0, t1, self.run(&w, window)));
+            t0 = t1;
+        }
+        out
+    }
+
     /// `1 / (I sum (t - tbar)^2) / K^2`: the phase-averaged variance floor of the encoder's rate.
     fn encoder_line_floor(&self, t: &[f64]) -> f64 {
         let n = t.len().max(1) as f64;
