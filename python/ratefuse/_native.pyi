@@ -343,6 +343,7 @@ def fit_gyro(
     *,
     sigma: float | None = None,
     fix_sigma: bool = False,
+    sigma_rel_err: float | None = None,
 ) -> RateEstimate: ...
 def fit_gyro_batch(
     samples: ArrayLike,
@@ -353,6 +354,7 @@ def fit_gyro_batch(
     sigma: float | None = None,
     fix_sigma: bool = False,
     warm_start: bool = False,
+    sigma_rel_err: float | None = None,
 ) -> BatchEstimate: ...
 def fit_encoder(
     times: ArrayLike,

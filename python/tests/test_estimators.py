@@ -87,6 +87,31 @@ def test_fit_gyro_matches_scipy(seed: int) -> None:
     assert est.std_err == pytest.approx(math.sqrt(cov[0, 0]) / abs(m), rel=1e-4)
 
 
+@pytest.mark.parametrize("seed", range(4))
+def test_fit_gyro_with_a_calibration_prior_matches_scipy(seed: int) -> None:
+    # h = 100, N = 300: a window whose range may fall below 2d, where the plain joint ML does not
+    # exist; with the prior on ln sigma the penalised maximum does, and scipy finds the same one
+    rng = np.random.default_rng(300 + seed)
+    n, d, sigma, omega = 300, 0.5, 0.005, 0.7
+    y = omega + rng.uniform(-d, d, n) + sigma * rng.standard_normal(n)
+    s_cal, rel = sigma * 1.03, 0.05
+    est = rf.fit_gyro(y, d, sigma=s_cal, sigma_rel_err=rel)
+    assert est.converged
+
+    def nll(p: np.ndarray) -> float:
+        pen = (p[1] - math.log(s_cal)) ** 2 / (2 * rel**2)
+        return -float(np.sum(ug_logpdf(y - p[0], d, math.exp(p[1])))) + pen
+
+    x0 = np.array([0.5 * (y.min() + y.max()), math.log(s_cal)])
+    se0 = np.array([sigma, rel])
+    mu, ls = polish(nll, x0, se0)
+    assert abs(est.rate - mu) <= 1e-6 * est.std_err, (est.rate, mu, est.std_err)
+    assert est.sigma == pytest.approx(math.exp(ls), rel=1e-6)
+    # the reported log-likelihood is the data's, without the prior
+    data_ll = float(np.sum(ug_logpdf(y - mu, d, math.exp(ls))))
+    assert est.loglike == pytest.approx(data_ll, abs=1e-6)
+
+
 def test_fit_gyro_batch_equals_single_windows(rng: np.random.Generator) -> None:
     d, sigma = 0.05, 0.3
     y = 1.5 + rng.uniform(-d, d, (5, 200)) + sigma * rng.standard_normal((5, 200))
@@ -198,6 +223,13 @@ BAD = [
     (lambda: rf.fit_gyro([1.0, 2.0], 0.5, bias=np.inf), ValueError, "bias"),
     (lambda: rf.fit_gyro([1.0, 2.0], 0.5, sigma=-1.0), ValueError, "sigma"),
     (lambda: rf.fit_gyro([1.0, 2.0], 0.5, fix_sigma=True), ValueError, "sigma"),
+    (lambda: rf.fit_gyro([1.0, 2.0], 0.5, sigma=0.1, sigma_rel_err=0.0), ValueError, "sigma_rel_err"),
+    (lambda: rf.fit_gyro([1.0, 2.0], 0.5, sigma_rel_err=0.05), ValueError, "sigma_rel_err"),
+    (
+        lambda: rf.fit_gyro_batch([[1.0, 2.0]], 0.5, sigma=0.1, sigma_rel_err=np.nan),
+        ValueError,
+        "sigma_rel_err",
+    ),
     (lambda: rf.fit_gyro("abc", 0.5), TypeError, "samples"),
     (lambda: rf.fit_gyro_batch([1.0, 2.0], 0.5), ValueError, "samples"),
     (lambda: rf.fit_gyro_batch([[1.0, np.inf]], 0.5), ValueError, "samples[0, 1]"),

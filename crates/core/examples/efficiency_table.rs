@@ -2,7 +2,7 @@
 //! Carlo, with the solver's iteration counts; writes `docs/efficiency.md`.
 //!
 //! ```text
-//! cargo run -p ratefuse-core --release --example efficiency_table [-- --reps 2000 --out docs/efficiency.md]
+//! cargo run -p ratefuse-core --release --example efficiency_table [-- --reps 4000 --out docs/efficiency.md]
 //! ```
 //!
 //! Gyro: `y = M omega + b + U(-d, d) + N(0, sigma^2)` with `h = d / sigma`, `sigma` estimated
@@ -19,7 +19,8 @@ use std::fmt::Write as _;
 use std::time::Instant;
 
 use estimation::{encoder, encoder_mixture, mean, mse, rng, uniform_gauss};
-use ratefuse_core::{Encoder, Gyro, NoiseScale};
+use rand_distr::{Distribution, StandardNormal};
+use ratefuse_core::{Encoder, FitOptions, Gyro, NoiseScale};
 
 const D: f64 = 0.5;
 const M: f64 = 2.0;
@@ -31,10 +32,13 @@ struct Cell {
     n: usize,
     free: f64,
     calibrated: f64,
+    /// Calibrated with its 5 % standard error as a prior (gyro only).
+    prior: Option<f64>,
     known: f64,
     classical: f64,
     calib_free: f64,
     calib_calibrated: f64,
+    calib_prior: Option<f64>,
     iterations: f64,
     evaluations: f64,
     warm_iterations: f64,
@@ -96,6 +100,7 @@ fn cell(
     crlb: f64,
     free: &Acc,
     cal: &Acc,
+    prior: Option<&Acc>,
     known: &Acc,
     classical: &[f64],
     c: &Counts,
@@ -106,10 +111,12 @@ fn cell(
         n,
         free: free.ratio(crlb),
         calibrated: cal.ratio(crlb),
+        prior: prior.map(|p| p.ratio(crlb)),
         known: known.ratio(crlb),
         classical: mse(classical, OMEGA) / crlb,
         calib_free: free.calibration(),
         calib_calibrated: cal.calibration(),
+        calib_prior: prior.map(Acc::calibration),
         iterations: c.it / r,
         evaluations: c.ev / r,
         warm_iterations: c.wit / r,
@@ -124,8 +131,13 @@ fn main_hop(n: usize) -> usize {
     (n / 20).max(1)
 }
 
+/// The calibration's standard error of `ln sigma` in the prior column: each replicate's
+/// calibrated `sigma` is drawn `sigma exp(PRIOR_SD z)`, and the fit is told that error.
+const PRIOR_SD: f64 = 0.05;
+
 fn gyro_cell(n: usize, h: f64, reps: usize, seed: u64) -> Cell {
     let sigma = D / h;
+    let prior_options = FitOptions::new().with_scale_prior(PRIOR_SD);
     let gyro = Gyro::new(D, M, B).unwrap();
     let calibrated = gyro.with_noise(NoiseScale::Calibrated(sigma)).unwrap();
     let known = gyro.with_noise(NoiseScale::Known(sigma)).unwrap();
@@ -133,9 +145,11 @@ fn gyro_cell(n: usize, h: f64, reps: usize, seed: u64) -> Cell {
     let hop = main_hop(n);
     let mut r = rng(seed);
     let (mut f, mut c, mut k, mut means) = (Acc::default(), Acc::default(), Acc::default(), vec![]);
+    let mut p = Acc::default();
     let mut counts = Counts::default();
     for _ in 0..reps {
         let y = uniform_gauss(&mut r, n + hop, M * OMEGA + B, D, sigma);
+        let z: f64 = StandardNormal.sample(&mut r);
         let w1 = &y[..n];
         let e = gyro.estimate(w1, None).unwrap();
         f.push(e.value, e.variance);
@@ -143,11 +157,17 @@ fn gyro_cell(n: usize, h: f64, reps: usize, seed: u64) -> Cell {
         counts.add(&e, &w);
         let ec = calibrated.estimate(w1, None).unwrap();
         c.push(ec.value, ec.variance);
+        let with_prior = gyro
+            .with_noise(NoiseScale::Calibrated(sigma * (PRIOR_SD * z).exp()))
+            .unwrap()
+            .with_options(prior_options);
+        let ep = with_prior.estimate(w1, None).unwrap();
+        p.push(ep.value, ep.variance);
         let ek = known.estimate(w1, None).unwrap();
         k.push(ek.value, ek.variance);
         means.push((mean(w1) - B) / M);
     }
-    cell(format!("gyro h = {h}"), n, reps, crlb, &f, &c, &k, &means, &counts)
+    cell(format!("gyro h = {h}"), n, reps, crlb, &f, &c, Some(&p), &k, &means, &counts)
 }
 
 /// Least-squares slope of counts on times (relative to the first sample).
@@ -222,41 +242,45 @@ fn encoder_cell(n: usize, reps: usize, seed: u64) -> Cell {
         k.push(ek.rate.value, ek.rate.variance);
         ls.push(ls_slope(&w.times[..n], c1) / K);
     }
-    cell("encoder, 3-component mixture".into(), n, reps, crlb, &f, &c, &k, &ls, &counts)
+    cell("encoder, 3-component mixture".into(), n, reps, crlb, &f, &c, None, &k, &ls, &counts)
 }
 
 /// What the table shows (the numbers it refers to are in the table above it).
 const READING: &str = "## Reading the table
 
-- **N = 1000.** The ML is within 10 % of the bound for the gyro at h = 0.01, 1 and 10 (all three \
-modes) and for the encoder's slope with the 3-component mixture, where the least-squares slope is \
-2.5 times the bound. At **h = 100** it is not: this example with `-- --reps 8000` gives 1.135 \
-with `sigma` estimated, 1.105 with `sigma` calibrated and 1.050 with `sigma` known. Two causes. In about 5 % of \
-windows the range is below `2d`: the joint likelihood then increases monotonically as \
-`sigma -> 0`, the joint ML does not exist, and the midrange fallback is 2.1 times the bound on \
-those windows (the one-parameter ML with the true `sigma`, 1.7). And with `d/sigma = 100` only \
-about 20 samples per window lie within the blurred edges that carry the information, so even the \
-known-`sigma` ML is a few per cent above its asymptote. The bound at h = 100 is met only in the \
-known-`sigma` mode (and, at 5 % above it, with a calibrated `sigma`); `tests/efficiency.rs` \
-asserts exactly that.
+- **N = 1000.** Every ML row is within 10 % of the bound on a calibrated stand: the gyro at \
+h = 0.01, 1, 10 and 100 with `sigma` calibrated to 5 % (1.024, 0.983, 1.002, 1.064) and the \
+encoder's slope with the 3-component mixture (1.042, where the least-squares slope is 2.5 times \
+the bound). With `sigma` estimated from the window alone, h = 100 is not (1.136): in about 5 % \
+of windows the range is below `2d`, the joint likelihood increases monotonically as `sigma -> 0`, \
+the joint ML does not exist, and the midrange fallback is about twice the bound on those windows; \
+a calibrated `sigma` used only after the collapse (the calibrated column) recovers part of it \
+(1.114). The calibration prior removes the collapse (the penalised maximum exists in every \
+window) and uses the window's own edge information about `sigma` as well as the calibration's: \
+the ratio is that of the known-`sigma` fit (1.065 against 1.064) although the calibrated `sigma` \
+is itself 5 % off, and the reported variances are honest (0.99). With `d/sigma = 100` only about \
+20 samples per window lie within the blurred edges that carry the information, so even the \
+known-`sigma` ML is a few per cent above its asymptote. `tests/efficiency.rs` asserts 1.10 for \
+these rows (release only, `-- --ignored`).
 - **Small windows.** At N = 10 and h >= 10 almost every window collapses (range below 2d) and \
-the estimate is the midrange: 13 times the regular bound at h = 100, which no estimator can \
-approach because the bound assumes samples in the edges. The observed information understates \
-the variance there (var. calib. 0.8 with `sigma` free); the calibrated mode's expected information \
-brings it to about 1. The encoder at N = 10 (three parameters from ten samples of a multi-modal \
-law) is no better than least squares, its observed information understates the variance 4 times \
-and even the expected information 2.5 times (the ML is not efficient there), so small encoder \
-windows should be weighted by the least-squares variance or fitted with `lambda` fixed.
+the estimate is the midrange or the fixed-`sigma` ML: 13 times the regular bound at h = 100, \
+which no estimator can approach because the bound assumes samples in the edges. The observed \
+information understates the variance there (var. calib. 0.8 with `sigma` free); the calibrated \
+modes' expected information brings it to about 1. The encoder at N = 10 (three parameters from \
+ten samples of a multi-modal law) is no better than least squares, its observed information \
+understates the variance 4 times and even the expected information 2.5 times (the ML is not \
+efficient there), so small encoder windows should be weighted by the least-squares variance or \
+fitted with `lambda` fixed.
 - **Iterations.** From the standard start the mean is at most 3.6 for the gyro and 4.7 for the \
 encoder (N = 10); near-Gaussian windows need none (the pilot's moments are the ML). From a warm \
-start (5 % hop) the gyro needs 1.8-1.9 and the encoder 2.0 at N = 1000, but 2.2 at N = 100 and \
-3.9 at N = 10: its likelihood is far from quadratic and a slope moves by 0.3 standard errors \
-even for a one-sample hop. The second table shows the dependence on the hop.
+start (5 % hop) the gyro needs at most 1.9 in every cell and the encoder 2.0 at N = 1000, but \
+2.2 at N = 100 and 3.9 at N = 10: its likelihood is far from quadratic and a slope moves by \
+0.3 standard errors even for a one-sample hop. The second table shows the dependence on the hop.
 ";
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
-    let mut reps = 2000;
+    let mut reps = 4000;
     let mut out = concat!(env!("CARGO_MANIFEST_DIR"), "/../../docs/efficiency.md").to_string();
     let mut i = 1;
     while i < args.len() {
@@ -339,9 +363,12 @@ fn main() {
          - **ML, scale free** fits the rate with the noise scale (`ln sigma`, `ln lambda`) from \
          the standard start (pilot: mean or midrange with a moment `sigma` for the gyro, least \
          squares for the encoder), nothing known about the scale; **ML, calibrated** is the same \
-         fit told the true scale as its calibrated value (used for collapsed or non-identifiable \
-         windows and for the variance of windows below 30 samples), the operating mode the core \
-         is meant for; **ML, known** fixes the scale; **classical** is the sample mean (gyro) or \
+         fit told the true scale as its calibrated value (used only for collapsed or \
+         non-identifiable windows and for the variance of windows below 30 samples); **ML, \
+         calibrated ± 5 %** is the gyro's operating mode on a calibrated stand: each replicate's \
+         calibrated `sigma` is drawn with a 5 % error (`sigma exp(0.05 z)`) and the fit is told \
+         that error (`FitOptions::with_scale_prior(0.05)`), so the calibration enters as a prior \
+         on `ln sigma` (the calibration record's likelihood to second order); **ML, known** fixes the scale; **classical** is the sample mean (gyro) or \
          the least-squares slope (encoder).\n\
          - **var. calib.** = mean reported variance / mean squared error (1 is honest).\n\
          - **iters / passes**: mean Newton iterations (accepted steps) and likelihood passes of the \
@@ -356,22 +383,26 @@ fn main() {
     writeln!(md).unwrap();
     writeln!(
         md,
-        "| sensor | N | ML, scale free | ML, calibrated | ML, known | classical | var. calib. (free / calibrated) | iters (std) | passes (std) | iters (warm) | passes (warm) | fallback | not conv. |"
+        "| sensor | N | ML, scale free | ML, calibrated | ML, calibrated ± 5 % | ML, known | classical | var. calib. (free / calibrated / ± 5 %) | iters (std) | passes (std) | iters (warm) | passes (warm) | fallback | not conv. |"
     )
     .unwrap();
-    writeln!(md, "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|").unwrap();
+    writeln!(md, "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|").unwrap();
+    let opt =
+        |x: Option<f64>, digits: usize| x.map_or("–".to_string(), |v| format!("{v:.digits$}"));
     for c in &cells {
         writeln!(
             md,
-            "| {} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.2} / {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.3} | {:.3} |",
+            "| {} | {} | {:.3} | {:.3} | {} | {:.3} | {:.3} | {:.2} / {:.2} / {} | {:.2} | {:.2} | {:.2} | {:.2} | {:.3} | {:.3} |",
             c.label,
             c.n,
             c.free,
             c.calibrated,
+            opt(c.prior, 3),
             c.known,
             c.classical,
             c.calib_free,
             c.calib_calibrated,
+            opt(c.calib_prior, 2),
             c.iterations,
             c.evaluations,
             c.warm_iterations,

@@ -165,6 +165,8 @@ pub struct FitOptions<T> {
     pub(crate) max_scale_ratio: T,
     pub(crate) max_correlation: T,
     pub(crate) grouping: bool,
+    /// Standard error of `ln sigma` from calibration (NaN: no prior).
+    pub(crate) scale_prior_sd: T,
 }
 
 impl<T: Real> Default for FitOptions<T> {
@@ -185,6 +187,7 @@ impl<T: Real> FitOptions<T> {
             max_scale_ratio: T::cst(1e4),
             max_correlation: T::cst(0.999),
             grouping: true,
+            scale_prior_sd: T::NAN,
         }
     }
 
@@ -236,6 +239,34 @@ impl<T: Real> FitOptions<T> {
     pub fn with_grouping(mut self, on: bool) -> Self {
         self.grouping = on;
         self
+    }
+
+    /// The standard error of the calibrated noise scale, as a standard deviation of `ln sigma`
+    /// (e.g. 0.05 for a scale known to 5 %), for a uniform + Gaussian sensor with
+    /// [`NoiseScale::Calibrated`]: the calibration then enters the joint fit as a Gaussian prior
+    /// on `ln sigma`,
+    ///
+    /// ```text
+    /// L(mu, s) = sum_i ln f(y_i - mu; e^s) - (s - ln sigma_cal)^2 / (2 sd^2)
+    /// ```
+    ///
+    /// which is, to second order, the likelihood of the calibration record that gave
+    /// `sigma_cal`: the fit uses all the data the stand has about `sigma`. The joint maximum then
+    /// exists in every window (the penalty stops the `sigma -> 0` collapse of windows whose
+    /// range is below `2d`), and the reported variance is the inverse of the penalised
+    /// information. Without it (the default) a calibrated `sigma` is used only after a
+    /// collapse. A value that is not finite and positive turns the prior off. The encoder's
+    /// `lambda` ignores it.
+    #[must_use]
+    pub fn with_scale_prior(mut self, sd_ln_scale: T) -> Self {
+        self.scale_prior_sd =
+            if sd_ln_scale.finite() && sd_ln_scale > T::zero() { sd_ln_scale } else { T::NAN };
+        self
+    }
+
+    /// The calibrated scale's prior standard deviation in `ln sigma`, if set.
+    pub fn scale_prior(&self) -> Option<T> {
+        if self.scale_prior_sd.finite() { Some(self.scale_prior_sd) } else { None }
     }
 
     /// Whether grouping is on.

@@ -212,6 +212,22 @@ struct Joint<'a, T> {
     w: Scaled<'a, T>,
     l_min: T,
     l_max: T,
+    /// Calibration prior on `ln sigma` (scaled units): centre and precision `1/sd^2`; a
+    /// precision of 0 is no prior.
+    prior: (T, T),
+}
+
+impl<T: Real> Joint<'_, T> {
+    /// Minus the log-prior and its derivative and curvature in `l`.
+    fn penalty(&self, l: T) -> (T, T, T) {
+        let (c, p) = self.prior;
+        if p > T::zero() {
+            let dl = l - c;
+            (T::cst(0.5) * p * dl * dl, p * dl, p)
+        } else {
+            (T::zero(), T::zero(), T::zero())
+        }
+    }
 }
 
 impl<T: Real> Problem<T, 2> for Joint<'_, T> {
@@ -221,7 +237,7 @@ impl<T: Real> Problem<T, 2> for Joint<'_, T> {
             return T::INF;
         }
         let sigma = l.exp();
-        let mut f = T::zero();
+        let mut f = self.penalty(l).0;
         self.w.each(|y, c| f -= c * self.w.law.ln_pdf(self.w.x(y) - m, sigma));
         f
     }
@@ -237,8 +253,9 @@ impl<T: Real> Problem<T, 2> for Joint<'_, T> {
             return T::INF;
         }
         let sigma = l.exp();
-        let (mut f, mut gm, mut gl) = (T::zero(), T::zero(), T::zero());
-        let (mut hmm, mut hml, mut hll) = (T::zero(), T::zero(), T::zero());
+        let (pf, pg, ph) = self.penalty(l);
+        let (mut f, mut gm, mut gl) = (pf, T::zero(), pg);
+        let (mut hmm, mut hml, mut hll) = (T::zero(), T::zero(), ph);
         self.w.each(|y, c| {
             let d = self.w.law.derivs(self.w.x(y) - m, sigma);
             f -= c * d.ln_f;
@@ -453,17 +470,28 @@ impl<T: Real> UniformGaussLocation<T> {
             return Ok(self.fit_fixed(&w, &pilot, calibrated, m0, flags, n, sc.distinct));
         }
         let quantised = sc.distinct <= 2 && n >= 3 || sc.distinct == 1 && n >= 2;
-        let collapsed = r < self.d;
+        // a calibration prior on ln sigma: the joint maximum exists even for a range below 2d
+        let prior = match (self.noise, self.options.scale_prior()) {
+            (NoiseScale::Calibrated(sg), Some(sd)) => {
+                let centre = (sg * inv_s).ln();
+                let precision = (sd * sd).recip();
+                if centre.finite() && precision.finite() { Some((centre, precision)) } else { None }
+            }
+            _ => None,
+        };
+        let collapsed = r < self.d && prior.is_none();
         if quantised || collapsed {
             let flags = Flags { scale_collapsed: collapsed, not_identifiable: quantised, ..flags };
             return Ok(self.fallback(&w, &pilot, calibrated, start.map(|s| s.0), flags, n, &sc));
         }
+        let l_pilot = prior.map_or(pilot.l0, |p| p.0.max(pilot.l_min + T::ln_2()).min(pilot.l_max));
         let (m0, l0) = match start {
             Some((m, Some(l))) => (m, l),
-            Some((m, None)) => (m, pilot.l0),
-            None => (pilot.m0, pilot.l0),
+            Some((m, None)) => (m, l_pilot),
+            None => (pilot.m0, l_pilot),
         };
-        let problem = Joint { w, l_min: pilot.l_min, l_max: pilot.l_max };
+        let prior = prior.unwrap_or((T::zero(), T::zero()));
+        let problem = Joint { w, l_min: pilot.l_min, l_max: pilot.l_max, prior };
         let sol = solve(&problem, &SVector::<T, 2>::new(m0, l0), &self.options);
         let fit = sol.ok().and_then(|sol| {
             let h = sol.hessian?;
@@ -481,6 +509,20 @@ impl<T: Real> UniformGaussLocation<T> {
                 let sigma = s * sol.x.y.exp();
                 let mut variance = v * s * s;
                 let mut source = VarianceSource::Observed;
+                // with a calibration prior a window inside one step is fitted jointly; its
+                // likelihood is a plateau in the location, capped as in the fixed-sigma fit
+                if r < self.d
+                    && let Some(sc) = self.noise.value()
+                {
+                    let nf = T::count(n);
+                    let cap = T::cst(2.0) * self.d * self.d
+                        / ((nf + T::one()) * (nf + T::cst(2.0)))
+                        + self.expected_variance(sc, n);
+                    if !(variance <= cap) && cap.finite() {
+                        variance = cap;
+                        source = VarianceSource::ClosedForm;
+                    }
+                }
                 if let Some(sc) = self.noise.value()
                     && n < self.options.small_window
                 {
@@ -495,7 +537,9 @@ impl<T: Real> UniformGaussLocation<T> {
                     variance,
                     variance_source: source,
                     noise_scale: sigma,
-                    log_likelihood: -sol.report.value - T::count(n) * s.ln(),
+                    // the data's log-likelihood, without the calibration prior
+                    log_likelihood: -sol.report.value + problem.penalty(sol.x.y).0
+                        - T::count(n) * s.ln(),
                     samples: n,
                     report: sol.report,
                     flags,

@@ -48,6 +48,55 @@ fn collapse_with_a_calibrated_sigma_fits_the_rate_with_sigma_fixed() {
     assert!(hits > 10, "{hits} collapsed windows");
 }
 
+/// The calibration prior on `ln sigma`: the penalised fit exists in a collapsed window, its
+/// log-likelihood is the data's alone, it tends to the free fit as the prior widens and to the
+/// fixed-sigma fit as it narrows.
+#[test]
+fn a_calibration_prior_on_sigma_bridges_the_free_and_the_fixed_fit() {
+    let (d, sigma) = (0.5, 0.05);
+    let mut r = rng(611);
+    let base = Gyro::new(d, 1.0, 0.0).unwrap();
+    let fixed = base.with_noise(NoiseScale::Calibrated(sigma)).unwrap();
+    let with = |sd: f64| fixed.with_options(FitOptions::new().with_scale_prior(sd));
+    let (mut collapsed, mut regular) = (0, 0);
+    for _ in 0..40 {
+        let y = uniform_gauss(&mut r, 40, 0.3, d, sigma);
+        let range =
+            y.iter().copied().fold(f64::MIN, f64::max) - y.iter().copied().fold(f64::MAX, f64::min);
+        let p = with(0.05).estimate(&y, None).unwrap();
+        assert!(!p.flags.fallback() && !p.flags.scale_fixed, "{:?}", p.flags);
+        assert!(p.value.is_finite() && p.variance > 0.0 && p.noise_scale > 0.0);
+        // the data's log-likelihood at the reported (rate, sigma), without the prior (the
+        // penalty is of order 0.5 here). It is reported at the last evaluated point, and the
+        // final Newton correction after it changes it by at most lambda^2 / 2 <= 5e-7.
+        let law = ratefuse_core::UniformGauss::new(d).unwrap();
+        let ll: f64 = y.iter().map(|&v| law.ln_pdf(v - p.value, p.noise_scale)).sum();
+        assert!((ll - p.log_likelihood).abs() < 1e-6, "{ll} {}", p.log_likelihood);
+        // a narrow prior is the fixed-sigma fit
+        let narrow = with(1e-6).estimate(&y, None).unwrap();
+        let f = base.with_noise(NoiseScale::Known(sigma)).unwrap().estimate(&y, None).unwrap();
+        assert!((narrow.value - f.value).abs() < 1e-3 * f.std_error(), "{narrow:?} {f:?}");
+        if range < 2.0 * d {
+            collapsed += 1;
+            // the plain calibrated fit falls back here; the prior fit does not
+            assert!(fixed.estimate(&y, None).unwrap().flags.scale_collapsed);
+        } else {
+            regular += 1;
+            // a wide prior is the free fit (1e3 in ln sigma: no information)
+            let wide = with(1e3).estimate(&y, None).unwrap();
+            let free = base.estimate(&y, None).unwrap();
+            if !free.flags.fallback() {
+                assert!((wide.value - free.value).abs() < 1e-4 * free.std_error());
+                // the variances are the observed information at the last evaluated points, which
+                // are up to 1e-3 standard errors apart (the decrement tolerance)
+                let q = wide.variance / free.variance;
+                assert!((q - 1.0).abs() < 1e-2, "{q}");
+            }
+        }
+    }
+    assert!(collapsed >= 1 && regular >= 10, "{collapsed} collapsed, {regular} regular");
+}
+
 #[test]
 fn quantised_windows_with_one_or_two_levels_are_not_identifiable() {
     let d = 0.5_f64;

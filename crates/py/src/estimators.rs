@@ -7,7 +7,7 @@ use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::IntoPyDict;
 use pyo3::{PyClassInitializer, intern};
-use ratefuse_core::estimate::{Estimate, NoiseScale};
+use ratefuse_core::estimate::{Estimate, FitOptions, NoiseScale};
 use ratefuse_core::solver::Termination;
 use ratefuse_core::{
     Centripetal, Encoder, EncoderEstimate as CoreEncoderEstimate, Gyro, Tangential,
@@ -28,6 +28,33 @@ fn noise(value: Option<f64>, fixed: bool, name: &str, flag: &str) -> PyResult<No
             Ok(if fixed { NoiseScale::Known(s) } else { NoiseScale::Calibrated(s) })
         }
     }
+}
+
+/// The gyro for the Python arguments; `sigma_rel_err` (the calibrated `sigma`'s relative
+/// standard error) turns on the calibration prior on `ln sigma`.
+fn gyro_for(
+    half_width: f64,
+    scale: f64,
+    bias: f64,
+    sigma: Option<f64>,
+    fix_sigma: bool,
+    sigma_rel_err: Option<f64>,
+) -> PyResult<Gyro<f64>> {
+    let nz = noise(sigma, fix_sigma, "sigma", "fix_sigma")?;
+    let mut options = FitOptions::new();
+    if let Some(sd) = sigma_rel_err {
+        check_scalar("sigma_rel_err", sd, Need::Positive)?;
+        if sigma.is_none() || fix_sigma {
+            return Err(PyValueError::new_err(
+                "sigma_rel_err needs a calibrated sigma (sigma=..., fix_sigma=False)",
+            ));
+        }
+        options = options.with_scale_prior(sd);
+    }
+    Gyro::new(half_width, scale, bias)
+        .and_then(|g| g.with_noise(nz))
+        .map(|g| g.with_options(options))
+        .map_err(|e| err(e, "samples"))
 }
 
 fn converged(e: &Estimate<f64>) -> bool {
@@ -288,9 +315,12 @@ impl CentripetalEstimate {
 /// (`y = scale * omega + bias + e`, `e` uniform(+-half_width) + Gaussian(sigma)).
 ///
 /// `sigma`: a calibrated noise level, used when the joint fit collapses or is not identifiable
-/// (`None`: estimated only); with `fix_sigma=True` it is taken as known.
+/// (`None`: estimated only); with `fix_sigma=True` it is taken as known. `sigma_rel_err`: the
+/// calibrated `sigma`'s relative standard error (e.g. 0.05), which makes the calibration a prior
+/// on `ln sigma` in every window (the joint fit then never collapses).
 #[pyfunction]
-#[pyo3(signature = (samples, half_width, scale = 1.0, bias = 0.0, *, sigma = None, fix_sigma = false))]
+#[pyo3(signature = (samples, half_width, scale = 1.0, bias = 0.0, *, sigma = None, fix_sigma = false, sigma_rel_err = None))]
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn fit_gyro(
     py: Python<'_>,
     samples: &Bound<'_, PyAny>,
@@ -299,13 +329,11 @@ pub(crate) fn fit_gyro(
     bias: f64,
     sigma: Option<f64>,
     fix_sigma: bool,
+    sigma_rel_err: Option<f64>,
 ) -> PyResult<RateEstimate> {
     let y = vector(samples, "samples")?;
     check(&y, Need::Finite)?;
-    let nz = noise(sigma, fix_sigma, "sigma", "fix_sigma")?;
-    let gyro = Gyro::new(half_width, scale, bias)
-        .and_then(|g| g.with_noise(nz))
-        .map_err(|e| err(e, "samples"))?;
+    let gyro = gyro_for(half_width, scale, bias, sigma, fix_sigma, sigma_rel_err)?;
     let yv = y.slice()?;
     let e = py.detach(|| gyro.estimate(yv, None)).map_err(|e| err(e, "samples"))?;
     Ok(to_rate(&e))
@@ -314,7 +342,8 @@ pub(crate) fn fit_gyro(
 /// `fit_gyro` over one window per row of the 2-D `samples`; with `warm_start` each window
 /// starts from the previous one's estimate.
 #[pyfunction]
-#[pyo3(signature = (samples, half_width, scale = 1.0, bias = 0.0, *, sigma = None, fix_sigma = false, warm_start = false))]
+#[pyo3(signature = (samples, half_width, scale = 1.0, bias = 0.0, *, sigma = None, fix_sigma = false, warm_start = false, sigma_rel_err = None))]
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn fit_gyro_batch(
     py: Python<'_>,
     samples: &Bound<'_, PyAny>,
@@ -324,12 +353,10 @@ pub(crate) fn fit_gyro_batch(
     sigma: Option<f64>,
     fix_sigma: bool,
     warm_start: bool,
+    sigma_rel_err: Option<f64>,
 ) -> PyResult<BatchEstimate> {
     let (y, rows, cols) = matrix(samples, "samples")?;
-    let nz = noise(sigma, fix_sigma, "sigma", "fix_sigma")?;
-    let gyro = Gyro::new(half_width, scale, bias)
-        .and_then(|g| g.with_noise(nz))
-        .map_err(|e| err(e, "samples"))?;
+    let gyro = gyro_for(half_width, scale, bias, sigma, fix_sigma, sigma_rel_err)?;
     let yv = y.slice()?;
     let out = py.detach(|| {
         let mut out = BatchEstimate::with_capacity(rows, false);
