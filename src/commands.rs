@@ -168,7 +168,7 @@ pub fn run(o: &Other) -> Result<(), String> {
 /// The per-window table of `estimate`.
 pub fn estimate_table(rec: &Recording, pipe: &Pipeline, window: f64) -> String {
     let mut s = String::from(
-        "t_start_s,t_end_s,gyro_ml_deg_s,gyro_ml_se,encoder_ml_deg_s,encoder_ml_se,centripetal_ml_deg_s,centripetal_ml_se,ml_fusion_deg_s,ml_fusion_se,w_gyro,w_encoder,w_centripetal,switching_deg_s,mean_deg_s,ivw_classical_deg_s,kalman_deg_s\n",
+        "t_start_s,t_end_s,gyro_ml_deg_s,gyro_ml_se,encoder_ml_deg_s,encoder_ml_se,centripetal_ml_deg_s,centripetal_ml_se,ml_fusion_deg_s,ml_fusion_se,w_gyro,w_encoder,w_centripetal,switching_deg_s,mean_deg_s,ivw_classical_deg_s,kalman_deg_s,checked_deg_s,checked_se,p_fail_gyro,p_fail_encoder,p_fail_centripetal,conflict,dropped_samples\n",
     );
     let cell = |r: Option<RateVar>| -> (String, String) {
         r.map_or((String::new(), String::new()), |r| {
@@ -181,16 +181,26 @@ pub fn estimate_table(rec: &Recording, pipe: &Pipeline, window: f64) -> String {
         let (c, cse) = cell(r.centripetal_ml);
         let (f, fse) = cell(r.ml_fusion);
         let one = |r: Option<RateVar>| cell(r).0;
+        let (k, kse) = cell(r.checked);
+        let (pf, conflict) =
+            r.check.map_or(([String::new(), String::new(), String::new()], String::new()), |c| {
+                (c.failed.map(|p| format!("{p:.3e}")), u8::from(c.conflict).to_string())
+            });
+        let dropped: usize =
+            r.screen.non_finite.iter().chain(&r.screen.outliers).chain(&r.screen.stuck).sum();
         let _ = writeln!(
             s,
-            "{t0:.6},{t1:.6},{g},{gse},{e},{ese},{c},{cse},{f},{fse},{:.4},{:.4},{:.4},{},{},{},{}",
+            "{t0:.6},{t1:.6},{g},{gse},{e},{ese},{c},{cse},{f},{fse},{:.4},{:.4},{:.4},{},{},{},{},{k},{kse},{},{},{},{conflict},{dropped}",
             r.ml_weights[0],
             r.ml_weights[1],
             r.ml_weights[2],
             one(r.switching),
             one(r.mean),
             one(r.ivw_classical),
-            one(r.kalman)
+            one(r.kalman),
+            pf[0],
+            pf[1],
+            pf[2],
         );
     }
     s

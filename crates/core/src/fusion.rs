@@ -174,6 +174,252 @@ pub fn fuse<T: Real, const K: usize>(
     Ok(Fused { rate, variance: sp.recip(), weights, used, chi2 })
 }
 
+/// Fusion that survives one failed sensor: how likely a failure is and what a failed sensor
+/// reports.
+///
+/// A failed sensor (stuck, saturated, biased by a jump, swamped by outliers) reports a rate
+/// unrelated to the truth; the check treats its reading as uniform over a span of
+/// `failure_span` rad/s and gives each sensor a prior probability `failure_prob` of having failed
+/// in a window (at most one at a time). The true rate is taken as uniform over the same span,
+/// centred on 0 (`|omega| <= failure_span / 2`): set it to the stand's range of rates, so that a
+/// sensor whose reading is impossible for the stand (a reset encoder counter) cannot be the one
+/// believed. See [`fuse_checked`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Consistency<T> {
+    failure_prob: T,
+    failure_span: T,
+}
+
+impl<T: Real> Default for Consistency<T> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl<T: Real> Consistency<T> {
+    /// The defaults: `failure_prob = 1e-3`, `failure_span = 100` rad/s (rates within +-50 rad/s,
+    /// about +-2900 deg/s). A sensor is then set
+    /// aside when it sits about 6.5 combined standard errors from the others (at variances near
+    /// 1e-10 (rad/s)^2; the threshold grows only like `sqrt(ln(span / (prob sqrt(V))))`).
+    pub fn new() -> Self {
+        Self { failure_prob: T::cst(1e-3), failure_span: T::cst(100.0) }
+    }
+
+    /// The prior probability that a given sensor has failed in a window, in `(0, 1/K)`.
+    ///
+    /// # Errors
+    /// `InvalidParameter { name: "failure_prob" }` outside `(0, 0.5)`.
+    pub fn with_failure_prob(mut self, p: T) -> Result<Self, Error> {
+        if !(p > T::zero() && p < T::cst(0.5)) {
+            return Err(Error::invalid("failure_prob", Reason::OutOfRange));
+        }
+        self.failure_prob = p;
+        Ok(self)
+    }
+
+    /// The span of rates (rad/s) over which a failed sensor's reading is taken as uniform.
+    ///
+    /// # Errors
+    /// `InvalidParameter { name: "failure_span" }` unless finite and positive.
+    pub fn with_failure_span(mut self, span: T) -> Result<Self, Error> {
+        self.failure_span = crate::error::positive("failure_span", span)?;
+        Ok(self)
+    }
+}
+
+/// The fused rate of [`fuse_checked`], with what the check concluded.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Checked<T, const K: usize> {
+    /// Fused rate, rad/s: the posterior mean over the hypotheses.
+    pub rate: T,
+    /// Its variance (rad/s)^2: within-hypothesis variances plus the spread between hypotheses.
+    pub variance: T,
+    /// Effective weight of each candidate (posterior-averaged normalised weights).
+    pub weights: [T; K],
+    /// Posterior probability that each candidate has failed (0 for absent ones).
+    pub failed: [T; K],
+    /// Posterior probability that none has.
+    pub consistent: T,
+    /// Candidates judged failed (posterior probability above 1/2): set aside.
+    pub excluded: [bool; K],
+    /// No hypothesis is clear (none above 0.9): the sensors disagree and the data cannot say
+    /// which one failed (two precise sensors and no third to arbitrate); the variance then
+    /// spans the candidates in conflict.
+    pub conflict: bool,
+    /// Number of candidates offered.
+    pub offered: usize,
+}
+
+impl<T: Real, const K: usize> Checked<T, K> {
+    /// Standard error of the fused rate.
+    pub fn std_err(&self) -> T {
+        self.variance.sqrt()
+    }
+}
+
+/// `ln` of the marginal likelihood (rate integrated out under a flat prior) of the candidates in
+/// a fused set, `(2 pi)^{-(m-1)/2} prod_k V_k^{-1/2} sqrt(V_fused) exp(-chi2 / 2)`.
+fn ln_evidence<T: Real, const K: usize>(f: &Fused<T, K>) -> T {
+    let half = T::cst(0.5);
+    let ln_2pi = T::cst(1.837_877_066_409_345_5);
+    let mut s = -half * T::count(f.used.saturating_sub(1)) * ln_2pi + half * f.variance.ln()
+        - half * f.chi2;
+    for &w in &f.weights {
+        if w > T::zero() {
+            // p_k = w_k / V_fused, ln V_k^{-1/2} = ln(p_k) / 2
+            s += half * (w / f.variance).ln();
+        }
+    }
+    s
+}
+
+/// `ln P(|omega| <= half)` for `omega ~ N(rate, var)`: the share of a hypothesis's evidence
+/// inside the stand's range of rates.
+fn ln_inside<T: Real>(rate: T, var: T, half: T) -> T {
+    let sd = var.sqrt();
+    let a = (half - rate) / sd;
+    let b = (half + rate) / sd;
+    let q = |x: T| T::cst(0.5) * (x * T::cst(core::f64::consts::FRAC_1_SQRT_2)).erfc();
+    let mass = if a >= T::zero() && b >= T::zero() {
+        T::one() - q(a) - q(b)
+    } else if a < T::zero() {
+        q(-a) - q(b)
+    } else {
+        q(-b) - q(a)
+    };
+    if mass > T::zero() { mass.ln() } else { -T::INF }
+}
+
+/// Inverse-variance fusion that detects and sets aside one failed sensor.
+///
+/// The hypotheses are `H0` (every candidate consistent) and `H_k` (candidate `k` failed, the
+/// rest consistent). Each is weighted by its prior (`1 - m p` and `p`, `m` candidates, `p` the
+/// failure probability) times its marginal likelihood: the Gaussian evidence of the consistent
+/// candidates with the rate integrated out (which holds their `chi2`), and for `H_k` the failed
+/// candidate's density `1 / span`; the rate's flat prior on `+-span / 2` keeps the share of
+/// each hypothesis's evidence inside it. The fused rate and variance are the posterior
+/// mixture's:
+///
+/// ```text
+/// omega = sum_h P(h) omega_h,     Var = sum_h P(h) (V_h + (omega_h - omega)^2)
+/// ```
+///
+/// with `(omega_h, V_h)` the fusion ([`fuse`], systematic budgets included) of the candidates
+/// `h` keeps. When the sensors agree this is `fuse` (to within `m p` in the weights); when one
+/// disagrees and the others can tell, it is the fusion without it, flagged in `excluded`; when
+/// two precise sensors disagree and nothing arbitrates, the posterior splits between them and
+/// the variance covers both (`conflict`). At most one failure per window is modelled.
+///
+/// # Errors
+/// `Degenerate { what: "no usable sensor" }` when no candidate has a finite total variance.
+pub fn fuse_checked<T: Real, const K: usize>(
+    cands: &[Option<Candidate<T>>; K],
+    consistency: &Consistency<T>,
+) -> Result<Checked<T, K>, Error> {
+    let all = fuse(cands)?;
+    let m = all.used;
+    let mut out = Checked {
+        rate: all.rate,
+        variance: all.variance,
+        weights: all.weights,
+        failed: [T::zero(); K],
+        consistent: T::one(),
+        excluded: [false; K],
+        conflict: false,
+        offered: m,
+    };
+    if m < 2 {
+        return Ok(out);
+    }
+    let p = consistency.failure_prob;
+    let rest = T::one() - T::count(m) * p;
+    if !(rest > T::zero()) {
+        return Ok(out);
+    }
+    // log posterior weights (unnormalised) and the hypotheses' fusions
+    let mut ln_w = [-T::INF; K];
+    let mut hyp: [Option<Fused<T, K>>; K] = [None; K];
+    let half = T::cst(0.5) * consistency.failure_span;
+    let ln_w0 = rest.ln() + ln_evidence(&all) + ln_inside(all.rate, all.variance, half);
+    let ln_fail = p.ln() - consistency.failure_span.ln();
+    for k in 0..K {
+        if all.weights.get(k).is_none_or(|&w| !(w > T::zero())) {
+            continue;
+        }
+        let mut without = *cands;
+        if let Some(c) = without.get_mut(k) {
+            *c = None;
+        }
+        if let Ok(f) = fuse(&without) {
+            if let Some(slot) = ln_w.get_mut(k) {
+                *slot = ln_fail + ln_evidence(&f) + ln_inside(f.rate, f.variance, half);
+            }
+            if let Some(slot) = hyp.get_mut(k) {
+                *slot = Some(f);
+            }
+        }
+    }
+    let mut top = ln_w0;
+    for &l in &ln_w {
+        top = top.max(l);
+    }
+    let w0 = (ln_w0 - top).exp();
+    let mut wk = [T::zero(); K];
+    let mut total = w0;
+    for (w, &l) in wk.iter_mut().zip(&ln_w) {
+        if l.finite() {
+            *w = (l - top).exp();
+            total += *w;
+        }
+    }
+    if !(total.finite() && total > T::zero()) {
+        return Ok(out);
+    }
+    let w0 = w0 / total;
+    for w in &mut wk {
+        *w /= total;
+    }
+    // posterior mixture
+    let mut rate = w0 * all.rate;
+    for (w, h) in wk.iter().zip(&hyp) {
+        if let Some(f) = h {
+            rate += *w * f.rate;
+        }
+    }
+    let d0 = all.rate - rate;
+    let mut variance = w0 * (all.variance + d0 * d0);
+    let mut weights = [T::zero(); K];
+    for (e, &a) in weights.iter_mut().zip(&all.weights) {
+        *e = w0 * a;
+    }
+    for (w, h) in wk.iter().zip(&hyp) {
+        if let Some(f) = h {
+            let d = f.rate - rate;
+            variance += *w * (f.variance + d * d);
+            for (e, &a) in weights.iter_mut().zip(&f.weights) {
+                *e += *w * a;
+            }
+        }
+    }
+    if !(rate.finite() && variance.finite() && variance > T::zero()) {
+        return Ok(out);
+    }
+    let mut best = w0;
+    for &w in &wk {
+        best = best.max(w);
+    }
+    out.rate = rate;
+    out.variance = variance;
+    out.weights = weights;
+    out.failed = wk;
+    out.consistent = w0;
+    for (e, &w) in out.excluded.iter_mut().zip(&wk) {
+        *e = w > T::cst(0.5);
+    }
+    out.conflict = best < T::cst(0.9);
+    Ok(out)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -207,5 +453,62 @@ mod tests {
         assert!(Candidate::new(f64::NAN, 1.0, Systematic::none()).is_err());
         assert!(Candidate::new(1.0, 0.0, Systematic::none()).is_err());
         assert!(Systematic::new(-1.0_f64, 0.0).is_err());
+    }
+
+    #[allow(clippy::unnecessary_wraps)]
+    fn cand(r: f64, v: f64) -> Option<Candidate<f64>> {
+        Some(Candidate::new(r, v, Systematic::none()).unwrap())
+    }
+
+    #[test]
+    fn checked_fusion_of_agreeing_sensors_is_plain_fusion() {
+        let cs = [cand(1.0, 1e-8), cand(1.0001, 4e-8), cand(0.9999, 1e-6)];
+        let f = fuse(&cs).unwrap();
+        let c = fuse_checked(&cs, &Consistency::new()).unwrap();
+        assert!(c.consistent > 0.999 && !c.conflict && c.excluded == [false; 3]);
+        assert!((c.rate - f.rate).abs() < 1e-3 * f.std_err());
+        assert!((c.variance / f.variance - 1.0).abs() < 1e-2);
+    }
+
+    #[test]
+    fn a_failed_sensor_is_set_aside_when_the_others_agree() {
+        // the second of three equally good sensors reads 0.1 rad/s off (1000 standard errors)
+        let cs = [cand(1.0, 1e-8), cand(1.1, 1e-8), cand(1.00005, 1e-8)];
+        let c = fuse_checked(&cs, &Consistency::new()).unwrap();
+        assert_eq!(c.excluded, [false, true, false]);
+        assert!(!c.conflict && c.failed[1] > 0.999);
+        let rest = fuse(&[cs[0], None, cs[2]]).unwrap();
+        assert!((c.rate - rest.rate).abs() < 1e-6 * rest.std_err());
+        assert!(c.weights[1] < 1e-6);
+    }
+
+    #[test]
+    fn two_disagreeing_sensors_are_a_conflict_covering_both() {
+        let cs = [cand(1.0, 1e-8), cand(1.01, 1e-6), None];
+        let c = fuse_checked(&cs, &Consistency::new()).unwrap();
+        assert!(c.conflict && c.excluded == [false; 3]);
+        assert!((c.failed[0] - 0.5).abs() < 1e-9 && (c.failed[1] - 0.5).abs() < 1e-9);
+        // the 95 % interval holds both readings
+        let half = 1.96 * c.std_err();
+        assert!((c.rate - 1.0).abs() < half && (c.rate - 1.01).abs() < half);
+    }
+
+    #[test]
+    fn an_impossible_reading_is_not_believed() {
+        // a reset encoder counter reads 8000 rad/s, outside the stand's +-50 rad/s: the other
+        // (less precise) sensor is believed, with no conflict
+        let cs = [cand(0.002, 1e-8), cand(8000.0, 1e-10), None];
+        let c = fuse_checked(&cs, &Consistency::new()).unwrap();
+        assert_eq!(c.excluded, [false, true, false]);
+        assert!(!c.conflict && (c.rate - 0.002).abs() < 1e-9, "{c:?}");
+    }
+
+    #[test]
+    fn one_sensor_is_passed_through() {
+        let c = fuse_checked(&[cand(2.0, 1e-4), None], &Consistency::new()).unwrap();
+        assert_eq!((c.rate, c.variance, c.offered), (2.0, 1e-4, 1));
+        assert!(fuse_checked::<f64, 2>(&[None, None], &Consistency::new()).is_err());
+        assert!(Consistency::<f64>::new().with_failure_prob(0.0).is_err());
+        assert!(Consistency::<f64>::new().with_failure_span(f64::NAN).is_err());
     }
 }

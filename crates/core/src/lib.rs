@@ -25,7 +25,7 @@ pub mod em;
 pub mod fusion;
 pub mod kalman;
 
-pub use fusion::{Candidate, Fused, Systematic, fuse};
+pub use fusion::{Candidate, Checked, Consistency, Fused, Systematic, fuse, fuse_checked};
 pub use kalman::KalmanCv;
 
 pub mod centripetal;

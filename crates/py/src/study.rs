@@ -377,7 +377,7 @@ pub(crate) fn study_calibration(
 }
 
 /// The columns of `estimate`, as the CLI's `ratefuse estimate` writes them.
-const ESTIMATE_COLUMNS: [&str; 17] = [
+const ESTIMATE_COLUMNS: [&str; 24] = [
     "t_start_s",
     "t_end_s",
     "gyro_ml_deg_s",
@@ -395,6 +395,13 @@ const ESTIMATE_COLUMNS: [&str; 17] = [
     "mean_deg_s",
     "ivw_classical_deg_s",
     "kalman_deg_s",
+    "checked_deg_s",
+    "checked_se",
+    "p_fail_gyro",
+    "p_fail_encoder",
+    "p_fail_centripetal",
+    "conflict",
+    "dropped_samples",
 ];
 
 /// The time span of the gyro, encoder and centripetal streams (None if all are empty).
@@ -430,6 +437,18 @@ fn estimate_columns(rec: &SimRecording, pipe: &Pipeline, window: f64) -> Vec<Vec
             deg(r.mean),
             deg(r.ivw_classical),
             deg(r.kalman),
+            deg(r.checked),
+            se(r.checked),
+            r.check.map_or(f64::NAN, |c| c.failed[0]),
+            r.check.map_or(f64::NAN, |c| c.failed[1]),
+            r.check.map_or(f64::NAN, |c| c.failed[2]),
+            r.check.map_or(f64::NAN, |c| f64::from(u8::from(c.conflict))),
+            r.screen
+                .non_finite
+                .iter()
+                .chain(&r.screen.outliers)
+                .chain(&r.screen.stuck)
+                .sum::<usize>() as f64,
         ];
         for (c, v) in cols.iter_mut().zip(row) {
             c.push(v);
@@ -445,7 +464,11 @@ fn estimate_columns(rec: &SimRecording, pipe: &Pipeline, window: f64) -> Vec<Vec
 /// `t_start_s`, `t_end_s` (s); per sensor `gyro_ml_deg_s`, `encoder_ml_deg_s`,
 /// `centripetal_ml_deg_s` and their standard errors `*_ml_se` (deg/s); `ml_fusion_deg_s`,
 /// `ml_fusion_se`, its weights `w_gyro`, `w_encoder`, `w_centripetal`; the baselines
-/// `switching_deg_s`, `mean_deg_s`, `ivw_classical_deg_s`, `kalman_deg_s`. Rates are in
+/// `switching_deg_s`, `mean_deg_s`, `ivw_classical_deg_s`, `kalman_deg_s`; the fusion with its
+/// consistency check `checked_deg_s`, `checked_se`, the posterior probability that each sensor
+/// failed `p_fail_gyro`, `p_fail_encoder`, `p_fail_centripetal`, `conflict` (1 when the data
+/// cannot say which of two disagreeing sensors failed), and `dropped_samples` (non-finite,
+/// gross outliers and stuck repeats screened out). Rates are in
 /// **deg/s** as the names say; NaN where a method gave no estimate (the CLI's empty cells).
 ///
 /// `calibration`: a `Calibration` or the path of a calibration TOML file; by default

@@ -170,7 +170,7 @@ fn grid_phase(inst: &mut crate::stand::StandInstance, seed: u64, trial: u64) -> 
 
 /// Draws trial `trial`'s instance, shifts its grids ([`grid_phase`]), samples the window and
 /// removes the shifts from the readings.
-fn phased_trial(
+pub(crate) fn phased_trial(
     sim: &Simulator,
     trial: u64,
     duration: f64,

@@ -56,6 +56,7 @@ pub mod config;
 pub mod digital;
 pub mod encoder;
 pub mod experiment;
+pub mod fault;
 pub mod gyro;
 pub mod motion;
 pub mod pipeline;

@@ -16,6 +16,18 @@
 //! - `kalman`: a constant-velocity Kalman filter over the window's encoder angles and gyro
 //!   rates (Joseph form), its rate at the window's end.
 //!
+//! - `checked`: the ML fusion with a consistency check that survives one failed sensor
+//!   ([`fuse_checked`]: hypotheses "all consistent" and "sensor k failed", weighted by their
+//!   evidence; a failed sensor is set aside and flagged, an unresolvable disagreement widens the
+//!   interval to cover both readings).
+//!
+//! Before any estimator, each stream is screened ([`Screen`]): non-finite samples are dropped,
+//! and so are gross outliers, samples farther from a robust reference than the calibrated law
+//! allows (uniform + Gaussian sensors: `6 d + 15 sigma + 10 MAD` from the window's median, where
+//! the law itself has no mass beyond `d + 8 sigma`; encoder: the same on the residuals of a
+//! Theil-Sen line, with the mixture's extent). On clean data nothing is dropped and the results
+//! are those of the plain pipeline; what was dropped is counted in [`WindowResult::screen`].
+//!
 //! The tangential accelerometer sees no constant rate; it enters only through rate increments
 //! (see `experiment::runup`).
 
@@ -26,7 +38,9 @@ use ratefuse_core::baselines::{ls_slope, mean, sample_mean_rate, two_point_rate}
 use ratefuse_core::centripetal::Centripetal;
 use ratefuse_core::encoder::Encoder;
 use ratefuse_core::estimate::{FitOptions, NoiseScale};
-use ratefuse_core::fusion::{Candidate, Fused, Systematic, fuse};
+use ratefuse_core::fusion::{
+    Candidate, Checked, Consistency, Fused, Systematic, fuse, fuse_checked,
+};
 use ratefuse_core::gyro::Gyro;
 use ratefuse_core::{Error as CoreError, KalmanCv};
 
@@ -81,6 +95,125 @@ pub struct WindowResult {
     pub ivw_classical: Option<RateVar>,
     /// Constant-velocity Kalman filter.
     pub kalman: Option<RateVar>,
+    /// ML fusion with the consistency check (one failed sensor set aside or flagged).
+    pub checked: Option<RateVar>,
+    /// What the check concluded (gyro, encoder, centripetal).
+    pub check: Option<Checked<f64, 3>>,
+    /// What screening dropped.
+    pub screen: Screen,
+}
+
+/// Samples dropped from each stream (gyro, encoder, centripetal) before estimation.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Screen {
+    /// Non-finite samples (NaN, +-inf).
+    pub non_finite: [usize; 3],
+    /// Gross outliers (beyond what the calibrated law allows).
+    pub outliers: [usize; 3],
+    /// Repeats of a stuck output (a run of equal readings the calibrated law cannot give).
+    pub stuck: [usize; 3],
+}
+
+impl Screen {
+    /// Whether anything was dropped.
+    pub fn any(&self) -> bool {
+        self.non_finite.iter().chain(&self.outliers).chain(&self.stuck).any(|&n| n > 0)
+    }
+}
+
+/// Median of `v` (reordered); NaN when empty.
+fn median(v: &mut [f64]) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v.sort_unstable_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 { v[n / 2] } else { 0.5 * (v[n / 2 - 1] + v[n / 2]) }
+}
+
+/// `(median, MAD)` of `v`.
+fn median_mad(v: &[f64]) -> (f64, f64) {
+    let mut w = v.to_vec();
+    let m = median(&mut w);
+    for x in &mut w {
+        *x = (*x - m).abs();
+    }
+    (m, median(&mut w))
+}
+
+/// Indices of the samples of a uniform(+-d) + Gaussian(sigma) stream to keep: finite, and
+/// within `6 d + 15 sigma + 10 MAD` of the median. The law has no mass beyond `d + 8 sigma`
+/// of its centre (probability below 1e-15), the MAD of clean data is about `(d + sigma) / 2`,
+/// and a slow change of rate within the window widens the MAD, so that only readings no
+/// calibrated sensor can give are dropped.
+///
+/// A stuck output is screened too: a run of `L` equal consecutive readings, when the
+/// calibrated law makes one impossible. A reading repeats its predecessor with probability at
+/// most `p = erf(d / (sigma sqrt 2))` (the most a Gaussian of `sigma` puts on one output cell of
+/// width `2d`), so a run of `L` anywhere in `N` samples has probability at most
+/// `N p^(L - 1)`; below 1e-9 the run's repeats (all but its first reading) are dropped. For the
+/// default gyro (`d / sigma = 3`, `p = 0.997`) no run inside 1000 samples is improbable, and a
+/// stuck gyro is left to the consistency check; for the centripetal sensor (`p = 0.20`) a run
+/// of 17 is.
+fn screen_ug(y: &[f64], d: f64, sigma: f64) -> (Vec<usize>, usize, usize, usize) {
+    let finite: Vec<usize> = (0..y.len()).filter(|&i| y[i].is_finite()).collect();
+    let non_finite = y.len() - finite.len();
+    let vals: Vec<f64> = finite.iter().map(|&i| y[i]).collect();
+    let (m, mad) = median_mad(&vals);
+    let gate = 6.0 * d + 15.0 * sigma + 10.0 * mad;
+    let keep: Vec<usize> = finite.into_iter().filter(|&i| (y[i] - m).abs() <= gate).collect();
+    let outliers = y.len() - non_finite - keep.len();
+    // the longest run of equal readings among those kept
+    let p = ratefuse_core::Real::erf(d / (sigma * core::f64::consts::SQRT_2));
+    let (mut best, mut best_end, mut run) = (1_usize, 0_usize, 1_usize);
+    for j in 1..keep.len() {
+        run = if y[keep[j]] == y[keep[j - 1]] { run + 1 } else { 1 };
+        if run > best {
+            best = run;
+            best_end = j;
+        }
+    }
+    let ln_prob = (keep.len().max(1) as f64).ln() + (best - 1) as f64 * p.ln();
+    if best > 2 && ln_prob < (1e-9_f64).ln() {
+        let first = best_end + 1 - best;
+        let kept: Vec<usize> = keep
+            .iter()
+            .enumerate()
+            .filter(|&(j, _)| j <= first || j > best_end)
+            .map(|(_, &i)| i)
+            .collect();
+        let stuck = keep.len() - kept.len();
+        return (kept, non_finite, outliers, stuck);
+    }
+    (keep, non_finite, outliers, 0)
+}
+
+/// Indices of the encoder samples to keep: residuals from a Theil-Sen line (slopes of the
+/// pairs `i, i + n/2`) within `10 (mixture extent) + 10 MAD`. Timestamps must be finite (the
+/// recording guarantees it).
+fn screen_encoder(t: &[f64], c: &[i64], extent: f64) -> (Vec<usize>, usize) {
+    let n = t.len();
+    if n < 4 {
+        return ((0..n).collect(), 0);
+    }
+    let (Some(&c0), Some(&t0)) = (c.first(), t.first()) else { return ((0..n).collect(), 0) };
+    let y: Vec<f64> = c.iter().map(|&x| (x - c0) as f64).collect();
+    let x: Vec<f64> = t.iter().map(|&v| v - t0).collect();
+    let h = n / 2;
+    let mut slopes: Vec<f64> = (0..n - h)
+        .map(|i| (y[i + h] - y[i]) / (x[i + h] - x[i]))
+        .filter(|s| s.is_finite())
+        .collect();
+    let b = median(&mut slopes);
+    if !b.is_finite() {
+        return ((0..n).collect(), 0);
+    }
+    let r: Vec<f64> = (0..n).map(|i| y[i] - b * x[i]).collect();
+    let (m, mad) = median_mad(&r);
+    let gate = 10.0 * extent + 10.0 * mad + 1.0;
+    let keep: Vec<usize> = (0..n).filter(|&i| (r[i] - m).abs() <= gate).collect();
+    let dropped = n - keep.len();
+    (keep, dropped)
 }
 
 fn rv(rate: f64, variance: f64) -> Option<RateVar> {
@@ -105,6 +238,10 @@ pub struct Pipeline {
     /// count grid's phase: `J(0.5 / s) / s^2` with `s` the calibrated white angle noise in
     /// counts (the quantised-Gaussian reading's law).
     encoder_count_info: f64,
+    /// Extent of the encoder's calibrated error law, counts: `max |mean| + 8 max sd` of the
+    /// mixture (for screening).
+    encoder_mixture_extent: f64,
+    consistency: Consistency<f64>,
 }
 
 impl Pipeline {
@@ -136,6 +273,12 @@ impl Pipeline {
         } else {
             f64::INFINITY
         };
+        let encoder_mixture_extent = mixture
+            .means()
+            .iter()
+            .zip(mixture.sigmas())
+            .map(|(m, s)| m.abs() + 8.0 * s)
+            .fold(0.0, f64::max);
         Ok(Self {
             cal: cal.clone(),
             gyro,
@@ -144,6 +287,8 @@ impl Pipeline {
             encoder_angle_var,
             gyro_var,
             encoder_count_info,
+            encoder_mixture_extent,
+            consistency: Consistency::new(),
         })
     }
 
@@ -180,8 +325,58 @@ impl Pipeline {
         }
     }
 
-    /// Runs every estimator and method on one window (`window_s` long).
+    /// Screens the window's streams (see the module doc): `None` when nothing is dropped,
+    /// else the cleaned copy.
+    fn screen(&self, rec: &Recording, screen: &mut Screen) -> Option<Recording> {
+        let cal = &self.cal;
+        let (g_keep, g_nf, g_out, g_stuck) =
+            screen_ug(rec.gyro.values(), cal.gyro.half_width, cal.gyro.sigma);
+        let c = &cal.centripetal;
+        let (c_keep, c_nf, c_out, c_stuck) =
+            screen_ug(rec.centripetal.values(), c.half_width, c.sigma);
+        let extent = cal.encoder.noise_rad * cal.counts_per_rad() + self.encoder_mixture_extent;
+        let (e_keep, e_out) = screen_encoder(rec.encoder.times(), rec.encoder.values(), extent);
+        *screen = Screen {
+            non_finite: [g_nf, 0, c_nf],
+            outliers: [g_out, e_out, c_out],
+            stuck: [g_stuck, 0, c_stuck],
+        };
+        if !screen.any() {
+            return None;
+        }
+        let mut w = rec.clone();
+        let pick = |s: &crate::recording::Samples<f64>, keep: &[usize]| {
+            crate::recording::Samples::from_parts(
+                keep.iter().map(|&i| s.times()[i]).collect(),
+                keep.iter().map(|&i| s.values()[i]).collect(),
+            )
+        };
+        if let Some(g) = pick(&rec.gyro, &g_keep) {
+            w.gyro = g;
+        }
+        if let Some(cs) = pick(&rec.centripetal, &c_keep) {
+            w.centripetal = cs;
+        }
+        if let Some(e) = crate::recording::Samples::from_parts(
+            e_keep.iter().map(|&i| rec.encoder.times()[i]).collect(),
+            e_keep.iter().map(|&i| rec.encoder.values()[i]).collect(),
+        ) {
+            w.encoder = e;
+        }
+        Some(w)
+    }
+
+    /// Runs every estimator and method on one window (`window_s` long), after screening its
+    /// streams.
     pub fn run(&self, rec: &Recording, window_s: f64) -> WindowResult {
+        let mut screen = Screen::default();
+        let cleaned = self.screen(rec, &mut screen);
+        let mut out = self.run_screened(cleaned.as_ref().unwrap_or(rec), window_s);
+        out.screen = screen;
+        out
+    }
+
+    fn run_screened(&self, rec: &Recording, window_s: f64) -> WindowResult {
         let mut out = WindowResult::default();
         let cal = &self.cal;
         let gyro_sys = cal.gyro_systematic();
@@ -254,6 +449,10 @@ impl Pipeline {
         if let Some((r, w)) = fused(fuse(&[c_gyro, c_enc, c_cen])) {
             out.ml_fusion = Some(r);
             out.ml_weights = w;
+        }
+        if let Ok(c) = fuse_checked(&[c_gyro, c_enc, c_cen], &self.consistency) {
+            out.checked = rv(c.rate, c.variance);
+            out.check = Some(c);
         }
         let none = Systematic::none();
         let c_cen_r = if informative { cand(out.centripetal_ml, none) } else { None };
