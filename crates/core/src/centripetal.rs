@@ -19,11 +19,6 @@
 //! [`uninformative`](crate::Flags::uninformative) when `R omega_p^2 < 3 S`: the centripetal
 //! acceleration at the pilot rate is within three standard errors of zero.
 
-#![cfg_attr(
-    not(test),
-    deny(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)
-)]
-
 use crate::Real;
 use crate::error::{Error, finite, positive};
 use crate::estimate::{Estimate, FitOptions, NoiseScale};

@@ -30,11 +30,6 @@
 //! variance `max(s_r^2, 1/12) / sum (t_i - tbar)^2` (`s_r` the residual standard deviation,
 //! `1/12` the variance of rounding to whole counts).
 
-#![cfg_attr(
-    not(test),
-    deny(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)
-)]
-
 use nalgebra::{SMatrix, SVector};
 
 use crate::Real;

@@ -14,11 +14,6 @@
 //! [`VarianceSource`] says where it came from when it did not (expected information for small
 //! windows, a closed-form law for a collapsed or non-identifiable fit).
 
-#![cfg_attr(
-    not(test),
-    deny(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)
-)]
-
 use crate::Real;
 use crate::error::{Error, Reason};
 use crate::solver::{Options, Report};

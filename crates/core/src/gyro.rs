@@ -12,11 +12,6 @@
 //! with `Var(mu)` the inverse observed information (see [`crate::location`] for the collapse
 //! and identifiability fallbacks).
 
-#![cfg_attr(
-    not(test),
-    deny(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)
-)]
-
 use crate::Real;
 use crate::error::{Error, Reason, finite};
 use crate::estimate::{Estimate, FitOptions, NoiseScale};

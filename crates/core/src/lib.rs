@@ -2,6 +2,21 @@
 #![no_std]
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
+// No panic path in the core's own code (issue #9): no unwrap, expect, panic, unreachable, todo
+// or unchecked indexing outside tests; the firmware's link-time check (`panic-check`) covers
+// what the compiler inlines from dependencies.
+#![cfg_attr(
+    not(test),
+    deny(
+        clippy::unwrap_used,
+        clippy::expect_used,
+        clippy::panic,
+        clippy::indexing_slicing,
+        clippy::unreachable,
+        clippy::todo,
+        clippy::unimplemented
+    )
+)]
 
 #[cfg(any(test, feature = "std"))]
 extern crate std;

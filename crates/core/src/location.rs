@@ -45,11 +45,6 @@
 //! `sigma` comparable to it (h = 100 at N = 1000) it understates, and so does the midrange's
 //! efficiency (docs/efficiency.md). A calibrated `sigma` removes both.
 
-#![cfg_attr(
-    not(test),
-    deny(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)
-)]
-
 use nalgebra::{SMatrix, SVector};
 
 use crate::Real;

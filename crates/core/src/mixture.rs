@@ -56,6 +56,13 @@ pub struct MixDerivs<T> {
 /// Relative tolerance on the sum of the weights.
 const WEIGHT_SUM_TOL: f64 = 1e-6;
 
+/// `a[j] = v` when `j` is in range (it always is: `j < len <= R`).
+fn put<T: Copy, const R: usize>(a: &mut [T; R], j: usize, v: T) {
+    if let Some(x) = a.get_mut(j) {
+        *x = v;
+    }
+}
+
 impl<T: Real, const R: usize> GaussMixture<T, R> {
     /// A mixture from its weights, means and standard deviations (equal lengths, 1 to `R`).
     ///
@@ -100,13 +107,16 @@ impl<T: Real, const R: usize> GaussMixture<T, R> {
             let s = positive("sigmas", sj)?;
             // renormalise exactly so ln f integrates to 1 at working precision
             let w = wj / sum;
-            m.weights[j] = w;
-            m.means[j] = mu;
-            m.sigmas[j] = s;
-            m.ln_norm[j] = w.ln() - s.ln() - T::cst(LN_SQRT_2PI);
-            m.inv_sigma[j] = s.recip();
-            m.inv_var[j] = m.inv_sigma[j] * m.inv_sigma[j];
-            (m.mu_hi[j], m.mu_lo[j]) = veltkamp_split(mu);
+            let inv_s = s.recip();
+            let (hi, lo) = veltkamp_split(mu);
+            put(&mut m.weights, j, w);
+            put(&mut m.means, j, mu);
+            put(&mut m.sigmas, j, s);
+            put(&mut m.ln_norm, j, w.ln() - s.ln() - T::cst(LN_SQRT_2PI));
+            put(&mut m.inv_sigma, j, inv_s);
+            put(&mut m.inv_var, j, inv_s * inv_s);
+            put(&mut m.mu_hi, j, hi);
+            put(&mut m.mu_lo, j, lo);
         }
         Ok(m)
     }
@@ -128,24 +138,24 @@ impl<T: Real, const R: usize> GaussMixture<T, R> {
 
     /// The weights.
     pub fn weights(&self) -> &[T] {
-        &self.weights[..self.len.min(R)]
+        self.weights.get(..self.len).unwrap_or(&self.weights)
     }
 
     /// The means.
     pub fn means(&self) -> &[T] {
-        &self.means[..self.len.min(R)]
+        self.means.get(..self.len).unwrap_or(&self.means)
     }
 
     /// The standard deviations.
     pub fn sigmas(&self) -> &[T] {
-        &self.sigmas[..self.len.min(R)]
+        self.sigmas.get(..self.len).unwrap_or(&self.sigmas)
     }
 
     /// The mixture's mean `sum rho_j mu_j`.
     pub fn mean(&self) -> T {
         let mut m = T::zero();
-        for j in 0..self.len.min(R) {
-            m += self.weights[j] * self.means[j];
+        for (&w, &mu) in self.weights.iter().zip(&self.means).take(self.len) {
+            m += w * mu;
         }
         m
     }
@@ -154,9 +164,10 @@ impl<T: Real, const R: usize> GaussMixture<T, R> {
     pub fn variance(&self) -> T {
         let mean = self.mean();
         let mut v = T::zero();
-        for j in 0..self.len.min(R) {
-            let d = self.means[j] - mean;
-            v += self.weights[j] * (self.sigmas[j] * self.sigmas[j] + d * d);
+        let comps = self.weights.iter().zip(&self.means).zip(&self.sigmas).take(self.len);
+        for ((&w, &mu), &s) in comps {
+            let d = mu - mean;
+            v += w * (s * s + d * d);
         }
         v
     }
@@ -195,9 +206,9 @@ impl<T: Real, const R: usize> GaussMixture<T, R> {
     fn log_terms(&self, t: &[T; R]) -> ([T; R], T) {
         let mut lt = [-T::INF; R];
         let mut mx = -T::INF;
-        for j in 0..self.len.min(R) {
-            let v = self.ln_norm[j] - T::cst(0.5) * t[j] * t[j];
-            lt[j] = v;
+        for ((l, &n), &tj) in lt.iter_mut().zip(&self.ln_norm).zip(t).take(self.len) {
+            let v = n - T::cst(0.5) * tj * tj;
+            *l = v;
             if v > mx {
                 mx = v;
             }
@@ -213,7 +224,7 @@ impl<T: Real, const R: usize> GaussMixture<T, R> {
             return mx;
         }
         let mut s = T::zero();
-        for &v in &lt[..self.len.min(R)] {
+        for &v in lt.iter().take(self.len) {
             s += (v - mx).exp();
         }
         mx + s.ln()
@@ -227,28 +238,29 @@ impl<T: Real, const R: usize> GaussMixture<T, R> {
         }
         let mut r = [T::zero(); R];
         let mut s = T::zero();
-        for j in 0..self.len.min(R) {
-            r[j] = (lt[j] - mx).exp();
-            s += r[j];
+        for (rj, &l) in r.iter_mut().zip(&lt).take(self.len) {
+            *rj = (l - mx).exp();
+            s += *rj;
         }
         let inv = s.recip();
         let mut kbar = T::zero();
         let mut prec = T::zero();
         let mut k = [T::zero(); R];
-        for j in 0..self.len.min(R) {
-            r[j] *= inv;
+        let comps = r.iter_mut().zip(k.iter_mut()).zip(t).zip(&self.inv_sigma).zip(&self.inv_var);
+        for ((((rj, kj), &tj), &inv_s), &inv_v) in comps.take(self.len) {
+            *rj *= inv;
             // a component with no responsibility left adds nothing (and its k_j may be infinite)
-            if r[j] > T::zero() {
-                k[j] = t[j] * self.inv_sigma[j];
-                kbar += r[j] * k[j];
-                prec += r[j] * self.inv_var[j];
+            if *rj > T::zero() {
+                *kj = tj * inv_s;
+                kbar += *rj * *kj;
+                prec += *rj * inv_v;
             }
         }
         let mut var_k = T::zero();
-        for j in 0..self.len.min(R) {
-            if r[j] > T::zero() {
-                let d = k[j] - kbar;
-                var_k += r[j] * d * d;
+        for (&rj, &kj) in r.iter().zip(&k).take(self.len) {
+            if rj > T::zero() {
+                let d = kj - kbar;
+                var_k += rj * d * d;
             }
         }
         (mx + s.ln(), -kbar, var_k - prec)

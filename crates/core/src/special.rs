@@ -192,7 +192,7 @@ pub(crate) fn narrow_moments<T: Real>(alpha: T, w: T) -> (T, T, T, T, T) {
     let mut s0 = T::zero();
     let mut s1 = T::zero();
     let mut nodes = [(T::zero(), T::zero()); 8];
-    for (i, &(t, wt)) in GL8.iter().enumerate() {
+    for (pair, &(t, wt)) in nodes.chunks_exact_mut(2).zip(GL8.iter()) {
         let t = T::cst(t);
         let wt = T::cst(wt);
         let g = (-hw2 * t * t - shift).exp();
@@ -200,8 +200,10 @@ pub(crate) fn narrow_moments<T: Real>(alpha: T, w: T) -> (T, T, T, T, T) {
         let em = (alpha * t).exp();
         let fp = wt * g * ep;
         let fm = wt * g * em;
-        nodes[2 * i] = (t, fp);
-        nodes[2 * i + 1] = (-t, fm);
+        if let [a, b] = pair {
+            *a = (t, fp);
+            *b = (-t, fm);
+        }
         s0 += fp + fm;
         s1 += t * (fp - fm);
     }

@@ -88,11 +88,6 @@
 //! # Ok::<(), ratefuse_core::Error>(())
 //! ```
 
-#![cfg_attr(
-    not(test),
-    deny(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)
-)]
-
 use crate::Real;
 use crate::centripetal::{Centripetal, CentripetalEstimate};
 use crate::encoder::{Encoder, EncoderEstimate};

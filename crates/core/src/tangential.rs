@@ -16,11 +16,6 @@
 //! omega_k = omega_0 + sum_j alpha_j T_j,     Var(omega_k) = Var(omega_0) + sum_j Var(alpha_j) T_j^2
 //! ```
 
-#![cfg_attr(
-    not(test),
-    deny(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)
-)]
-
 use crate::Real;
 use crate::error::{Error, Reason, finite, positive};
 use crate::estimate::{Estimate, FitOptions, NoiseScale};

@@ -234,8 +234,8 @@ fn tail_raw_moments<T: Real>(x: T) -> [T; 4] {
     let mut rs = [T::zero(); 4];
     for k in (1..=depth).rev() {
         r = T::count(k) / (T::one() + y * r);
-        if k <= 4 {
-            rs[k - 1] = r;
+        if let Some(slot) = rs.get_mut(k.wrapping_sub(1)) {
+            *slot = r;
         }
     }
     let n2 = rs[0] * rs[1];

@@ -31,11 +31,6 @@
 //! # Ok::<(), ratefuse_core::Error>(())
 //! ```
 
-#![cfg_attr(
-    not(test),
-    deny(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)
-)]
-
 use core::iter::Chain;
 use core::slice::Iter;
 

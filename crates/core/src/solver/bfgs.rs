@@ -23,11 +23,6 @@
 //! `g^T B g <= tol_decrement` (after at least one update, so that `B` carries curvature) or
 //! `||g||_inf <= tol_gradient`.
 
-#![cfg_attr(
-    not(test),
-    deny(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)
-)]
-
 use nalgebra::{SMatrix, SVector};
 
 use super::{

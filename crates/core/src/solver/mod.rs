@@ -20,11 +20,6 @@
 //! `Err` only when no answer can come from the start: a non-finite starting point or a
 //! non-finite objective there.
 
-#![cfg_attr(
-    not(test),
-    deny(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)
-)]
-
 use nalgebra::{SMatrix, SVector};
 
 use crate::Real;

@@ -25,11 +25,6 @@
 //! metric of `H`); the gradient and Hessian in the [`Solution`] are those of the last evaluated
 //! point.
 
-#![cfg_attr(
-    not(test),
-    deny(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)
-)]
-
 use nalgebra::{SMatrix, SVector};
 
 use super::{
