@@ -161,6 +161,8 @@ pub fn bfgs<T: Real, const P: usize, Q: Problem<T, P> + ?Sized>(
     let mut x = *x0;
     let mut g = SVector::<T, P>::zeros();
     let mut f = problem.value_gradient(&x, &mut g);
+    // whether the last accepted step decreased F by no more than its rounding
+    let mut stalled = false;
     let mut evaluations = 1;
     if !f.finite() {
         return Err(NON_FINITE_START);
@@ -194,7 +196,10 @@ pub fn bfgs<T: Real, const P: usize, Q: Problem<T, P> + ?Sized>(
         let decrement = -slope;
         report.decrement = decrement;
         let gnorm = inf_norm(&g);
-        if gnorm <= options.tol_gradient() || (updated && decrement <= options.tol_decrement()) {
+        let at_precision = stalled && T::cst(0.5) * decrement <= super::newton::precision_floor(f);
+        if gnorm <= options.tol_gradient()
+            || (updated && (decrement <= options.tol_decrement() || at_precision))
+        {
             report.termination = Termination::Converged;
             break;
         }
@@ -230,6 +235,7 @@ pub fn bfgs<T: Real, const P: usize, Q: Problem<T, P> + ?Sized>(
         let s = d * p.t;
         let y = p.g - g;
         x += s;
+        stalled = f - p.f <= super::newton::precision_floor(f);
         f = p.f;
         g = p.g;
         iterations += 1;

@@ -63,8 +63,9 @@ pub trait Problem<T: Real, const P: usize> {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[non_exhaustive]
 pub enum Termination {
-    /// The Newton decrement (or the gradient) fell below its tolerance at a point where the
-    /// curvature is positive definite.
+    /// The Newton decrement (or the gradient) fell below its tolerance, or the decrease it
+    /// predicts below what the objective's rounding resolves, at a point where the curvature
+    /// is positive definite.
     Converged,
     /// The iteration limit was reached first.
     MaxIterations,

@@ -20,6 +20,9 @@
 //! divides `t` by 10). The Armijo test allows for rounding in `F` (`4 eps |F|`), so near the
 //! optimum a step is not refused for a decrease that is below the precision of `F`.
 //!
+//! The test also stops at working precision: when the last step gained no more than
+//! `16 eps |F|` and `lambda^2 / 2` is below that too (see [`precision_floor`]).
+//!
 //! At a converged point the computed step is applied once more without evaluating (it costs no
 //! pass and squares the remaining error, since `lambda` is the distance to the optimum in the
 //! metric of `H`); the gradient and Hessian in the [`Solution`] are those of the last evaluated
@@ -33,6 +36,18 @@ use super::{
 };
 use crate::Real;
 use crate::error::Error;
+
+/// The smallest decrease of `F` the solver counts as progress: `16 eps |F|`. When an accepted
+/// step gained no more than that and the decrease the next Newton step predicts
+/// (`lambda^2 / 2`) is below it too, the steps cannot be told from rounding, and the point is
+/// converged to working precision. With `F` a log-likelihood of order `N`,
+/// this is far below the default tolerance in `f64` (`16 eps N` ~ `4e-12` at `N = 1000`),
+/// and in `f32` (`2e-3` at `N = 1000`) it stops the solver where rounding in the sums leaves
+/// a decrement floor above the tolerance: without it a window of 8192 samples ran to the
+/// iteration limit (171 passes) for an answer already within 0.01 standard errors.
+pub(crate) fn precision_floor<T: Real>(f: T) -> T {
+    T::cst(16.0) * T::EPS * f.abs()
+}
 
 /// Upper bound on the number of Levenberg shifts tried (mu grows by 10 each time).
 const MAX_SHIFTS: usize = 40;
@@ -134,6 +149,8 @@ pub fn newton<T: Real, const P: usize, Q: Problem<T, P> + ?Sized>(
     let mut g_new = SVector::<T, P>::zeros();
     let mut h_new = SMatrix::<T, P, P>::zeros();
     let mut iterations = 0;
+    // whether the last accepted step decreased F by no more than its rounding
+    let mut stalled = false;
     // One pass through the loop per Newton direction; the last one only tests convergence.
     for _ in 0..=options.max_iterations() {
         if !all_finite(&g) || !all_finite(&h) {
@@ -148,7 +165,15 @@ pub fn newton<T: Real, const P: usize, Q: Problem<T, P> + ?Sized>(
         let decrement = -slope;
         report.decrement = decrement;
         let gnorm = inf_norm(&g);
-        if !shifted && (decrement <= options.tol_decrement() || gnorm <= options.tol_gradient()) {
+        // converged to working precision: the last step gained nothing F can resolve and the
+        // decrease still predicted, lambda^2 / 2, is below it too (in f32 the rounding of a long
+        // sum leaves a decrement floor above the tolerance; see `precision_floor`)
+        let at_precision = stalled && T::cst(0.5) * decrement <= precision_floor(f);
+        if !shifted
+            && (decrement <= options.tol_decrement()
+                || gnorm <= options.tol_gradient()
+                || at_precision)
+        {
             if options.final_step() {
                 x += d;
             }
@@ -175,6 +200,7 @@ pub fn newton<T: Real, const P: usize, Q: Problem<T, P> + ?Sized>(
             let f_new = problem.value_gradient_hessian(&trial, &mut g_new, &mut h_new);
             evaluations += 1;
             if f_new.finite() && f_new <= f + c1 * t * slope + slack {
+                stalled = f - f_new <= precision_floor(f);
                 x = trial;
                 f = f_new;
                 g = g_new;
