@@ -581,37 +581,39 @@ fn push_tick<T: Real>(s: &mut StreamingFusion<T, 128, 3>, k: u64, r: &mut Xoshir
     s.push_gyro(T::cst(gy)).unwrap();
     let count = (1_i64 << 31) + (OMEGA * K * t + 0.5 * z.sample(r)).round() as i64;
     s.push_encoder((k * 1000) as i64, count).unwrap();
-    if k % 2 == 0 {
+    if k.is_multiple_of(2) {
         let a = OMEGA * OMEGA * 0.25 + 5e-4 + 2e-4 * z.sample(r) + 5e-5 * u.sample(r);
         s.push_centripetal(T::cst(a)).unwrap();
         s.push_tangential(T::cst(-3e-4 + 2e-4 * z.sample(r) + 5e-5 * u.sample(r))).unwrap();
     }
 }
 
+/// Fills the stream's windows, then times one tick (push + warm update).
+fn run_ticks<T: Real>(
+    g: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
+    name: &str,
+) {
+    let mut s = stream::<T>();
+    let mut r = rng(5);
+    // fill every window, then update once so that the next updates are warm
+    for k in 0..300 {
+        push_tick(&mut s, k, &mut r);
+    }
+    s.update().unwrap();
+    let mut k = 300;
+    g.bench_function(name, |b| {
+        b.iter(|| {
+            push_tick(&mut s, k, &mut r);
+            k += 1;
+            black_box(s.update().map(|e| e.rate).ok())
+        });
+    });
+}
+
 fn fused(c: &mut Criterion) {
     let mut g = c.benchmark_group("fused_update");
-    fn run<T: Real>(
-        g: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
-        name: &str,
-    ) {
-        let mut s = stream::<T>();
-        let mut r = rng(5);
-        // fill every window, then update once so that the next updates are warm
-        for k in 0..300 {
-            push_tick(&mut s, k, &mut r);
-        }
-        s.update().unwrap();
-        let mut k = 300;
-        g.bench_function(name, |b| {
-            b.iter(|| {
-                push_tick(&mut s, k, &mut r);
-                k += 1;
-                black_box(s.update().map(|e| e.rate).ok())
-            });
-        });
-    }
-    run::<f64>(&mut g, "tick_f64");
-    run::<f32>(&mut g, "tick_f32");
+    run_ticks::<f64>(&mut g, "tick_f64");
+    run_ticks::<f32>(&mut g, "tick_f32");
     g.finish();
 }
 
