@@ -77,7 +77,8 @@ struct Groups<T> {
 }
 
 /// Groups `y` by its position on the grid `min + k step` (`step = 2d`, the output step of a
-/// digital sensor), if every sample lies on it (to 1e-6 of a step) within `GROUPS` steps.
+/// digital sensor), if every sample lies on it (to 1e-6 of a step, or to the readings' own
+/// rounding, `8 eps |y| / step` steps, where that is coarser: `f32`) within `GROUPS` steps.
 /// Each group keeps the exact value of its first sample, so the grouped likelihood is the
 /// per-sample one with the terms of equal values added first.
 fn group<T: Real>(y: &[T], min: T, step: T) -> Option<Groups<T>> {
@@ -87,7 +88,10 @@ fn group<T: Real>(y: &[T], min: T, step: T) -> Option<Groups<T>> {
     }
     let mut values = [T::zero(); GROUPS];
     let mut counts = [T::zero(); GROUPS];
-    let tol = T::cst(1e-6);
+    // on the grid to 1e-6 of a step, or to the rounding of the readings themselves (in f32 an
+    // output near 0.1 on a step of 1e-4 is only representable to about 1e-4 of a step)
+    let scale = min.abs().max((min + step * T::count(GROUPS)).abs());
+    let tol = T::cst(1e-6).max(T::cst(8.0) * T::EPS * scale * inv);
     for &v in y {
         let k = (v - min) * inv;
         let kr = k.round();

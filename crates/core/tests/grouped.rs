@@ -59,3 +59,31 @@ fn continuous_data_are_not_grouped() {
     };
     assert_eq!(g(true), g(false));
 }
+
+/// In `f32` an output near 0.1 on a step of 1.2e-4 lies on the grid only to the reading's own
+/// rounding (about 1e-4 of a step), which the grid test allows for: the grouped `f32` fit is
+/// the per-sample `f32` fit to 1e-3 standard errors (the two sum in a different order, each
+/// with `f32` rounding) and within 0.05 standard errors of the `f64` fit, over 100 windows.
+#[test]
+fn grouped_fit_in_f32_near_a_large_offset() {
+    let mut worst: f64 = 0.0;
+    let mut worst64: f64 = 0.0;
+    for seed in 0..100_u64 {
+        let (d, sigma) = (6e-5, 6e-5);
+        let y = quantised(128, 0.1 + 1e-6 * seed as f64, sigma, 2.0 * d, 300 + seed);
+        let y32: Vec<f32> = y.iter().map(|&v| v as f32).collect();
+        let make = |grouping| {
+            Gyro::new(d as f32, 1.0, 0.0)
+                .unwrap()
+                .with_options(FitOptions::new().with_grouping(grouping))
+        };
+        let a = make(true).estimate(&y32, None).unwrap();
+        let b = make(false).estimate(&y32, None).unwrap();
+        let c = Gyro::new(d, 1.0, 0.0).unwrap().estimate(&y, None).unwrap();
+        worst = worst.max(f64::from((a.value - b.value).abs() / b.std_error()));
+        worst64 = worst64.max((f64::from(a.value) - c.value).abs() / c.std_error());
+    }
+    eprintln!("f32 grouped vs per-sample: {worst:.2e} SE; vs f64: {worst64:.2e} SE");
+    assert!(worst < 1e-3, "{worst}");
+    assert!(worst64 < 0.05, "{worst64}");
+}
