@@ -149,3 +149,316 @@ fn estimate_and_calibrate_round_trip() {
         assert!((f - 3.0).abs() < 5.0 * se, "{r}");
     }
 }
+
+// ---------------------------------------------------------------------------------------------
+// The bad-input catalogue (docs/bad-input.md): what the CLI does with each malformed input.
+// Tests named `known_gap_*` pin behaviour that is weaker than it should be (the doc's "Known
+// gaps"): fixing the gap fails the test, and the doc's row is updated with it.
+
+/// `ratefuse simulate` of `args` into `dir/name` (0.3 s at the default 10 deg/s unless `args`
+/// say otherwise).
+fn simulated(dir: &Path, name: &str, args: &[&str]) -> std::path::PathBuf {
+    let path = dir.join(name);
+    let st = ratefuse()
+        .args(["simulate", "--duration", "0.3", "--seed", "4"])
+        .args(args)
+        .arg("--out")
+        .arg(&path)
+        .output()
+        .unwrap();
+    assert!(st.status.success(), "{}", String::from_utf8_lossy(&st.stderr));
+    path
+}
+
+/// Rewrites a text file line by line: `f(1-based line number, line)` gives the new line, or
+/// `None` to drop it.
+fn rewrite(path: &Path, mut f: impl FnMut(usize, &str) -> Option<String>) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let lines: Vec<String> = text.lines().enumerate().filter_map(|(i, l)| f(i + 1, l)).collect();
+    std::fs::write(path, lines.join("\n") + "\n").unwrap();
+}
+
+/// The 1-based line of the first line of `path` that starts with `prefix`.
+fn first_line(path: &Path, prefix: &str) -> usize {
+    std::fs::read_to_string(path).unwrap().lines().position(|l| l.starts_with(prefix)).unwrap() + 1
+}
+
+/// `ratefuse estimate REC --out OUT` with `args`.
+fn estimate(rec: &Path, out: &Path, args: &[&str]) -> std::process::Output {
+    ratefuse().arg("estimate").arg(rec).arg("--out").arg(out).args(args).output().unwrap()
+}
+
+/// The cells of column `name` of an estimate table, one per window.
+fn column(table: &str, name: &str) -> Vec<String> {
+    let mut lines = table.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let k = header.iter().position(|h| *h == name).unwrap();
+    lines.map(|l| l.split(',').nth(k).unwrap().to_owned()).collect()
+}
+
+fn failed_with(st: &std::process::Output, fragments: &[&str]) {
+    let err = String::from_utf8_lossy(&st.stderr);
+    assert!(!st.status.success(), "succeeded: {err}");
+    for f in fragments {
+        assert!(err.contains(f), "`{f}` not in: {err}");
+    }
+}
+
+#[test]
+fn malformed_csv_rows_name_the_line_and_write_nothing() {
+    type Edit = fn(&str) -> Option<String>;
+    let dir = tempfile::tempdir().unwrap();
+    let good = simulated(dir.path(), "good.csv", &[]);
+    let header = first_line(&good, "time_s,");
+    // the second gyro row (the first has no predecessor to go back from)
+    let gyro = first_line(&good, "0.001,gyro,");
+    // (what the bad line becomes, the line it is on, what the error must say)
+    let cases: [(Edit, usize, &str); 7] = [
+        (|l| Some(l.replacen(",gyro,", ",gyro,x", 1)), gyro, "value: not a number"),
+        (
+            |l| Some(format!("{},gyro,NaN", l.split(',').next().unwrap())),
+            gyro,
+            "value: must be finite, got NaN",
+        ),
+        (
+            |l| Some(format!("{},gyro", l.split(',').next().unwrap())),
+            gyro,
+            "expected 3 columns (time_s,sensor,value), got 2",
+        ),
+        (|_| Some("-1.0,gyro,0.1".to_owned()), gyro, "time_s: time goes back for gyro"),
+        (
+            |l| Some(l.replacen(",gyro,", ",magnetometer,", 1)),
+            gyro,
+            "sensor: unknown sensor `magnetometer`",
+        ),
+        (
+            |_| Some("time,sensor,value".to_owned()),
+            header,
+            "expected the header `time_s,sensor,value`",
+        ),
+        (|_| None, 3, "counts_per_revolution: missing metadata line"),
+    ];
+    for (i, (edit, line, message)) in cases.into_iter().enumerate() {
+        let rec = dir.path().join(format!("r{i}.csv"));
+        std::fs::copy(&good, &rec).unwrap();
+        rewrite(&rec, |n, l| if n == line { edit(l) } else { Some(l.to_owned()) });
+        let out = dir.path().join(format!("est{i}.csv"));
+        let st = estimate(&rec, &out, &[]);
+        // a dropped metadata line moves the header up by one: the error is at the header
+        let at = if line == 3 { header - 1 } else { line };
+        failed_with(&st, &[&format!("r{i}.csv:{at}: "), message]);
+        assert!(!out.exists(), "{message}: an output file was written");
+    }
+    // an existing output is left as it was
+    let out = dir.path().join("kept.csv");
+    std::fs::write(&out, "old\n").unwrap();
+    let st = estimate(&dir.path().join("r0.csv"), &out, &[]);
+    failed_with(&st, &["value: not a number"]);
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), "old\n");
+    assert_eq!(files(dir.path()).iter().filter(|f| f.contains(".tmp")).count(), 0);
+}
+
+#[test]
+fn bad_window_is_an_error_naming_the_option() {
+    let dir = tempfile::tempdir().unwrap();
+    let rec = simulated(dir.path(), "r.csv", &[]);
+    let out = dir.path().join("est.csv");
+    for (w, shown) in [("0", "0"), ("-1", "-1"), ("nan", "NaN"), ("inf", "inf")] {
+        let st = estimate(&rec, &out, &[&format!("--window={w}")]);
+        failed_with(&st, &[&format!("--window must be a positive number of seconds, got {shown}")]);
+        assert!(!out.exists());
+    }
+    let st = estimate(&rec, &out, &["--window", "abc"]);
+    failed_with(&st, &["invalid value 'abc' for '--window <WINDOW>'"]);
+    assert!(!out.exists());
+}
+
+#[test]
+fn malformed_calibration_names_the_line_and_field_and_writes_nothing() {
+    use ratefuse_sim::calibration::Calibration;
+    let dir = tempfile::tempdir().unwrap();
+    let rec = simulated(dir.path(), "r.csv", &[]);
+    let m = ratefuse_core::GaussMixture::<f64, 5>::new(&[0.5, 0.5], &[-0.25, 0.25], &[0.2, 0.2])
+        .unwrap();
+    let good = Calibration::from_profile(
+        &ratefuse_sim::StandProfile::default(),
+        ratefuse_sim::Scenario::WithSystematic,
+        &m,
+    )
+    .to_toml_string()
+    .unwrap();
+    let cal = dir.path().join("cal.toml");
+    std::fs::write(&cal, &good).unwrap();
+    let out = dir.path().join("est.csv");
+    let st = estimate(&rec, &out, &["--calibration", cal.to_str().unwrap()]);
+    assert!(st.status.success(), "{}", String::from_utf8_lossy(&st.stderr));
+    std::fs::remove_file(&out).unwrap();
+    let line_of =
+        |text: &str, needle: &str| text[..text.find(needle).unwrap()].matches('\n').count() + 1;
+    for (old, new, message) in [
+        ("sigma = 0.00002", "sigma = -0.00002", "gyro.sigma: must be positive, got -0.00002"),
+        ("scale_factor = 1.0", "scale_factor = \"one\"", "gyro.scale_factor: invalid type: string"),
+        ("radius = 0.25", "radius = 0.25\nradiuss = 1", "radiuss: unknown field `radiuss`"),
+    ] {
+        let bad = good.replacen(old, new, 1);
+        std::fs::write(&cal, &bad).unwrap();
+        let st = estimate(&rec, &out, &["--calibration", cal.to_str().unwrap()]);
+        let at = line_of(&bad, new.lines().last().unwrap());
+        failed_with(&st, &[&format!("cal.toml:{at}: {message}")]);
+        assert!(!out.exists());
+    }
+    let w = good.find("weights = [").unwrap();
+    let bad = format!("{}{}", &good[..w], good[w..].replacen("0.5,", "0.6,", 1));
+    std::fs::write(&cal, &bad).unwrap();
+    let st = estimate(&rec, &out, &["--calibration", cal.to_str().unwrap()]);
+    let at = line_of(&bad, "[encoder]");
+    failed_with(
+        &st,
+        &[&format!("cal.toml:{at}: encoder.weights/means/sigmas: weights must sum to 1")],
+    );
+    assert!(!out.exists());
+}
+
+#[test]
+fn simulate_and_calibrate_reject_bad_arguments_naming_them() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("x.csv");
+    for (args, message) in [
+        (&["--rate", "nan"][..], "motion.rate: must be finite, got NaN"),
+        (&["--duration", "0"], "motion.duration: must be a positive number of seconds, got 0"),
+        (&["--duration", "nan"], "motion.duration: must be a positive number of seconds, got NaN"),
+        (&["--scenario", "both"], "--scenario: unknown scenario `both`"),
+    ] {
+        let st = ratefuse().arg("simulate").args(args).arg("--out").arg(&out).output().unwrap();
+        failed_with(&st, &[message]);
+        assert!(!out.exists());
+    }
+    let rest = simulated(dir.path(), "rest.csv", &["--rate", "0"]);
+    let rest = rest.to_str().unwrap();
+    let cal = dir.path().join("cal.toml");
+    for (rotations, message) in [
+        (
+            vec![format!("{rest}=fast")],
+            format!("--rotation {rest}=fast: rate \"fast\" is not a number"),
+        ),
+        (vec!["nopath".to_owned()], "--rotation nopath: expected PATH=RATE_DEG_S".to_owned()),
+        (vec![format!("{rest}=1")], "need at least 3 rotations".to_owned()),
+    ] {
+        let mut cmd = ratefuse();
+        cmd.args(["calibrate", "--static", rest]);
+        for r in &rotations {
+            cmd.arg("--rotation").arg(r);
+        }
+        let st = cmd.arg("--out").arg(&cal).output().unwrap();
+        failed_with(&st, &[&message]);
+        assert!(!cal.exists() && !cal.with_extension("md").exists());
+    }
+}
+
+/// `simulate --rate 1e300` (deg/s) passes the motion's check (a finite rate) and the
+/// simulator's centripetal output overflows to NaN; the CSV writer refuses it, so no file is
+/// written, but the error names the output file's centripetal sample, not `--rate`.
+#[test]
+fn known_gap_simulating_an_absurd_rate_fails_at_the_writer() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("x.csv");
+    let st = ratefuse()
+        .args(["simulate", "--rate", "1e300", "--duration", "0.1", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    failed_with(&st, &["x.csv: value: acc_centripetal sample 0: value must be finite, got NaN"]);
+    assert!(!String::from_utf8_lossy(&st.stderr).contains("--rate"));
+    assert!(!out.exists());
+}
+
+/// A recording with a header and no rows is read without error and `estimate` writes a table
+/// with no windows, exiting 0 (it says "0 windows" on stdout).
+#[test]
+fn known_gap_a_recording_with_no_samples_gives_an_empty_table() {
+    let dir = tempfile::tempdir().unwrap();
+    let rec = simulated(dir.path(), "r.csv", &[]);
+    let header = first_line(&rec, "time_s,");
+    rewrite(&rec, |n, l| (n <= header).then(|| l.to_owned()));
+    let out = dir.path().join("est.csv");
+    let st = estimate(&rec, &out, &[]);
+    assert!(st.status.success(), "{}", String::from_utf8_lossy(&st.stderr));
+    assert!(String::from_utf8_lossy(&st.stdout).contains("(0 windows of 0.1 s)"));
+    assert_eq!(std::fs::read_to_string(&out).unwrap().lines().count(), 1);
+}
+
+/// Two encoder rows with the same time are a valid recording (equal times are allowed), but
+/// the encoder's ML refuses them and the window's `encoder_ml` cells are empty, with
+/// `dropped_samples` 0: nothing in the table says why.
+#[test]
+fn known_gap_duplicated_encoder_timestamps_empty_the_encoder_cells_silently() {
+    let dir = tempfile::tempdir().unwrap();
+    let rec = simulated(dir.path(), "r.csv", &[]);
+    let first = first_line(&rec, "0.0,encoder,");
+    let second = first_line(&rec, "0.001,encoder,");
+    rewrite(&rec, |n, l| {
+        Some(if n == second { l.replacen("0.001,", "0.0,", 1) } else { l.to_owned() })
+    });
+    assert!(first < second);
+    let out = dir.path().join("est.csv");
+    let st = estimate(&rec, &out, &[]);
+    assert!(st.status.success(), "{}", String::from_utf8_lossy(&st.stderr));
+    let table = std::fs::read_to_string(&out).unwrap();
+    let enc = column(&table, "encoder_ml_deg_s");
+    assert_eq!(enc.len(), 3);
+    assert!(enc[0].is_empty() && !enc[1].is_empty(), "{enc:?}");
+    assert_eq!(column(&table, "dropped_samples"), ["0", "0", "0"]);
+}
+
+#[test]
+fn saturated_gyro_is_set_aside_and_stuck_accelerometer_dropped() {
+    let dir = tempfile::tempdir().unwrap();
+    let rec = simulated(dir.path(), "r.csv", &[]);
+    // the gyro pinned at its rail (20 rad/s) and the centripetal sensor stuck at one reading
+    rewrite(&rec, |_, l| {
+        Some(if l.contains(",gyro,") {
+            format!("{},gyro,20.0", l.split(',').next().unwrap())
+        } else if l.contains(",acc_centripetal,") {
+            format!("{},acc_centripetal,0.0082", l.split(',').next().unwrap())
+        } else {
+            l.to_owned()
+        })
+    });
+    let out = dir.path().join("est.csv");
+    let st = estimate(&rec, &out, &[]);
+    assert!(st.status.success(), "{}", String::from_utf8_lossy(&st.stderr));
+    let table = std::fs::read_to_string(&out).unwrap();
+    let num = |name: &str| -> Vec<f64> {
+        column(&table, name).iter().map(|c| c.parse().unwrap()).collect()
+    };
+    let (checked, se) = (num("checked_deg_s"), num("checked_se"));
+    for (k, p) in num("p_fail_gyro").into_iter().enumerate() {
+        assert!(p > 0.99, "window {k}: p_fail_gyro {p}");
+        assert!((checked[k] - 10.0).abs() < 5.0 * se[k], "window {k}: {} +- {}", checked[k], se[k]);
+    }
+    assert!(num("dropped_samples").iter().all(|&n| n >= 40.0), "{table}");
+}
+
+/// A gyro stream of 1e300 (finite, so the reader and the screen accept it) overflows the
+/// fusion: the `ml_fusion` and `checked` cells are empty in every window, and `p_fail_gyro`
+/// is 0, instead of the gyro being set aside.
+#[test]
+fn known_gap_a_huge_gyro_reading_empties_the_fused_cells() {
+    let dir = tempfile::tempdir().unwrap();
+    let rec = simulated(dir.path(), "r.csv", &[]);
+    rewrite(&rec, |_, l| {
+        Some(if l.contains(",gyro,") {
+            format!("{},gyro,1e300", l.split(',').next().unwrap())
+        } else {
+            l.to_owned()
+        })
+    });
+    let out = dir.path().join("est.csv");
+    let st = estimate(&rec, &out, &[]);
+    assert!(st.status.success(), "{}", String::from_utf8_lossy(&st.stderr));
+    let table = std::fs::read_to_string(&out).unwrap();
+    for name in ["ml_fusion_deg_s", "checked_deg_s"] {
+        assert!(column(&table, name).iter().all(String::is_empty), "{name}: {table}");
+    }
+    assert!(column(&table, "p_fail_gyro").iter().all(|p| p.parse::<f64>().unwrap() == 0.0));
+}

@@ -4,6 +4,7 @@ cannot be converted; never a crash."""
 import re
 import sys
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -280,6 +281,7 @@ MALFORMED_CSV = [
     ),
     ("0.0,gyro,0.001", "0.0,magnetometer,1", "log.csv:6: sensor: unknown sensor `magnetometer`"),
     ("0.0,gyro,0.001", "0.0,gyro,1,2", "log.csv:6: expected 3 columns"),
+    ("0.0,gyro,0.001", "0.0,gyro", "log.csv:6: expected 3 columns (time_s,sensor,value), got 2"),
     ("0.0,gyro,0.001", "0.0,gyro,NaN", "log.csv:6: value: must be finite"),
     ("0.001,encoder,12", "-1.0,encoder,12", "log.csv:7: time_s: time goes back for encoder"),
     ("# counts_per_revolution = 4096\n", "", "log.csv:3: counts_per_revolution: missing"),
@@ -330,3 +332,222 @@ def test_bad_stand_profile_names_file_line_and_field(tmp_path) -> None:
     bad_motion.write_text('kind = "constant"\nrate = 1.0\nduration = -2.0\n')
     with pytest.raises(ValueError, match=re.escape("motion.toml:3: duration")):
         rf.simulate(motion=bad_motion)
+
+
+# The bad-input catalogue (docs/bad-input.md): the estimators, fusion and calibration files.
+# Tests named `test_known_gap_*` pin behaviour that is weaker than it should be (the doc's
+# "Known gaps"): fixing the gap fails the test, and the doc's row is updated with it.
+
+W = np.linspace(-1.0, 1.0, 41)
+F32_MAX = float(np.finfo(np.float32).max)
+
+ESTIMATOR_TYPE_ERRORS = [
+    (lambda: rf.fit_gyro(np.array(["1.0", "2.0"]), 0.5), "samples"),
+    (lambda: rf.fit_gyro(np.array([1.0, 2.0], dtype=object), 0.5), "samples"),
+    (lambda: rf.fit_gyro(np.array([1.0 + 1j, 2.0]), 0.5), "samples"),
+    (lambda: rf.fit_gyro(np.array([True, False]), 0.5), "samples"),
+    (lambda: rf.fit_gyro([1.0, None], 0.5), "samples"),
+    (lambda: rf.fit_gyro([1.0, 2.0], "0.5"), "half_width"),
+    (lambda: rf.fit_gyro([1.0, 2.0], 0.5 + 0j), "half_width"),
+    (lambda: rf.fit_gyro([1.0, 2.0], 0.5, "1"), "scale"),
+    (lambda: rf.fit_gyro([1.0, 2.0], 0.5, sigma="0.1"), "sigma"),
+    (lambda: rf.fit_gyro_batch(np.array([[1.0, 2.0]], dtype=object), 0.5), "samples"),
+    (lambda: rf.fit_centripetal(np.array([1j]), 0.5, 0.25), "samples"),
+    (lambda: rf.fit_centripetal([1.0, 2.0], 0.5, "r"), "radius"),
+    (lambda: rf.fit_tangential(np.array([None, 1.0]), 0.5, 0.25), "samples"),
+    (lambda: rf.fit_encoder(np.array([0j, 1, 2]), [1, 2, 3], MIX), "times"),
+    (lambda: rf.fit_encoder([0.0, 1.0, 2.0], np.array([1, 2, 3], dtype=object), MIX), "angles"),
+    (lambda: rf.fit_encoder([0.0, 1.0, 2.0], np.array([True, False, True]), MIX), "angles"),
+    # Python ints beyond int64 make an object array: refused (as not integer counts)
+    (lambda: rf.fit_encoder([0.0, 1.0, 2.0], [0, 1, 2**64], MIX), "angles"),
+]
+
+
+@pytest.mark.parametrize(("call", "name"), ESTIMATOR_TYPE_ERRORS)
+def test_estimator_type_error_names_the_argument(call, name: str) -> None:
+    with pytest.raises(TypeError) as info:
+        call()
+    if sys.version_info >= (3, 11):
+        assert re.search(rf"(^|\W){re.escape(name)}", message(info.value)), message(info.value)
+
+
+ESTIMATOR_VALUE_ERRORS = [
+    # (call, a fragment of the message: the argument, and the index or the reason)
+    (lambda: rf.fit_gyro([1.0, 2.0, -np.inf], 0.5), "samples[2] must be finite, got -inf"),
+    (lambda: rf.fit_gyro([np.nan], 0.5), "samples[0] must be finite, got NaN"),
+    (
+        lambda: rf.fit_gyro([1e300, -1e300, 0.0], 0.5),
+        "samples: degenerate data: the variance is not representable",
+    ),
+    (
+        lambda: rf.fit_gyro([0.0, 1.0, 2.0, 0.5], 0.5, 5e-324),
+        "samples: degenerate data: the estimate is not representable",
+    ),
+    (lambda: rf.fit_gyro([1.0, 2.0], -0.5), "half_width must be positive"),
+    (lambda: rf.fit_gyro([1.0, 2.0], np.nan), "half_width must be finite"),
+    (lambda: rf.fit_gyro([1.0, 2.0], 0.5, sigma=0.0), "sigma must be positive, got 0"),
+    (lambda: rf.fit_gyro([1.0, 2.0], 0.5, sigma=np.nan), "sigma must be finite, got NaN"),
+    (lambda: rf.fit_gyro([1.0, 2.0], 0.5, np.nan), "scale must be finite"),
+    (lambda: rf.fit_gyro([[1.0, 2.0]], 0.5), "samples must be 1-D"),
+    (lambda: rf.fit_encoder([], [], MIX), "times must not be empty"),
+    (lambda: rf.fit_encoder([0.0], [1], MIX), "times: too few samples: need at least 3, got 1"),
+    (lambda: rf.fit_encoder([0.0, 1.0], [1, 2], MIX), "need at least 3, got 2"),
+    (lambda: rf.fit_encoder([0.0, 1.0, 1.0], [1, 2, 3], MIX), "times[2] is not after"),
+    (lambda: rf.fit_encoder([0.0, 1.0, 2.0], [-(2**63), 0, 2**63 - 1], MIX), "overflow i64"),
+    (
+        lambda: rf.fit_encoder([0.0, 1.0, 2.0], [1, 2, 3], rf.GaussMixture([1.0], [0.0], [5e-324])),
+        "mixture: degenerate data: the mixture's information is not finite",
+    ),
+    (lambda: rf.fit_centripetal([], 0.5, 0.25), "samples must not be empty"),
+    (lambda: rf.fit_centripetal([1.0, np.inf], 0.5, 0.25), "samples[1] must be finite"),
+    (lambda: rf.fit_centripetal([1.0, 2.0], 0.5, -0.25), "radius must be positive"),
+    (lambda: rf.fit_tangential([1.0, 2.0], 0.5, 0.0), "radius must be positive"),
+    (lambda: rf.GaussMixture([1.5, -0.5], [0.0, 1.0], [1.0, 1.0]), "weights[1] must be positive"),
+    (lambda: rf.GaussMixture([np.nan, 0.5], [0.0, 1.0], [1.0, 1.0]), "weights[0] must be finite"),
+    (lambda: rf.GaussMixture([0.4, 0.4], [0.0, 1.0], [1.0, 1.0]), "weights must sum to 1"),
+    (lambda: rf.GaussMixture([1.0], [0.0], [-1.0]), "sigmas[0] must be positive"),
+    (lambda: rf.fuse([(1.0, np.inf)]), "estimates[0]: variance must be finite"),
+    (lambda: rf.fuse([(1.0, 1.0), (1.0, -1.0)]), "estimates[1]: variance must be positive"),
+    (lambda: rf.fuse([(1.0, 1.0)], [(np.nan, 0.0)]), "systematic[0]: bias must be finite"),
+]
+
+
+@pytest.mark.parametrize(("call", "fragment"), ESTIMATOR_VALUE_ERRORS)
+def test_estimator_value_error_names_the_argument(call, fragment: str) -> None:
+    with pytest.raises(ValueError, match=re.escape(fragment)):
+        call()
+
+
+def test_ints_are_accepted_where_floats_are_needed() -> None:
+    # integer (and float32) arrays and int scalars are converted to float64, as numpy does
+    ref = rf.fit_gyro(np.arange(10.0), 0.5)
+    for y in (np.arange(10), list(range(10)), np.arange(10.0, dtype=np.float32)):
+        assert rf.fit_gyro(y, 0.5).rate == ref.rate
+    assert rf.fit_gyro(np.arange(10.0), 1).rate == rf.fit_gyro(np.arange(10.0), 1.0).rate
+
+
+def test_estimators_accept_non_contiguous_and_read_only_arrays() -> None:
+    ref = rf.fit_gyro(W.copy(), 0.5).rate
+    ro = W.copy()
+    ro.setflags(write=False)
+    assert rf.fit_gyro(ro, 0.5).rate == ref
+    assert rf.fit_gyro(np.linspace(-1.0, 1.0, 81)[::2], 0.5).rate == ref
+    assert rf.fit_gyro(W.astype(">f8"), 0.5).rate == ref
+    y = np.random.default_rng(1).normal(size=(3, 50))
+    np.testing.assert_array_equal(
+        rf.fit_gyro_batch(np.asfortranarray(y), 0.5).rate, rf.fit_gyro_batch(y, 0.5).rate
+    )
+    t, c = np.arange(20.0), np.arange(0, 200, 10)
+    strided = rf.fit_encoder(t[::2], c[::2], MIX).rate
+    assert strided == rf.fit_encoder(t[::2].copy(), c[::2].copy(), MIX).rate
+
+
+def test_collapsed_stuck_and_extreme_windows_give_closed_forms() -> None:
+    d = 0.5
+    # range below 2d (collapse): sigma 0, no iterations (the closed form)
+    est = rf.fit_gyro([0.1, 0.5, -0.2, 0.3, 0.05, 0.45, -0.1], d, 2.0, 0.1)
+    assert (est.sigma, est.iterations, est.converged) == (0.0, 0, True)
+    assert est.rate == pytest.approx((0.5 * (0.5 - 0.2) - 0.1) / 2.0)
+    # one sample and a window of subnormals collapse too
+    for y in ([0.3], [5e-324, 1e-310, 2e-308]):
+        assert rf.fit_gyro(y, d).sigma == 0.0
+    # stuck (all equal), at a rail, at 1e300 or float32's max: the value, a cell's variance
+    for v in (7.0, 20.0, 1e300, F32_MAX):
+        est = rf.fit_gyro(np.full(30, v), d)
+        assert (est.rate, est.sigma) == (v, 0.0)
+        assert est.std_err == pytest.approx(d / np.sqrt(3.0))
+    # with sigma calibrated: the one-parameter fit at that sigma
+    est = rf.fit_gyro(np.full(30, 7.0), d, sigma=0.2)
+    assert (est.rate, est.sigma) == (7.0, 0.2)
+    # a stuck encoder: rate 0
+    assert rf.fit_encoder([0.0, 1.0, 2.0, 3.0], [5, 5, 5, 5], MIX).rate == 0.0
+    # two samples with the scale known are enough for the encoder
+    assert rf.fit_encoder([0.0, 1.0], [1, 200], MIX, fix_scale=True).rate == pytest.approx(199.0)
+
+
+def test_malformed_calibration_toml_names_the_line_and_field() -> None:
+    good = rf.study_calibration().to_toml()
+    rf.Calibration.from_toml(good, "cal.toml")
+    for old, new, fragment in [
+        ("sigma = 0.00002", "sigma = -0.00002", "gyro.sigma: must be positive, got -0.00002"),
+        ("scale_factor = 1.0", 'scale_factor = "one"', "gyro.scale_factor: invalid type: string"),
+        ("radius = 0.25", "radius = 0.25\nradiuss = 1", "radiuss: unknown field `radiuss`"),
+    ]:
+        bad = good.replace(old, new, 1)
+        last = new.splitlines()[-1]
+        line = next(i for i, s in enumerate(bad.splitlines(), 1) if s == last)
+        with pytest.raises(ValueError, match=re.escape(f"cal.toml:{line}: {fragment}")):
+            rf.Calibration.from_toml(bad, "cal.toml")
+
+
+def test_known_gap_no_fallback_flags_in_python() -> None:
+    # the core flags a collapsed or non-identifiable fit (Flags::scale_collapsed,
+    # not_identifiable); the Python estimate carries no flag: sigma == 0 and iterations == 0
+    # are the only signs, and `converged` is True
+    est = rf.fit_gyro(np.full(30, 7.0), 0.5)
+    public = {k for k in dir(est) if not k.startswith("_")}
+    assert not public & {"flags", "scale_collapsed", "not_identifiable", "fallback"}, public
+    assert (est.sigma, est.iterations, est.converged) == (0.0, 0, True)
+
+
+def test_known_gap_uint64_counts_wrap_silently() -> None:
+    # a uint64 count above 2**63 - 1 is converted with astype(int64) and wraps: 2**64 - 1
+    # is read as -1, without an error
+    t = [0.0, 1.0, 2.0]
+    wrapped = rf.fit_encoder(t, np.array([0, 1, 2**64 - 1], dtype=np.uint64), MIX)
+    assert wrapped.rate == rf.fit_encoder(t, [0, 1, -1], MIX).rate
+
+
+def test_known_gap_fusion_overflow_and_subnormal_variance() -> None:
+    # a finite rate of 1e300 with a small variance overflows the weighted sum: an infinite rate
+    assert np.isinf(rf.fuse([(1e300, 1e-150), (1.0, 1.0)]).rate)
+    # a subnormal variance overflows its weight: "no usable sensor", though the other is good
+    with pytest.raises(ValueError, match=re.escape("estimates: degenerate data: no usable sensor")):
+        rf.fuse([(1.0, 5e-324), (1.0, 1.0)])
+
+
+def test_known_gap_simulating_an_absurd_rate_gives_nan_samples() -> None:
+    rec = rf.simulate(rate=1e300, duration=0.1)
+    assert np.isnan(rec.centripetal).all()
+    assert np.isfinite(rec.gyro).all()
+
+
+def test_known_gap_a_missing_calibration_field_is_attributed_to_the_first_key() -> None:
+    bad = rf.study_calibration().to_toml().replace("radius = 0.25\n", "", 1)
+    with pytest.raises(ValueError, match=re.escape("cal.toml:1: format: missing field `radius`")):
+        rf.Calibration.from_toml(bad, "cal.toml")
+
+
+def _copy(rec: rf.Recording, **change: Any) -> rf.Recording:
+    streams: dict[str, Any] = {
+        "encoder_times": rec.encoder_times,
+        "encoder_counts": rec.encoder_counts,
+        "gyro_times": rec.gyro_times,
+        "gyro": rec.gyro,
+        "centripetal_times": rec.centripetal_times,
+        "centripetal": rec.centripetal,
+    }
+    streams.update(change)
+    return rf.Recording(rec.counts_per_revolution, rec.radius, **streams)
+
+
+def test_known_gap_estimate_on_degenerate_recordings() -> None:
+    # no samples: no windows, no error
+    empty = rf.estimate(rf.Recording(REC.counts_per_revolution, REC.radius))
+    assert all(len(v) == 0 for v in empty.values())
+    # a duplicated encoder timestamp (allowed in a recording): the first window's encoder ML is
+    # missing and nothing is counted as dropped
+    t = REC.encoder_times.copy()
+    t[5] = t[4]
+    table = rf.estimate(_copy(REC, encoder_times=t))
+    assert np.isnan(table["encoder_ml_deg_s"][0])
+    assert np.isfinite(table["encoder_ml_deg_s"][1])
+    assert (table["dropped_samples"] == 0).all()
+    # a gyro reading 1e300 everywhere: no fused rate in any window, p_fail_gyro 0
+    table = rf.estimate(_copy(REC, gyro=np.full(REC.gyro.size, 1e300)))
+    assert np.isnan(table["ml_fusion_deg_s"]).all()
+    assert np.isnan(table["checked_deg_s"]).all()
+    assert (table["p_fail_gyro"] == 0).all()
+    # NaN samples cannot reach the pipeline from Python: the Recording refuses them
+    with pytest.raises(ValueError, match=re.escape("gyro[1]")):
+        _copy(REC, gyro=np.r_[REC.gyro[:1], np.nan, REC.gyro[2:]])
