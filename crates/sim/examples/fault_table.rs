@@ -19,12 +19,14 @@ const SEED: u64 = 20_261_212;
 const READING: &str = "## How the check works
 
 - **Screening** (`Pipeline::run`, before any estimator): non-finite samples are dropped; so are \
-gross outliers, readings farther from the window's median than `6 d + 15 sigma + 10 MAD` (the \
-uniform + Gaussian law has no mass beyond `d + 8 sigma`), and for the encoder residuals from a \
-Theil-Sen line beyond ten times the mixture's extent plus ten MADs; and a stuck output, a run \
-of equal readings whose probability under the calibrated law is below 1e-9 (a reading repeats \
-its predecessor with probability at most `erf(d / (sigma sqrt 2))`). On clean data nothing is \
-dropped (`tests/faults.rs` checks 2000 clean windows, both scenarios).
+gross outliers, readings farther from a local robust reference (the running median of 9 of the \
+series detrended by its Theil-Sen slope) than `6 d + 15 sigma + 10 MAD + 8 speed` (the uniform \
++ Gaussian law has no mass beyond `d + 8 sigma`; `speed`, the local lower quartile of the \
+absolute differences, keeps ramps and kinks; the encoder's gate has the mixture's extent in \
+place of `d` and `sigma`); and a stuck output, a run of equal readings whose probability under \
+the calibrated law is below 1e-9 (a reading repeats its predecessor with probability at most \
+`erf(d / (sigma sqrt 2))`). On clean data nothing is dropped (`tests/faults.rs`: 2000 clean \
+windows at constant rates in both scenarios, and windows across a rest-ramp-hold profile).
 - **Consistency** (`ratefuse_core::fusion::fuse_checked`): the hypotheses \"every sensor \
 consistent\" and \"sensor k failed\" are weighted by their prior (a failure probability of 1e-3 \
 per sensor and window) and their evidence, the Gaussian marginal likelihood of the sensors they \
@@ -43,9 +45,13 @@ sensors (1000 deg/s, and 10 deg/s for the gyro's and encoder's faults) it is set
 window and the coverage is that of the remaining sensors. At 0.1 deg/s the centripetal sensor \
 carries no information, so a gyro or encoder fault leaves two sensors that disagree with \
 nothing to arbitrate: the window is flagged as a conflict and the interval spans both readings \
-(coverage 1.0, but the standard error is the size of the disagreement, 0.03-0.1 deg/s instead \
-of 1e-5). An encoder reset to 0 is the exception: its rate is outside the stand's range, so it \
-is set aside even then.
+(coverage 1.0, but the standard error is the size of the disagreement, 0.02-0.1 deg/s instead \
+of 1e-5; for a gyro saturated at its 20 rad/s rail, about 400 deg/s). An encoder reset to 0 is \
+the exception: its rate is outside the stand's range, so it is set aside even then. Without the \
+check (plain) these faults are covered only where the faulty window's own variance is large \
+(a window holding readings from both sides of the fault), about 88 % of the time. A check of \
+each sensor against its own calibrated noise (the fitted `sigma` far above the calibrated one) \
+would let the gyro be set aside at 0.1 deg/s too: not done.
 - **A stuck gyro** is the hardest case: frozen at a reading that was right when it stuck, it is \
 wrong only by the quantisation (up to `d`, about 60 of its own standard errors), its run of \
 equal readings is not improbable for a gyro with `d / sigma = 3`. It is set aside in about \

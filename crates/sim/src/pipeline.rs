@@ -22,10 +22,11 @@
 //!   interval to cover both readings).
 //!
 //! Before any estimator, each stream is screened ([`Screen`]): non-finite samples are dropped,
-//! and so are gross outliers, samples farther from a robust reference than the calibrated law
-//! allows (uniform + Gaussian sensors: `6 d + 15 sigma + 10 MAD` from the window's median, where
-//! the law itself has no mass beyond `d + 8 sigma`; encoder: the same on the residuals of a
-//! Theil-Sen line, with the mixture's extent). On clean data nothing is dropped and the results
+//! and so are gross outliers, samples farther from a local robust reference (the running
+//! median of the series detrended by its Theil-Sen slope) than the calibrated law and the local
+//! rate of change allow (uniform + Gaussian sensors: `6 d + 15 sigma + 10 MAD + 8 speed`, where
+//! the law itself has no mass beyond `d + 8 sigma`; encoder: the mixture's extent in place of
+//! `d` and `sigma`). On clean data nothing is dropped and the results
 //! are those of the plain pipeline; what was dropped is counted in [`WindowResult::screen`].
 //!
 //! The tangential accelerometer sees no constant rate; it enters only through rate increments
@@ -131,21 +132,63 @@ fn median(v: &mut [f64]) -> f64 {
     if n % 2 == 1 { v[n / 2] } else { 0.5 * (v[n / 2 - 1] + v[n / 2]) }
 }
 
-/// `(median, MAD)` of `v`.
-fn median_mad(v: &[f64]) -> (f64, f64) {
-    let mut w = v.to_vec();
-    let m = median(&mut w);
-    for x in &mut w {
-        *x = (*x - m).abs();
-    }
-    (m, median(&mut w))
+/// Median of `v[lo..=hi]` (clipped to `v`), using `buf` as scratch.
+fn window_median(v: &[f64], lo: usize, hi: usize, buf: &mut Vec<f64>) -> f64 {
+    buf.clear();
+    buf.extend_from_slice(&v[lo.min(v.len())..(hi + 1).min(v.len())]);
+    median(buf)
 }
 
-/// Indices of the samples of a uniform(+-d) + Gaussian(sigma) stream to keep: finite, and
-/// within `6 d + 15 sigma + 10 MAD` of the median. The law has no mass beyond `d + 8 sigma`
-/// of its centre (probability below 1e-15), the MAD of clean data is about `(d + sigma) / 2`,
-/// and a slow change of rate within the window widens the MAD, so that only readings no
-/// calibrated sensor can give are dropped.
+/// Lower quartile of `v[lo..=hi]` (clipped to `v`), using `buf` as scratch; NaN when empty.
+fn window_lower_quartile(v: &[f64], lo: usize, hi: usize, buf: &mut Vec<f64>) -> f64 {
+    buf.clear();
+    buf.extend_from_slice(&v[lo.min(v.len())..(hi + 1).min(v.len())]);
+    buf.sort_unstable_by(f64::total_cmp);
+    buf.get(buf.len() / 4).copied().unwrap_or(f64::NAN)
+}
+
+/// Which samples of a series `v` at abscissae `x` are gross outliers: farther from a local
+/// robust reference than `base + 10 MAD + 8 speed` (see [`screen_ug`]). The series is first
+/// detrended by its Theil-Sen slope (medians of the slopes of the pairs `i, i + n/2`), then
+/// compared with its running median over 9 samples; `speed` is the running lower quartile of the
+/// absolute first differences of the detrended series (8 around the sample), so that a change
+/// of rate within the window (a ramp, a kink at its start: every difference is large) raises
+/// the gate where it happens, while a spike (two large differences), or up to three spikes
+/// among 9 samples, moves neither.
+fn outlier_mask(x: &[f64], v: &[f64], base: f64) -> Vec<bool> {
+    let n = v.len();
+    if n < 5 {
+        return vec![false; n];
+    }
+    let h = n / 2;
+    let mut slopes: Vec<f64> = (0..n - h)
+        .map(|i| (v[i + h] - v[i]) / (x[i + h] - x[i]))
+        .filter(|s| s.is_finite())
+        .collect();
+    let b = median(&mut slopes);
+    let b = if b.is_finite() { b } else { 0.0 };
+    let r: Vec<f64> = (0..n).map(|i| v[i] - b * (x[i] - x[0])).collect();
+    let diffs: Vec<f64> = r.windows(2).map(|w| (w[1] - w[0]).abs()).collect();
+    let mut buf = Vec::with_capacity(9);
+    let dev: Vec<f64> =
+        (0..n).map(|i| r[i] - window_median(&r, i.saturating_sub(4), i + 4, &mut buf)).collect();
+    let mut abs_dev: Vec<f64> = dev.iter().map(|d| d.abs()).collect();
+    let mad = median(&mut abs_dev);
+    (0..n)
+        .map(|i| {
+            let speed = window_lower_quartile(&diffs, i.saturating_sub(4), i + 3, &mut buf);
+            let gate = base + 10.0 * mad + 8.0 * speed;
+            !(dev[i].abs() <= gate)
+        })
+        .collect()
+}
+
+/// Indices of the samples of a uniform(+-d) + Gaussian(sigma) stream to keep: finite, and not
+/// a gross outlier, a reading farther from a local robust reference (the running median of 9
+/// of the detrended series) than `6 d + 15 sigma + 10 MAD + 8 speed`: the law has no mass
+/// beyond `d + 8 sigma` of its centre (probability below 1e-15), the MAD of clean data is at
+/// most about `d + sigma`, and `speed`, the local rate of change of the detrended series,
+/// keeps the samples of a ramp or a kink where the rate changes within the window.
 ///
 /// A stuck output is screened too: a run of `L` equal consecutive readings, when the
 /// calibrated law makes one impossible. A reading repeats its predecessor with probability at
@@ -159,9 +202,9 @@ fn screen_ug(y: &[f64], d: f64, sigma: f64) -> (Vec<usize>, usize, usize, usize)
     let finite: Vec<usize> = (0..y.len()).filter(|&i| y[i].is_finite()).collect();
     let non_finite = y.len() - finite.len();
     let vals: Vec<f64> = finite.iter().map(|&i| y[i]).collect();
-    let (m, mad) = median_mad(&vals);
-    let gate = 6.0 * d + 15.0 * sigma + 10.0 * mad;
-    let keep: Vec<usize> = finite.into_iter().filter(|&i| (y[i] - m).abs() <= gate).collect();
+    let idx: Vec<f64> = finite.iter().map(|&i| i as f64).collect();
+    let out = outlier_mask(&idx, &vals, 6.0 * d + 15.0 * sigma);
+    let keep: Vec<usize> = finite.iter().zip(&out).filter(|&(_, &o)| !o).map(|(&i, _)| i).collect();
     let outliers = y.len() - non_finite - keep.len();
     // the longest run of equal readings among those kept
     let p = ratefuse_core::Real::erf(d / (sigma * core::f64::consts::SQRT_2));
@@ -188,30 +231,15 @@ fn screen_ug(y: &[f64], d: f64, sigma: f64) -> (Vec<usize>, usize, usize, usize)
     (keep, non_finite, outliers, 0)
 }
 
-/// Indices of the encoder samples to keep: residuals from a Theil-Sen line (slopes of the
-/// pairs `i, i + n/2`) within `10 (mixture extent) + 10 MAD`. Timestamps must be finite (the
-/// recording guarantees it).
+/// Indices of the encoder samples to keep: not a gross outlier ([`outlier_mask`] on the counts
+/// against time, with `10 (mixture extent) + 1` counts as the base of the gate). Timestamps must
+/// be finite (the recording guarantees it).
 fn screen_encoder(t: &[f64], c: &[i64], extent: f64) -> (Vec<usize>, usize) {
     let n = t.len();
-    if n < 4 {
-        return ((0..n).collect(), 0);
-    }
-    let (Some(&c0), Some(&t0)) = (c.first(), t.first()) else { return ((0..n).collect(), 0) };
+    let Some(&c0) = c.first() else { return (Vec::new(), 0) };
     let y: Vec<f64> = c.iter().map(|&x| (x - c0) as f64).collect();
-    let x: Vec<f64> = t.iter().map(|&v| v - t0).collect();
-    let h = n / 2;
-    let mut slopes: Vec<f64> = (0..n - h)
-        .map(|i| (y[i + h] - y[i]) / (x[i + h] - x[i]))
-        .filter(|s| s.is_finite())
-        .collect();
-    let b = median(&mut slopes);
-    if !b.is_finite() {
-        return ((0..n).collect(), 0);
-    }
-    let r: Vec<f64> = (0..n).map(|i| y[i] - b * x[i]).collect();
-    let (m, mad) = median_mad(&r);
-    let gate = 10.0 * extent + 10.0 * mad + 1.0;
-    let keep: Vec<usize> = (0..n).filter(|&i| (r[i] - m).abs() <= gate).collect();
+    let out = outlier_mask(t, &y, 10.0 * extent + 1.0);
+    let keep: Vec<usize> = (0..n).filter(|&i| !out[i]).collect();
     let dropped = n - keep.len();
     (keep, dropped)
 }

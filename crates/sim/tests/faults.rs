@@ -70,3 +70,30 @@ fn screening_leaves_clean_windows_alone() {
         }
     }
 }
+
+/// Nor from windows where the rate changes: a rest, a run-up at 2.5 rad/s^2 and a hold (the
+/// firmware's profile), windows of 0.1 s stepped across both kinks. The reference of the
+/// outlier gate is local and the gate grows with the local rate of change.
+#[test]
+fn screening_leaves_ramps_and_kinks_alone() {
+    use ratefuse_sim::experiment::study_calibration;
+    use ratefuse_sim::pipeline::Pipeline;
+    use ratefuse_sim::{Motion, Scenario, Simulator};
+    let profile = StandProfile::default();
+    let scenario = Scenario::WithSystematic;
+    let pipe = Pipeline::new(&study_calibration(&profile, scenario, 8).unwrap()).unwrap();
+    let motion = Motion::Sequence {
+        segments: vec![
+            Motion::Rest { duration: 0.4 },
+            Motion::Ramp { from: 0.0, to: 0.5, duration: 0.2 },
+            Motion::Constant { rate: 0.5, duration: 0.5 },
+        ],
+    };
+    for seed in 0..20 {
+        let sim = Simulator::new(&profile, &motion, scenario, 70 + seed).unwrap();
+        let rec = sim.record(1.1).unwrap();
+        for (t0, _, w) in pipe.run_windows(&rec, 0.1) {
+            assert!(!w.screen.any(), "seed {seed}, window at {t0} s: {:?}", w.screen);
+        }
+    }
+}
