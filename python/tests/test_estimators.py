@@ -223,7 +223,11 @@ BAD = [
     (lambda: rf.fit_gyro([1.0, 2.0], 0.5, bias=np.inf), ValueError, "bias"),
     (lambda: rf.fit_gyro([1.0, 2.0], 0.5, sigma=-1.0), ValueError, "sigma"),
     (lambda: rf.fit_gyro([1.0, 2.0], 0.5, fix_sigma=True), ValueError, "sigma"),
-    (lambda: rf.fit_gyro([1.0, 2.0], 0.5, sigma=0.1, sigma_rel_err=0.0), ValueError, "sigma_rel_err"),
+    (
+        lambda: rf.fit_gyro([1.0, 2.0], 0.5, sigma=0.1, sigma_rel_err=0.0),
+        ValueError,
+        "sigma_rel_err",
+    ),
     (lambda: rf.fit_gyro([1.0, 2.0], 0.5, sigma_rel_err=0.05), ValueError, "sigma_rel_err"),
     (
         lambda: rf.fit_gyro_batch([[1.0, 2.0]], 0.5, sigma=0.1, sigma_rel_err=np.nan),

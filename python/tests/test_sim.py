@@ -232,11 +232,15 @@ def test_estimate_windows_a_recording(calibration: rf.Calibration, tmp_path: Pat
     ]
     assert all(v.shape == (10,) and v.dtype == np.float64 for v in table.values())
     # clean data: nothing screened out, no sensor judged failed, the check equals the fusion
-    assert np.all(table["dropped_samples"] == 0) and np.all(table["conflict"] == 0)
+    assert np.all(table["dropped_samples"] == 0)
+    assert np.all(table["conflict"] == 0)
     for col in ("p_fail_gyro", "p_fail_encoder", "p_fail_centripetal"):
         assert np.all(table[col] < 0.5), col
     np.testing.assert_allclose(
-        table["checked_deg_s"], table["ml_fusion_deg_s"], rtol=0, atol=float(np.max(table["ml_fusion_se"]))
+        table["checked_deg_s"],
+        table["ml_fusion_deg_s"],
+        rtol=0,
+        atol=float(np.max(table["ml_fusion_se"])),
     )
     np.testing.assert_allclose(table["t_start_s"], np.arange(10) * 0.1, atol=1e-12)
     np.testing.assert_allclose(table["t_end_s"] - table["t_start_s"], 0.1)
