@@ -237,15 +237,15 @@ fn mixture<T: FuzzReal>(input: &Input, e: T, lambda: T) {
         && w.iter().all(positive)
         && !((sum - T::one()).abs() > T::cst(1e-6))
         && means.iter().all(|m| m.finite())
-        && sigmas.iter().all(positive);
+        && sigmas.iter().all(positive)
+        // "OutOfRange: so small, subnormal, that 1 / sigma overflows" (was finding F2)
+        && sigmas.iter().all(|s| s.recip().finite());
     let m = GaussMixture::<T, R>::new(&w, &means, &sigmas);
     assert_eq!(m.is_ok(), valid, "{p} GaussMixture::new({w:?}, {means:?}, {sigmas:?}) = {m:?}");
     let Ok(m) = m else { return };
     let what = || format!("{p} mixture w={w:?} mu={means:?} sigma={sigmas:?}");
-    // F2 (open finding): NaN when 1 / sigma_j (or 1 / lambda below) overflows T (subnormal
-    // scales, which `new` accepts as positive and finite)
-    let tiny_sigma = sigmas.iter().any(|s| !s.recip().finite());
-    let f2 = |lambda: T| (tiny_sigma || !lambda.recip().finite()) && skip_known("F2");
+    // F2 (fixed): `new` refuses a sigma whose reciprocal overflows, and ln_pdf / derivs are NaN
+    // for such a lambda (documented)
 
     // ln g: "NaN for NaN x"; a log-density otherwise (may underflow to -inf, never NaN)
     let x = e;
@@ -253,7 +253,7 @@ fn mixture<T: FuzzReal>(input: &Input, e: T, lambda: T) {
     let (g0, g1, g2) = m.ln_g_derivs(x);
     if x.is_nan() {
         assert!(lg.is_nan() && g0.is_nan() && g1.is_nan() && g2.is_nan(), "{}: x NaN", what());
-    } else if x.finite() && !f2(T::one()) {
+    } else if x.finite() {
         assert!(!lg.is_nan(), "{}: ln_g({x:?}) = {lg:?}", what());
         assert!(!g0.is_nan(), "{}: ln_g_derivs({x:?}).0 = {g0:?}", what());
     }
@@ -263,10 +263,10 @@ fn mixture<T: FuzzReal>(input: &Input, e: T, lambda: T) {
     let lp = m.ln_pdf(e, lambda);
     let r = m.derivs(e, lambda);
     let all = [lp, r.ln_f, r.d_e, r.d_l, r.d_ee, r.d_el, r.d_ll];
-    let valid_lambda = lambda > T::zero() && lambda.finite();
+    let valid_lambda = lambda > T::zero() && lambda.finite() && lambda.recip().finite();
     if e.is_nan() || !valid_lambda {
         assert!(all.iter().all(|v| v.is_nan()), "{}: e={e:?} lambda={lambda:?}: {all:?}", what());
-    } else if e.finite() && !f2(lambda) {
+    } else if e.finite() {
         assert!(!lp.is_nan() && !r.ln_f.is_nan(), "{}: e={e:?} lambda={lambda:?}: {all:?}", what());
         // kernel_properties.rs: finite for mixture scales in range whose true values are
         // representable

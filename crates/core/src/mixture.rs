@@ -70,7 +70,8 @@ impl<T: Real, const R: usize> GaussMixture<T, R> {
     /// `LengthMismatch` for unequal lengths; `InvalidParameter` with `name` `"weights"`
     /// (`Empty`, `TooMany`, `NotFinite`, `NotPositive`: drop zero-weight components,
     /// `NotNormalised`: the sum differs from 1 by more than 1e-6), `"means"` (`NotFinite`) or
-    /// `"sigmas"` (`NotFinite`, `NotPositive`).
+    /// `"sigmas"` (`NotFinite`, `NotPositive`, `OutOfRange`: so small, subnormal, that
+    /// `1 / sigma` overflows).
     pub fn new(weights: &[T], means: &[T], sigmas: &[T]) -> Result<Self, Error> {
         if means.len() != weights.len() {
             return Err(Error::LengthMismatch { expected: weights.len(), got: means.len() });
@@ -105,6 +106,9 @@ impl<T: Real, const R: usize> GaussMixture<T, R> {
         for (j, ((&wj, &mj), &sj)) in weights.iter().zip(means).zip(sigmas).enumerate().take(R) {
             let mu = finite("means", mj)?;
             let s = positive("sigmas", sj)?;
+            if !s.recip().finite() {
+                return Err(Error::invalid("sigmas", Reason::OutOfRange));
+            }
             // renormalise exactly so ln f integrates to 1 at working precision
             let w = wj / sum;
             let inv_s = s.recip();
@@ -275,9 +279,9 @@ impl<T: Real, const R: usize> GaussMixture<T, R> {
     }
 
     /// `ln f(e; lambda) = ln g(e / lambda) - ln lambda`. NaN for NaN `e` or a `lambda` that is
-    /// not positive and finite.
+    /// not positive and finite, or so small (subnormal) that `1 / lambda` overflows.
     pub fn ln_pdf(&self, e: T, lambda: T) -> T {
-        if !(lambda > T::zero()) || !lambda.finite() || e.is_nan() {
+        if !(lambda > T::zero()) || !lambda.recip().finite() || !lambda.finite() || e.is_nan() {
             return T::NAN;
         }
         self.ln_sum(&self.scaled_offsets(e, lambda, lambda.recip())) - lambda.ln()
@@ -291,9 +295,10 @@ impl<T: Real, const R: usize> GaussMixture<T, R> {
         self.ln_sum_derivs(&self.offsets(x))
     }
 
-    /// `ln f(e; lambda)` with its derivatives in `e` and `ln lambda`.
+    /// `ln f(e; lambda)` with its derivatives in `e` and `ln lambda`; all NaN where
+    /// [`ln_pdf`](Self::ln_pdf) is.
     pub fn derivs(&self, e: T, lambda: T) -> MixDerivs<T> {
-        if !(lambda > T::zero()) || !lambda.finite() || e.is_nan() {
+        if !(lambda > T::zero()) || !lambda.recip().finite() || !lambda.finite() || e.is_nan() {
             let n = T::NAN;
             return MixDerivs { ln_f: n, d_e: n, d_l: n, d_ee: n, d_el: n, d_ll: n };
         }
@@ -337,6 +342,15 @@ mod tests {
         assert!(M::new(&[1.0], &[0.0], &[0.0]).is_err());
         assert!(M::new(&[1.0], &[f64::NAN], &[1.0]).is_err());
         assert!(M::new(&[0.25; 4], &[0.0; 4], &[1.0; 4]).is_err());
+        // a subnormal sigma (1 / sigma overflows) is refused, a subnormal lambda gives NaN:
+        // both made the offsets 0 * inf = NaN (fuzzing finding F2)
+        assert!(matches!(
+            M::new(&[0.5, 0.5], &[0.0, 0.0], &[1.0, 1e-310]),
+            Err(Error::InvalidParameter { name: "sigmas", reason: Reason::OutOfRange })
+        ));
+        let g = M::new(&[1.0], &[0.0], &[1.0]).unwrap();
+        assert!(g.ln_pdf(0.0, 1e-310).is_nan() && g.derivs(0.0, 1e-310).d_e.is_nan());
+        assert!(g.ln_pdf(0.0, 1e-300).is_finite());
     }
 
     #[test]
