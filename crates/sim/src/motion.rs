@@ -581,9 +581,12 @@ mod tests {
             * trajectory.duration().max(1.0);
         for piece in trajectory.pieces() {
             let (a, b) = (piece.start(), piece.end());
-            // evaluate inside the piece (the boundary belongs to the next one)
-            let inner_a = a + (b - a) * 1e-12;
-            let inner_b = b - (b - a) * 1e-12;
+            // evaluate inside the piece (the boundary belongs to the next one), by more than
+            // an ulp of the time: a short piece late in the motion (5e-4 s at t = 8 s) has
+            // (b - a) 1e-12 below one, and its end would round onto the next piece
+            let inset = ((b - a) * 1e-12).max(8.0 * f64::EPSILON * b.abs());
+            let inner_a = a + inset;
+            let inner_b = b - inset;
             // enough Simpson intervals for the oscillations of a sine piece
             let phase_span = match piece.shape {
                 Shape::Sine { w, .. } => w * (b - a),
@@ -615,6 +618,18 @@ mod tests {
             assert_eq!(m.rate, c.rate, "{t}");
             assert_eq!(m.accel, c.accel, "{t}");
         }
+    }
+
+    #[test]
+    fn a_short_ramp_late_in_the_motion_integrates() {
+        // proptest's case: a 5e-4 s ramp at t = 8.1 s (the inset of its end must exceed an ulp)
+        let steps = [(0.0, 2.633742665247896), (0.0, 2.961000187833757)]
+            .into_iter()
+            .chain([(-19.247786815029677, 2.53032264579364), (-19.273350104950612, 0.01)])
+            .map(|(rate, duration)| Step { rate, duration })
+            .collect();
+        let motion = Motion::Steps { initial_rate: 0.0, max_accel: 48.43189994835337, steps };
+        check_integrals(&Motion::Sequence { segments: vec![motion] });
     }
 
     fn arb_leaf() -> impl Strategy<Value = Motion> {
