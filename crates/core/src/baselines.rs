@@ -93,7 +93,7 @@ pub fn sample_mean_rate<T: Real>(y: &[T], m: T, b: T) -> Result<(T, T), Error> {
     }
     finite("scale", m)?;
     if m == T::zero() {
-        return Err(Error::invalid("scale", Reason::NotPositive));
+        return Err(Error::invalid("scale", Reason::Zero));
     }
     finite("bias", b)?;
     let n = T::count(y.len());

@@ -176,7 +176,7 @@ pub fn asymmetry_ppm<T: Real>(cw: &ScaleFit<T>, ccw: &ScaleFit<T>) -> Result<(T,
     let mean = T::cst(0.5) * (cw.scale + ccw.scale);
     finite("scale", mean)?;
     if mean == T::zero() {
-        return Err(Error::invalid("scale", Reason::NotPositive));
+        return Err(Error::invalid("scale", Reason::Zero));
     }
     let a = (cw.scale - ccw.scale) / mean * T::cst(1e6);
     let se =

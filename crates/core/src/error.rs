@@ -10,6 +10,8 @@ pub enum Reason {
     NotFinite,
     /// Zero or negative where a positive value is required.
     NotPositive,
+    /// Zero where any other finite value (of either sign) is accepted: a scale factor.
+    Zero,
     /// Negative where a non-negative value is required.
     Negative,
     /// Weights that do not sum to one (within `1e-6` relative).
@@ -27,6 +29,7 @@ impl fmt::Display for Reason {
         f.write_str(match self {
             Reason::NotFinite => "must be finite",
             Reason::NotPositive => "must be positive",
+            Reason::Zero => "must be non-zero",
             Reason::Negative => "must not be negative",
             Reason::NotNormalised => "must sum to 1",
             Reason::TooMany => "has more entries than the capacity",

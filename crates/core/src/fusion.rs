@@ -15,6 +15,13 @@
 //! variance `1 / sum p_k`. The pilot is the fusion itself: first with each budget at the
 //! sensor's own rate, then twice more at the fused rate (a fixed number of passes).
 //!
+//! The sums are formed with the weights relative to the smallest total variance `v_min`:
+//! `p'_k = S / v_k <= 1` with `S` the largest power of two not above `v_min`, the rate
+//! `sum p'_k omega_k / sum p'_k` and the variance `S / sum p'_k`. Nothing overflows however
+//! small a variance is (a subnormal one included), and since scaling by a power of two is
+//! exact the results are bit for bit those of the unscaled sums wherever `1 / v_k` is
+//! representable. A result that is still not finite (rates near `T::MAX`) is an error.
+//!
 //! `chi2 = sum p_k (omega_k - omega)^2` is the consistency statistic of the used sensors
 //! (chi-square with `used - 1` degrees of freedom when the variances are right).
 
@@ -121,57 +128,138 @@ impl<T: Real, const K: usize> Fused<T, K> {
 /// Number of re-weighting passes at the fused rate after the first pass.
 const PASSES: usize = 2;
 
+/// The error of a fusion whose rate or variance overflows (or whose variance underflows to 0).
+const NOT_REPRESENTABLE: Error = Error::Degenerate { what: "the fused rate is not representable" };
+
+/// The error of a fusion whose candidates disagree by more than `chi2` can hold.
+const CHI2_NOT_REPRESENTABLE: Error =
+    Error::Degenerate { what: "the consistency statistic is not representable" };
+
+/// A candidate's total variance `v + s(at)`, when the candidate is usable: a finite rate, a
+/// finite positive variance and a finite positive total. A candidate built with its public
+/// fields (skipping [`Candidate::new`]) that fails this is treated as absent.
+fn total_variance<T: Real>(c: &Candidate<T>, at: T) -> Option<T> {
+    if !(c.rate.finite() && c.variance.finite() && c.variance > T::zero()) {
+        return None;
+    }
+    let v = c.variance + c.systematic.variance_at(at);
+    (v.finite() && v > T::zero()).then_some(v)
+}
+
+/// One weighting pass. The weights are taken relative to `scale`, the largest power of two not
+/// above the smallest total variance `v_min`: `p'_k = scale / v_k <= 1`, so that neither a
+/// weight nor a weighted sum overflows however small the variances are (a subnormal variance
+/// has a weight of about 1, not an infinite `1 / v`). Scaling by a power of two is exact, so
+/// wherever `1 / v_k` is representable these are the plain weights `1 / v_k` times `scale` bit
+/// for bit, and the rate, the variance `scale / sum p'` and the normalised weights are those of
+/// the unscaled sums.
+#[derive(Clone, Copy)]
+struct Pass<T, const K: usize> {
+    /// `sum p'_k omega_k / sum p'_k` (may overflow: checked by the caller).
+    rate: T,
+    /// `sum p'_k`, in `(1/2, K]`.
+    sp: T,
+    scale: T,
+    /// `p'_k`, 0 for a candidate not used.
+    p: [T; K],
+    /// The total variances `v_k` (`+inf` for a candidate not used).
+    v: [T; K],
+}
+
 fn weighted<T: Real, const K: usize>(
     cands: &[Option<Candidate<T>>; K],
     pilot: Option<T>,
-) -> Option<(T, T, [T; K])> {
+) -> Option<Pass<T, K>> {
+    let mut v = [T::INF; K];
+    let mut v_min = T::INF;
+    for (vk, c) in v.iter_mut().zip(cands) {
+        if let Some(c) = c
+            && let Some(x) = total_variance(c, pilot.unwrap_or(c.rate))
+        {
+            *vk = x;
+            v_min = v_min.min(x);
+        }
+    }
+    if !v_min.finite() {
+        return None;
+    }
+    let scale = v_min.pow2_floor();
     let mut p = [T::zero(); K];
     let mut sp = T::zero();
     let mut spw = T::zero();
-    for (pk, c) in p.iter_mut().zip(cands) {
-        if let Some(c) = c {
-            let at = pilot.unwrap_or(c.rate);
-            let v = c.variance + c.systematic.variance_at(at);
-            if v.finite() && v > T::zero() {
-                *pk = v.recip();
-                sp += *pk;
-                spw += *pk * c.rate;
-            }
+    for ((pk, &vk), c) in p.iter_mut().zip(&v).zip(cands) {
+        if let Some(c) = c
+            && vk.finite()
+        {
+            *pk = scale / vk;
+            sp += *pk;
+            spw += *pk * c.rate;
         }
     }
-    (sp > T::zero() && sp.finite()).then(|| (spw / sp, sp, p))
+    Some(Pass { rate: spw / sp, sp, scale, p, v })
 }
 
-/// Fuses up to `K` candidates (`None` for a sensor that offers nothing this window).
-///
-/// # Errors
-/// `Degenerate { what: "no usable sensor" }` when no candidate has a finite total variance.
-pub fn fuse<T: Real, const K: usize>(
+/// [`fuse`] without the check that `chi2` is finite.
+fn fuse_raw<T: Real, const K: usize>(
     cands: &[Option<Candidate<T>>; K],
 ) -> Result<Fused<T, K>, Error> {
     let mut cur = weighted(cands, None);
     for _ in 0..PASSES {
-        if let Some((rate, ..)) = cur {
-            cur = weighted(cands, Some(rate)).or(cur);
+        match cur {
+            Some(pass) if pass.rate.finite() => {
+                cur = weighted(cands, Some(pass.rate)).or(cur);
+            }
+            _ => break,
         }
     }
-    let Some((rate, sp, p)) = cur else {
+    let Some(pass) = cur else {
         return Err(Error::Degenerate { what: "no usable sensor" });
     };
+    let rate = pass.rate;
+    let variance = pass.scale / pass.sp;
+    if !(rate.finite() && variance.finite() && variance > T::zero()) {
+        return Err(NOT_REPRESENTABLE);
+    }
     let mut weights = [T::zero(); K];
     let mut chi2 = T::zero();
     let mut used = 0;
-    for ((w, &pk), c) in weights.iter_mut().zip(&p).zip(cands) {
+    for (((w, &pk), &vk), c) in weights.iter_mut().zip(&pass.p).zip(&pass.v).zip(cands) {
         if let Some(c) = c
             && pk > T::zero()
         {
-            *w = pk / sp;
+            *w = pk / pass.sp;
             let r = c.rate - rate;
-            chi2 += pk * r * r;
+            // p_k (omega_k - omega)^2 with p_k = 1 / v_k, unless 1 / v_k overflows
+            let inv = vk.recip();
+            chi2 += if inv.finite() { inv * r * r } else { r * r / vk };
             used += 1;
         }
     }
-    Ok(Fused { rate, variance: sp.recip(), weights, used, chi2 })
+    Ok(Fused { rate, variance, weights, used, chi2 })
+}
+
+/// Fuses up to `K` candidates (`None` for a sensor that offers nothing this window).
+///
+/// A candidate that [`Candidate::new`] would refuse (its fields are public: a NaN or infinite
+/// rate, a variance that is not finite and positive) or whose total variance at the pilot is
+/// not finite and positive (a NaN budget, `inv_rate` at rest) is not usable: it gets weight 0,
+/// as `None` does, and is not counted in `used`. The weights are computed relative to the
+/// smallest total variance (see the module doc), so extreme but valid candidates (a subnormal
+/// variance, a rate near `T::MAX` with a tiny variance) neither overflow nor drop out.
+///
+/// # Errors
+/// `Degenerate { what: "no usable sensor" }` when no candidate is usable;
+/// `Degenerate { what: "the fused rate is not representable" }` when the fused rate or its
+/// variance is not finite and positive (candidates near `T::MAX` whose weighted sum overflows,
+/// a variance below the smallest subnormal); `Degenerate { what: "the consistency statistic
+/// is not representable" }` when the candidates disagree by more than `chi2` can hold (a rate
+/// of 1e300 beside one of 1 with unit variance): an `Ok` result has a finite `rate`,
+/// `variance` and `chi2`.
+pub fn fuse<T: Real, const K: usize>(
+    cands: &[Option<Candidate<T>>; K],
+) -> Result<Fused<T, K>, Error> {
+    let f = fuse_raw(cands)?;
+    if f.chi2.finite() { Ok(f) } else { Err(CHI2_NOT_REPRESENTABLE) }
 }
 
 /// Fusion that survives one failed sensor: how likely a failure is and what a failed sensor
@@ -259,15 +347,21 @@ impl<T: Real, const K: usize> Checked<T, K> {
 
 /// `ln` of the marginal likelihood (rate integrated out under a flat prior) of the candidates in
 /// a fused set, `(2 pi)^{-(m-1)/2} prod_k V_k^{-1/2} sqrt(V_fused) exp(-chi2 / 2)`.
+/// `-inf` when `chi2` is not finite (the candidates cannot all be consistent).
 fn ln_evidence<T: Real, const K: usize>(f: &Fused<T, K>) -> T {
+    if !f.chi2.finite() {
+        return -T::INF;
+    }
     let half = T::cst(0.5);
     let ln_2pi = T::cst(1.837_877_066_409_345_5);
     let mut s = -half * T::count(f.used.saturating_sub(1)) * ln_2pi + half * f.variance.ln()
         - half * f.chi2;
     for &w in &f.weights {
         if w > T::zero() {
-            // p_k = w_k / V_fused, ln V_k^{-1/2} = ln(p_k) / 2
-            s += half * (w / f.variance).ln();
+            // p_k = w_k / V_fused, ln V_k^{-1/2} = ln(p_k) / 2 (as a difference of logs
+            // when p_k overflows: a subnormal variance)
+            let p = w / f.variance;
+            s += half * if p.finite() { p.ln() } else { w.ln() - f.variance.ln() };
         }
     }
     s
@@ -310,15 +404,21 @@ fn ln_inside<T: Real>(rate: T, var: T, half: T) -> T {
 /// two precise sensors disagree and nothing arbitrates, the posterior splits between them and
 /// the variance covers both (`conflict`). At most one failure per window is modelled.
 ///
+/// Candidates are usable or not as in [`fuse`]. When the candidates disagree by more than
+/// `chi2` can hold, `H0` has no evidence (its `chi2` is infinite) and the hypotheses that set
+/// one candidate aside decide: a rate of 1e300 beside two agreeing sensors is set aside.
+///
 /// # Errors
-/// `Degenerate { what: "no usable sensor" }` when no candidate has a finite total variance.
+/// `Degenerate { what: "no usable sensor" }` when no candidate is usable; `Degenerate` as in
+/// [`fuse`] when the fusion of all candidates is not representable, or when its `chi2` is not
+/// and no hypothesis that sets one candidate aside explains the data.
 pub fn fuse_checked<T: Real, const K: usize>(
     cands: &[Option<Candidate<T>>; K],
     consistency: &Consistency<T>,
 ) -> Result<Checked<T, K>, Error> {
-    let all = fuse(cands)?;
+    let all = fuse_raw(cands)?;
     let m = all.used;
-    let mut out = Checked {
+    let out = Checked {
         rate: all.rate,
         variance: all.variance,
         weights: all.weights,
@@ -328,13 +428,15 @@ pub fn fuse_checked<T: Real, const K: usize>(
         conflict: false,
         offered: m,
     };
+    // the answer when the hypotheses cannot be weighed: the plain fusion, if it is one
+    let plain = |out| if all.chi2.finite() { Ok(out) } else { Err(CHI2_NOT_REPRESENTABLE) };
     if m < 2 {
-        return Ok(out);
+        return plain(out);
     }
     let p = consistency.failure_prob;
     let rest = T::one() - T::count(m) * p;
     if !(rest > T::zero()) {
-        return Ok(out);
+        return plain(out);
     }
     // log posterior weights (unnormalised) and the hypotheses' fusions
     let mut ln_w = [-T::INF; K];
@@ -350,7 +452,7 @@ pub fn fuse_checked<T: Real, const K: usize>(
         if let Some(c) = without.get_mut(k) {
             *c = None;
         }
-        if let Ok(f) = fuse(&without) {
+        if let Ok(f) = fuse_raw(&without) {
             if let Some(slot) = ln_w.get_mut(k) {
                 *slot = ln_fail + ln_evidence(&f) + ln_inside(f.rate, f.variance, half);
             }
@@ -373,41 +475,40 @@ pub fn fuse_checked<T: Real, const K: usize>(
         }
     }
     if !(total.finite() && total > T::zero()) {
-        return Ok(out);
+        return plain(out);
     }
     let w0 = w0 / total;
     for w in &mut wk {
         *w /= total;
     }
-    // posterior mixture
+    // posterior mixture (a hypothesis of weight 0 contributes nothing, however far its rate)
     let mut rate = w0 * all.rate;
     for (w, h) in wk.iter().zip(&hyp) {
         if let Some(f) = h {
             rate += *w * f.rate;
         }
     }
-    let d0 = all.rate - rate;
-    let mut variance = w0 * (all.variance + d0 * d0);
+    let mut variance = spread(w0, all.variance, all.rate - rate);
     let mut weights = [T::zero(); K];
     for (e, &a) in weights.iter_mut().zip(&all.weights) {
         *e = w0 * a;
     }
     for (w, h) in wk.iter().zip(&hyp) {
         if let Some(f) = h {
-            let d = f.rate - rate;
-            variance += *w * (f.variance + d * d);
+            variance += spread(*w, f.variance, f.rate - rate);
             for (e, &a) in weights.iter_mut().zip(&f.weights) {
                 *e += *w * a;
             }
         }
     }
     if !(rate.finite() && variance.finite() && variance > T::zero()) {
-        return Ok(out);
+        return plain(out);
     }
     let mut best = w0;
     for &w in &wk {
         best = best.max(w);
     }
+    let mut out = out;
     out.rate = rate;
     out.variance = variance;
     out.weights = weights;
@@ -418,6 +519,21 @@ pub fn fuse_checked<T: Real, const K: usize>(
     }
     out.conflict = best < T::cst(0.9);
     Ok(out)
+}
+
+/// A hypothesis's share `w (V + d^2)` of the posterior variance: 0 for `w = 0` (whatever `d`),
+/// and `d^2` taken as `(sqrt(w) d)^2` when it alone overflows.
+fn spread<T: Real>(w: T, v: T, d: T) -> T {
+    if !(w > T::zero()) {
+        return T::zero();
+    }
+    let s = w * (v + d * d);
+    if s.finite() {
+        s
+    } else {
+        let e = w.sqrt() * d;
+        w * v + e * e
+    }
 }
 
 #[cfg(test)]

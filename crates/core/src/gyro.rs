@@ -28,7 +28,7 @@ pub struct Gyro<T> {
 /// Checks a scale factor: finite and non-zero.
 pub(crate) fn nonzero<T: Real>(name: &'static str, x: T) -> Result<T, Error> {
     let x = finite(name, x)?;
-    if x == T::zero() { Err(Error::invalid(name, Reason::NotPositive)) } else { Ok(x) }
+    if x == T::zero() { Err(Error::invalid(name, Reason::Zero)) } else { Ok(x) }
 }
 
 impl<T: Real> Gyro<T> {

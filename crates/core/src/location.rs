@@ -594,7 +594,8 @@ impl<T: Real> UniformGaussLocation<T> {
             // a ridge in continuous data: the mean with its own variance
             (w.c + s * pilot.mean, (pilot.var * s * s + d * d / T::cst(3.0)) / nf)
         };
-        let variance = if variance.finite() && variance > T::zero() { variance } else { T::HUGE };
+        // a variance that overflows (a half-width near `T::MAX`) or underflows stays as it is:
+        // `Estimate::checked` turns it into `Degenerate`, as everywhere else
         Estimate {
             value,
             variance,

@@ -51,6 +51,10 @@ pub trait Real: RealField + Copy + Default + core::fmt::Debug + core::fmt::Displ
     fn finite(self) -> bool {
         self.is_finite()
     }
+    /// The largest power of two not above `self`, for a positive finite `self` (subnormals
+    /// included): a scale that multiplies and divides exactly. `+inf` for `+inf` or NaN, 0 for
+    /// 0; the sign is dropped.
+    fn pow2_floor(self) -> Self;
 }
 
 impl Real for f64 {
@@ -78,6 +82,22 @@ impl Real for f64 {
     fn erfc(self) -> Self {
         libm::erfc(self)
     }
+    #[inline]
+    fn pow2_floor(self) -> Self {
+        let bits = self.to_bits();
+        let exponent = bits & 0x7ff0_0000_0000_0000;
+        if exponent != 0 {
+            // NaN has a non-zero mantissa under the all-ones exponent: map it to +inf
+            return if exponent == 0x7ff0_0000_0000_0000 {
+                f64::INFINITY
+            } else {
+                f64::from_bits(exponent)
+            };
+        }
+        let mantissa = bits & 0x000f_ffff_ffff_ffff;
+        // a subnormal: its highest set bit (none for 0)
+        mantissa.checked_ilog2().map_or(0.0, |e| f64::from_bits(1 << e))
+    }
 }
 
 impl Real for f32 {
@@ -104,5 +124,49 @@ impl Real for f32 {
     #[inline]
     fn erfc(self) -> Self {
         libm::erfcf(self)
+    }
+    #[inline]
+    fn pow2_floor(self) -> Self {
+        let bits = self.to_bits();
+        let exponent = bits & 0x7f80_0000;
+        if exponent != 0 {
+            return if exponent == 0x7f80_0000 { f32::INFINITY } else { f32::from_bits(exponent) };
+        }
+        let mantissa = bits & 0x007f_ffff;
+        mantissa.checked_ilog2().map_or(0.0, |e| f32::from_bits(1 << e))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Real;
+
+    #[test]
+    fn pow2_floor_is_the_power_of_two_at_or_below() {
+        for (x, want) in [
+            (1.0, 1.0),
+            (1.5, 1.0),
+            (0.75, 0.5),
+            (3.0e-10, 2f64.powi(-32)),
+            (f64::MAX, 2f64.powi(1023)),
+            (f64::MIN_POSITIVE, f64::MIN_POSITIVE),
+            (5e-324, 5e-324),
+            (3e-320, f64::from_bits(1 << 12)),
+            (0.0, 0.0),
+            (-3.0, 2.0),
+            (f64::INFINITY, f64::INFINITY),
+            (f64::NAN, f64::INFINITY),
+        ] {
+            assert_eq!(x.pow2_floor(), want, "{x:e}");
+        }
+        for (x, want) in [(1.5_f32, 1.0), (f32::MAX, 2f32.powi(127)), (1e-45, 1e-45), (0.0, 0.0)] {
+            assert_eq!(x.pow2_floor(), want, "{x:e}");
+        }
+        assert_eq!(f32::NAN.pow2_floor(), f32::INFINITY);
+        // every positive finite value lies in [p, 2p)
+        for x in [1e-300, 7.0, 1e300, 1e-310] {
+            let p = x.pow2_floor();
+            assert!(p <= x && x < 2.0 * p, "{x:e}");
+        }
     }
 }

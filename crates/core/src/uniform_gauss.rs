@@ -92,10 +92,14 @@ impl<T: Real> UniformGauss<T> {
         self.d
     }
 
-    /// `ln f(e; sigma)`. NaN for NaN `e` or a `sigma` that is not positive and finite.
+    /// `ln f(e; sigma)`. NaN for NaN `e` or a `sigma` that is not positive and finite; `-inf`
+    /// for an infinite `e` (as for any `e` whose density underflows).
     pub fn ln_pdf(&self, e: T, sigma: T) -> T {
         if !(sigma > T::zero()) || !sigma.finite() || e.is_nan() {
             return T::NAN;
+        }
+        if !e.finite() {
+            return -T::INF;
         }
         self.ln_mass(e.abs(), sigma) - self.ln_2d
     }
@@ -189,11 +193,27 @@ impl<T: Real> UniformGauss<T> {
 
     /// `ln f` with its first and second derivatives in `e` and `ln sigma`.
     ///
-    /// All fields are NaN for NaN `e` or a `sigma` that is not positive and finite.
+    /// All fields are NaN for NaN `e` or a `sigma` that is not positive and finite. For an
+    /// infinite `e` they are the limits as `|e|` grows (the Gaussian tail's): `ln_f = -inf`,
+    /// `d_e = -sign(e) inf`, `d_s = +inf`, `d_ee = -1 / sigma^2`, `d_es = sign(e) inf`,
+    /// `d_ss = -inf`; only `d_ee` is finite (the estimators refuse non-finite samples before
+    /// they get here).
     pub fn derivs(&self, e: T, sigma: T) -> UgDerivs<T> {
         if !(sigma > T::zero()) || !sigma.finite() || e.is_nan() {
             let n = T::NAN;
             return UgDerivs { ln_f: n, d_e: n, d_s: n, d_ee: n, d_es: n, d_ss: n };
+        }
+        if !e.finite() {
+            let sign = if e < T::zero() { -T::one() } else { T::one() };
+            let inf = T::INF;
+            return UgDerivs {
+                ln_f: -inf,
+                d_e: -sign * inf,
+                d_s: inf,
+                d_ee: -(sigma * sigma).recip(),
+                d_es: sign * inf,
+                d_ss: -inf,
+            };
         }
         let m = self.moments(e.abs(), sigma);
         let sign = if e < T::zero() { -T::one() } else { T::one() };

@@ -1,14 +1,14 @@
 //! The core's answer to each bad input of the catalogue in `docs/bad-input.md`: the typed
 //! [`Error`] (variant, parameter name, reason, index) or the flag an `Ok` estimate carries.
 //!
-//! Tests named `known_gap_*` pin behaviour that is weaker than it should be (the doc's "Known
-//! gaps" section): they assert what the core does today, so that fixing the gap fails the test
-//! and the doc's row is updated with it.
+//! Tests named `known_gap_*` would pin behaviour that is weaker than it should be (the doc's
+//! "Known gaps" section): they assert what the core does today, so that fixing the gap fails
+//! the test and the doc's row is updated with it. The core has none at present.
 
 use ratefuse_core::{
     Candidate, Centripetal, Consistency, Encoder, EncoderSample, Error, GaussMixture, Gyro,
     NoiseScale, RateIntegrator, Reason, StreamConfig, StreamingFusion, Systematic, Tangential,
-    UniformGauss, UniformGaussLocation, VarianceSource, fuse, fuse_checked,
+    UniformGauss, UniformGaussLocation, VarianceSource, baselines, fuse, fuse_checked,
 };
 
 const D: f64 = 0.5;
@@ -119,8 +119,16 @@ fn subnormal_samples_and_parameters() {
         Gyro::new(0.5, 5e-324, 0.0).unwrap().estimate(&[0.0, 1.0, 2.0, 0.5], None).unwrap_err(),
         Error::Degenerate { what: "the estimate is not representable" }
     );
-    // a subnormal mixture scale passes the mixture's checks; the encoder refuses it
-    let m = GaussMixture::<f64, 1>::gaussian(5e-324).unwrap();
+    // a subnormal mixture scale (its 1 / sigma overflows) is refused by the mixture
+    for s in [5e-324, 1e-310] {
+        assert_eq!(
+            GaussMixture::<f64, 1>::gaussian(s).unwrap_err(),
+            invalid("sigmas", Reason::OutOfRange)
+        );
+    }
+    // a tiny normal one (1e-160) is built; its information 1 / sigma^2 overflows, and the
+    // encoder refuses it
+    let m = GaussMixture::<f64, 1>::gaussian(1e-160).unwrap();
     assert_eq!(
         Encoder::new(m, 1.0).unwrap_err(),
         Error::Degenerate { what: "the mixture's information is not finite" }
@@ -132,16 +140,33 @@ fn subnormal_samples_and_parameters() {
     );
 }
 
-/// A candidate with a subnormal variance is valid for `Candidate::new`, but its precision
-/// `1 / variance` overflows and `fuse` then reports no usable sensor at all, dropping the good
-/// candidate beside it, with an error that names neither.
+/// A candidate with a subnormal variance is valid for `Candidate::new`; its precision `1 / v`
+/// overflows, but the fusion weighs candidates relative to the smallest variance, so it is
+/// fused with the good candidate beside it (and dominates it).
 #[test]
-fn known_gap_a_subnormal_variance_makes_fusion_fail() {
-    let sub = cand(1.0, 5e-324);
+fn a_subnormal_variance_is_fused() {
     let good = cand(1.0, 1.0);
-    let none = Error::Degenerate { what: "no usable sensor" };
-    assert_eq!(fuse(&[Some(sub), Some(good)]).unwrap_err(), none);
-    assert_eq!(fuse_checked(&[Some(sub), Some(good)], &Consistency::new()).unwrap_err(), none);
+    for sub in [cand(1.0, 5e-324), cand(1.0, 1e-310)] {
+        let f = fuse(&[Some(sub), Some(good)]).unwrap();
+        assert_eq!((f.rate, f.variance, f.used, f.chi2), (1.0, sub.variance, 2, 0.0), "{f:?}");
+        assert_eq!(f.weights[0], 1.0);
+        assert!(f.weights[1] > 0.0 && f.weights[1] < 1e-300);
+        let c = fuse_checked(&[Some(sub), Some(good)], &Consistency::new()).unwrap();
+        assert_eq!((c.rate, c.excluded, c.offered), (1.0, [false; 2], 2), "{c:?}");
+        assert!(c.variance > 0.0 && f64::is_finite(c.variance));
+    }
+    // at another rate it dominates: the fused rate is its own, chi2 the good one's residual
+    let f = fuse(&[Some(cand(2.0, 5e-324)), Some(good)]).unwrap();
+    assert_eq!((f.rate, f.chi2), (2.0, 1.0));
+    // f32
+    let c32 = |r, v| Candidate::new(r, v, Systematic::<f32>::none()).unwrap();
+    let f = fuse(&[Some(c32(1.0_f32, 1e-45)), Some(c32(1.0, 1.0))]).unwrap();
+    assert_eq!((f.rate, f.variance, f.used), (1.0, 1e-45, 2));
+    // two subnormal variances of 5e-324: the fused variance (2.5e-324) rounds to 0
+    assert_eq!(
+        fuse(&[Some(cand(1.0, 5e-324)), Some(cand(1.0, 5e-324))]).unwrap_err(),
+        Error::Degenerate { what: "the fused rate is not representable" }
+    );
 }
 
 #[test]
@@ -192,45 +217,85 @@ fn huge_values() {
 }
 
 /// The collapse fallback's closed-form variance `2 d^2 / ((N+1)(N+2))` overflows for a
-/// half-width of 1e300 (f64) or f32::MAX: it is replaced by the sentinel `T::HUGE`, a finite
-/// number that is not the variance, instead of `Degenerate` as elsewhere.
+/// half-width of 1e300 (f64) or f32::MAX: `Degenerate`, as any other overflowing variance.
 #[test]
-fn known_gap_an_overflowing_fallback_variance_saturates_at_huge() {
-    let e = Gyro::new(1e300, 1.0, 0.0).unwrap().estimate(&[0.0, 1.0, 2.0, 0.5], None).unwrap();
-    assert!(e.flags.scale_collapsed);
-    assert_eq!(e.variance, f64::MAX);
-    let e = Gyro::new(f32::MAX, 1.0, 0.0).unwrap().estimate(&[0.0, 1.0], None).unwrap();
-    assert_eq!(e.variance, f32::MAX);
+fn an_overflowing_fallback_variance_is_degenerate() {
+    let huge = Error::Degenerate { what: "the variance is not representable" };
+    let g = Gyro::new(1e300_f64, 1.0, 0.0).unwrap();
+    assert_eq!(g.estimate(&[0.0, 1.0, 2.0, 0.5], None).unwrap_err(), huge);
+    let g32 = Gyro::new(f32::MAX, 1.0, 0.0).unwrap();
+    assert_eq!(g32.estimate(&[0.0, 1.0], None).unwrap_err(), huge);
+    // the location fit and the accelerometers underneath say the same
+    let loc = UniformGaussLocation::new(1e300).unwrap();
+    assert_eq!(loc.fit(&[0.0, 1.0, 2.0], None).unwrap_err(), huge);
+    let t = Tangential::new(1e300, 1.0, 0.0, 0.25).unwrap();
+    assert_eq!(t.estimate(&[0.0, 1.0], None).unwrap_err(), huge);
+    // a half-width of 1e150 still has a representable variance: Ok, collapsed
+    let e = Gyro::new(1e150_f64, 1.0, 0.0).unwrap().estimate(&[0.0, 1.0, 2.0, 0.5], None).unwrap();
+    assert!(e.flags.scale_collapsed && e.variance.is_finite() && e.variance > 1e298);
 }
 
-/// Fusing a valid candidate of rate 1e300 (any finite rate and positive variance pass
-/// `Candidate::new`) with variance 1e-300 or 1.5e-10 overflows `sum p_k omega_k`: `fuse` and
-/// `fuse_checked` return `Ok` with an infinite rate.
+/// Valid candidates (any finite rate and positive variance pass `Candidate::new`) at extreme
+/// rates: no sum overflows (the weights are relative to the smallest variance), and what is
+/// still not representable is a typed error, never an infinite value inside `Ok`.
 #[test]
-fn known_gap_fusion_overflows_to_an_infinite_rate_inside_ok() {
+fn extreme_candidates_fuse_to_finite_values_or_an_error() {
     let good = cand(1.0, 1.0);
+    let chi2 = Error::Degenerate { what: "the consistency statistic is not representable" };
     for v in [1e-300, 1.5e-10] {
-        let f = fuse(&[Some(cand(1e300, v)), Some(good)]).unwrap();
-        assert!(f.rate.is_infinite(), "{f:?}");
-        let c = fuse_checked(&[Some(cand(1e300, v)), Some(good)], &Consistency::new()).unwrap();
-        assert!(c.rate.is_infinite() && c.excluded == [false, false], "{c:?}");
+        let far = cand(1e300, v);
+        // 1e300 and 1 cannot both be right: chi2 ((1e300)^2 / 1) is not representable
+        assert_eq!(fuse(&[Some(far), Some(good)]).unwrap_err(), chi2);
+        // the check sets the impossible reading aside (outside the stand's +-50 rad/s)
+        let c = fuse_checked(&[Some(far), Some(good)], &Consistency::new()).unwrap();
+        assert_eq!((c.rate, c.variance, c.excluded), (1.0, 1.0, [true, false]), "{c:?}");
+        assert!(c.failed[0] == 1.0 && c.consistent == 0.0 && !c.conflict, "{c:?}");
+        let c = fuse_checked(&[Some(good), Some(far), Some(cand(1.01, 1.0))], &Consistency::new())
+            .unwrap();
+        assert_eq!(c.excluded, [false, true, false], "{c:?}");
+        assert!((c.rate - 1.005).abs() < 1e-12 && c.variance.is_finite(), "{c:?}");
     }
+    // beside a candidate that agrees, an extreme rate fuses. (The variances are powers of two,
+    // so the fused rate is exactly 1e300: a rounding residual of one ulp, 1.5e284, over a
+    // variance of 1e-300 would itself overflow chi2.)
+    let (v1, v2) = (2f64.powi(-996), 2f64.powi(-900));
+    let f = fuse(&[Some(cand(1e300, v1)), Some(cand(1e300, v2))]).unwrap();
+    assert_eq!((f.rate, f.chi2, f.used), (1e300, 0.0, 2));
+    assert!(f.variance > 0.0 && f.variance <= v1);
+    // the weighted sum of two rates at f64::MAX overflows: the fused rate is not representable
+    let max = cand(f64::MAX, 1.0);
+    let not_repr = Error::Degenerate { what: "the fused rate is not representable" };
+    assert_eq!(fuse(&[Some(max), Some(max)]).unwrap_err(), not_repr);
+    assert_eq!(fuse_checked(&[Some(max), Some(max)], &Consistency::new()).unwrap_err(), not_repr);
+    // alone, it passes through
+    let f = fuse(&[Some(max), None]).unwrap();
+    assert_eq!((f.rate, f.variance, f.chi2), (f64::MAX, 1.0, 0.0));
 }
 
 /// `Candidate`'s fields are public, so a candidate can skip `Candidate::new`'s checks. One with a
-/// NaN rate (and a usable variance) makes `fuse` and `fuse_checked` return `Ok` with a NaN rate.
-/// (A zero, negative or NaN variance is skipped instead: see
-/// `fusion_candidates_with_zero_negative_or_non_finite_variance`.)
+/// NaN or infinite rate, or a variance that is not finite and positive (even with a budget that
+/// would make the total positive), is not usable: weight 0, like `None`.
 #[test]
-fn known_gap_a_nan_rate_candidate_gives_nan_inside_ok() {
+fn a_candidate_that_new_would_refuse_is_not_used() {
     let good = cand(1.0, 1.0);
-    let nan = Candidate { rate: f64::NAN, ..good };
-    let f = fuse(&[Some(good), Some(nan)]).unwrap();
-    assert!(f.rate.is_nan() && f.used == 2, "{f:?}");
-    let c = fuse_checked(&[Some(good), Some(nan)], &Consistency::new()).unwrap();
-    assert!(c.rate.is_nan(), "{c:?}");
-    // alone, it is no usable sensor
-    assert_eq!(fuse(&[Some(nan)]).unwrap_err(), Error::Degenerate { what: "no usable sensor" });
+    let nothing = Error::Degenerate { what: "no usable sensor" };
+    let budget = Systematic::new(1.0, 0.0).unwrap();
+    for bad in [
+        Candidate { rate: f64::NAN, ..good },
+        Candidate { rate: f64::INFINITY, ..good },
+        Candidate { rate: f64::NEG_INFINITY, ..good },
+        Candidate { variance: -0.5, systematic: budget, ..good },
+        Candidate { variance: 0.0, systematic: budget, ..good },
+        Candidate { variance: f64::NAN, systematic: budget, ..good },
+    ] {
+        let f = fuse(&[Some(good), Some(bad)]).unwrap();
+        assert_eq!((f.rate, f.variance, f.weights, f.used, f.chi2), (1.0, 1.0, [1.0, 0.0], 1, 0.0));
+        let c = fuse_checked(&[Some(good), Some(bad)], &Consistency::new()).unwrap();
+        assert_eq!((c.rate, c.variance, c.offered, c.weights), (1.0, 1.0, 1, [1.0, 0.0]), "{c:?}");
+        // alone, it is no usable sensor
+        assert_eq!(fuse(&[Some(bad)]).unwrap_err(), nothing);
+        assert_eq!(fuse_checked(&[Some(bad)], &Consistency::new()).unwrap_err(), nothing);
+    }
 }
 
 #[test]
@@ -368,17 +433,29 @@ fn non_positive_or_non_finite_sigma() {
     }
 }
 
-/// `UniformGauss::ln_pdf` is documented as NaN only for a NaN residual or a bad sigma; an
-/// infinite residual gives NaN as well (the mixture gives `-inf`, and `ln_pdf(f64::MAX, 1)` is
-/// `-inf`). The estimators never pass one (they refuse non-finite samples first).
+/// An infinite residual: `ln_pdf` is `-inf` (as for `f64::MAX`, and as the mixture gives), and
+/// `derivs` gives the limits as the residual grows.
 #[test]
-fn known_gap_uniform_gauss_ln_pdf_of_an_infinite_residual_is_nan() {
+fn uniform_gauss_ln_pdf_of_an_infinite_residual_is_minus_infinity() {
     let ug = UniformGauss::new(1.0_f64).unwrap();
-    assert_eq!(ug.ln_pdf(f64::MAX, 1.0), f64::NEG_INFINITY);
-    assert!(ug.ln_pdf(f64::INFINITY, 1.0).is_nan());
-    assert!(ug.derivs(f64::INFINITY, 1.0).ln_f.is_nan());
+    let inf = f64::INFINITY;
+    assert_eq!(ug.ln_pdf(f64::MAX, 1.0), -inf);
+    for e in [inf, -inf] {
+        assert_eq!(ug.ln_pdf(e, 1.0), -inf);
+        assert_eq!(ug.ln_pdf(e, 1e-300), -inf);
+    }
+    let d = ug.derivs(inf, 2.0);
+    assert_eq!((d.ln_f, d.d_e, d.d_s, d.d_ee, d.d_es, d.d_ss), (-inf, -inf, inf, -0.25, inf, -inf));
+    let d = ug.derivs(-inf, 2.0);
+    assert_eq!((d.d_e, d.d_ee, d.d_es), (inf, -0.25, -inf));
+    // the same signs as the largest finite residual's
+    let m = ug.derivs(f64::MAX, 2.0);
+    assert!(m.d_e < 0.0 && m.d_s > 0.0 && m.d_ee == -0.25 && m.d_es > 0.0 && m.d_ss < 0.0, "{m:?}");
+    let ug32 = UniformGauss::new(1.0_f32).unwrap();
+    assert_eq!(ug32.ln_pdf(f32::INFINITY, 1.0), f32::NEG_INFINITY);
+    assert_eq!(ug32.derivs(f32::NEG_INFINITY, 1.0).d_ee, -1.0);
     let mix = GaussMixture::<f64, 2>::new(&[0.5, 0.5], &[-1.0, 1.0], &[0.5, 0.5]).unwrap();
-    assert_eq!(mix.ln_pdf(f64::INFINITY, 1.0), f64::NEG_INFINITY);
+    assert_eq!(mix.ln_pdf(inf, 1.0), -inf);
 }
 
 #[test]
@@ -395,7 +472,8 @@ fn non_positive_or_non_finite_radius() {
 #[test]
 fn zero_or_non_finite_scale_factor() {
     for (m, reason) in [
-        (0.0, Reason::NotPositive),
+        (0.0, Reason::Zero),
+        (-0.0, Reason::Zero),
         (f64::NAN, Reason::NotFinite),
         (f64::NEG_INFINITY, Reason::NotFinite),
     ] {
@@ -416,13 +494,23 @@ fn zero_or_non_finite_scale_factor() {
     }
 }
 
-/// A zero scale factor is refused with `Reason::NotPositive`, whose message reads "scale_factor
-/// must be positive", although negative scale factors are accepted (see
-/// `zero_or_non_finite_scale_factor`): the message misstates the rule.
+/// A zero scale factor is refused with `Reason::Zero`, "must be non-zero": negative scale
+/// factors are accepted (see `zero_or_non_finite_scale_factor`), so "positive" would misstate
+/// the rule.
 #[test]
-fn known_gap_a_zero_scale_factor_is_reported_as_not_positive() {
-    assert_eq!(Gyro::new(D, 0.0, 0.0).unwrap_err().to_string(), "scale_factor must be positive");
+fn a_zero_scale_factor_is_reported_as_zero() {
+    let want = "scale_factor must be non-zero";
+    assert_eq!(Gyro::new(D, 0.0, 0.0).unwrap_err().to_string(), want);
+    assert_eq!(Centripetal::new(D, 0.0, 0.0, 0.25).unwrap_err().to_string(), want);
+    assert_eq!(Tangential::new(D, -0.0, 0.0, 0.25).unwrap_err().to_string(), want);
     assert!(Gyro::new(D, -1.0, 0.0).is_ok());
+    // the classical gyro baseline says the same of its `scale`
+    let y = [1.0, 2.0];
+    assert_eq!(
+        baselines::sample_mean_rate(&y, 0.0, 0.0).unwrap_err(),
+        invalid("scale", Reason::Zero)
+    );
+    assert!(baselines::sample_mean_rate(&y, -1.0, 0.0).is_ok());
 }
 
 #[test]

@@ -4,8 +4,9 @@
 
 use proptest::prelude::*;
 use ratefuse_core::{
-    Centripetal, Encoder, EncoderSample, Estimate, GaussMixture, Gyro, NoiseScale, RateIntegrator,
-    Real, Tangential, UniformGaussLocation, Window,
+    Candidate, Centripetal, Consistency, Encoder, EncoderSample, Estimate, GaussMixture, Gyro,
+    NoiseScale, RateIntegrator, Real, Systematic, Tangential, UniformGaussLocation, Window, fuse,
+    fuse_checked,
 };
 
 fn special_f64() -> impl Strategy<Value = f64> {
@@ -157,6 +158,37 @@ proptest! {
         let counts: Vec<i64> = (0..n as i64).map(|i| start.wrapping_add(slope.wrapping_mul(i))).collect();
         if let Ok(e) = enc.estimate_ticks(&ticks, 1e-3, &counts, None) {
             ok_estimate(&e.rate)?;
+        }
+    }
+
+    /// Candidates built with their public fields (no validation: NaN, infinities, zero and
+    /// negative variances and budgets, subnormals, `MAX`): an `Ok` fusion has a finite rate, a
+    /// finite positive variance, a finite `chi2` and weights in `[0, 1]`.
+    #[test]
+    fn fusion_never_returns_non_finite_values(
+        cands in prop::collection::vec(proptest::option::of((
+            special_f64(), special_f64(), special_f64(), special_f64(), special_f64(),
+        )), 3),
+        tiny in proptest::option::of(prop_oneof![Just(5e-324), Just(1e-310), Just(1e-300)]),
+    ) {
+        let mut cs: [Option<Candidate<f64>>; 3] = [None; 3];
+        for (slot, c) in cs.iter_mut().zip(&cands) {
+            *slot = c.map(|(rate, variance, bias, scale, inv_rate)| Candidate {
+                rate,
+                variance: tiny.unwrap_or(variance),
+                systematic: Systematic { bias, scale, inv_rate },
+            });
+        }
+        if let Ok(f) = fuse(&cs) {
+            prop_assert!(f.rate.is_finite() && f.chi2.is_finite(), "{f:?}");
+            prop_assert!(f.variance.is_finite() && f.variance > 0.0, "{f:?}");
+            prop_assert!(f.used >= 1 && f.weights.iter().all(|w| (0.0..=1.0).contains(w)));
+        }
+        if let Ok(c) = fuse_checked(&cs, &Consistency::new()) {
+            prop_assert!(c.rate.is_finite(), "{c:?}");
+            prop_assert!(c.variance.is_finite() && c.variance > 0.0, "{c:?}");
+            prop_assert!(c.weights.iter().chain(&c.failed).all(|w| w.is_finite()), "{c:?}");
+            prop_assert!(c.consistent.is_finite(), "{c:?}");
         }
     }
 
