@@ -36,4 +36,7 @@ scripts/python_env.sh
 step "the firmware: Cortex-M4F under QEMU, f32 against the host's f64, no-panic link check"
 scripts/firmware.sh
 
+step "fuzz smoke: replay the committed corpus and regressions, fuzz each target briefly (nightly)"
+scripts/fuzz.sh --smoke
+
 printf '\nall checks passed in %ss\n' "$(( $(date +%s) - t0 ))"

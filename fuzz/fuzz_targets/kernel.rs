@@ -18,7 +18,7 @@
 use arbitrary::Arbitrary;
 use libfuzzer_sys::fuzz_target;
 use ratefuse_core::{GaussMixture, UniformGauss, fisher, special};
-use ratefuse_fuzz::{FuzzReal, Num, in_doc_range, same, skip_known};
+use ratefuse_fuzz::{FuzzReal, Num, in_doc_range, same};
 
 #[derive(Arbitrary, Debug)]
 struct Input {
@@ -142,15 +142,9 @@ fn uniform_gauss<T: FuzzReal>(e: T, sigma: T, d: T) {
         // (ln 2 + ln d, not ln(2d): 2d overflows for d > HUGE / 2)
         let top = -(T::ln_2() + d.ln());
         let tol = T::cst(1e-3) * top.abs().max(T::one());
-        // F1 (open finding): NaN once |e| / sigma or d / sigma overflows T
-        let overflow = !(e.abs() / sigma).finite() || !(d / sigma).finite();
-        if !(overflow && skip_known("F1")) {
-            for v in [lp, r.ln_f] {
-                assert!(
-                    !v.is_nan() && v <= top + tol,
-                    "{p} d={d:?} e={e:?} sigma={sigma:?}: ln f {v:?}"
-                );
-            }
+        // (F1, fixed: NaN once |e| / sigma or d / sigma overflowed T)
+        for v in [lp, r.ln_f] {
+            assert!(!v.is_nan() && v <= top + tol, "{p} d={d:?} e={e:?} sigma={sigma:?}: ln f {v:?}");
         }
         // exactly even / odd in e (both branches take |e| and apply the sign afterwards)
         let m = ug.derivs(-e, sigma);

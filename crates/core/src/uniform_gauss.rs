@@ -93,7 +93,8 @@ impl<T: Real> UniformGauss<T> {
     }
 
     /// `ln f(e; sigma)`. NaN for NaN `e` or a `sigma` that is not positive and finite; `-inf`
-    /// for an infinite `e` (as for any `e` whose density underflows).
+    /// for an infinite `e` (as for any `e` whose density underflows); the uniform law's value
+    /// where `|e| / sigma` or `d / sigma` overflows.
     pub fn ln_pdf(&self, e: T, sigma: T) -> T {
         if !(sigma > T::zero()) || !sigma.finite() || e.is_nan() {
             return T::NAN;
@@ -101,7 +102,41 @@ impl<T: Real> UniformGauss<T> {
         if !e.finite() {
             return -T::INF;
         }
+        if let Some(lim) = self.uniform_limit(e, sigma) {
+            return lim.ln_f;
+        }
         self.ln_mass(e.abs(), sigma) - self.ln_2d
+    }
+
+    /// Where `|e| / sigma` or `d / sigma` overflows `T` (sigma negligible against `e` or `d`:
+    /// the law is the uniform one to working precision), the limits as `sigma -> 0`: inside
+    /// the step `ln f = -ln 2d` with every derivative 0 (the Gaussian part is untruncated); at
+    /// its edge `ln f = -ln 4d`; outside `ln f = -inf` and the far tail's limits (see
+    /// [`derivs`](Self::derivs)). `None` when nothing overflows. (Fuzzing finding F1: the
+    /// general path gave NaN there, `-inf - -inf`.)
+    fn uniform_limit(&self, e: T, sigma: T) -> Option<UgDerivs<T>> {
+        let ae = e.abs();
+        if (ae / sigma).finite() && (self.d / sigma).finite() {
+            return None;
+        }
+        let z = T::zero();
+        if ae < self.d {
+            return Some(UgDerivs { ln_f: -self.ln_2d, d_e: z, d_s: z, d_ee: z, d_es: z, d_ss: z });
+        }
+        if ae == self.d {
+            let ln_f = -self.ln_2d - T::ln_2();
+            return Some(UgDerivs { ln_f, d_e: z, d_s: z, d_ee: z, d_es: z, d_ss: z });
+        }
+        let sign = if e < T::zero() { -T::one() } else { T::one() };
+        let inf = T::INF;
+        Some(UgDerivs {
+            ln_f: -inf,
+            d_e: -sign * inf,
+            d_s: inf,
+            d_ee: -(sigma * sigma).recip(),
+            d_es: sign * inf,
+            d_ss: -inf,
+        })
     }
 
     /// `ln P = ln(Phi(z + h) - Phi(z - h))` for `ae = |e|`, the value alone.
@@ -215,6 +250,9 @@ impl<T: Real> UniformGauss<T> {
                 d_ss: -inf,
             };
         }
+        if let Some(lim) = self.uniform_limit(e, sigma) {
+            return lim;
+        }
         let m = self.moments(e.abs(), sigma);
         let sign = if e < T::zero() { -T::one() } else { T::one() };
         let inv_s = sigma.recip();
@@ -317,6 +355,20 @@ fn tail_moments<T: Real>(alpha: T, beta: T, big_l: T, delta: T, ln_p: T) -> Mome
 
 #[cfg(test)]
 mod tests {
+
+    #[test]
+    fn overflowing_ratios_give_the_uniform_limit() {
+        // fuzzing finding F1: NaN once |e| / sigma or d / sigma overflows
+        let u = UniformGauss::new(1.0_f64).unwrap();
+        assert_eq!(u.ln_pdf(1e300, 1e-10), f64::NEG_INFINITY);
+        assert_eq!(u.ln_pdf(0.5, 1e-310), -(2.0_f64).ln());
+        let d = u.derivs(-1e300, 1e-10);
+        assert!(d.ln_f == f64::NEG_INFINITY && d.d_e == f64::INFINITY && !d.d_ee.is_nan());
+        let f = UniformGauss::new(f32::MIN_POSITIVE).unwrap();
+        assert_eq!(f.ln_pdf(-341.34375, f32::MIN_POSITIVE), f32::NEG_INFINITY);
+        let big = UniformGauss::new(1e300_f64).unwrap();
+        assert!((big.ln_pdf(0.5, 1e-10) + (2e300_f64).ln()).abs() < 1e-12);
+    }
     use super::*;
 
     #[test]
