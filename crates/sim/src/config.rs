@@ -11,7 +11,9 @@
 //!
 //! A span becomes a line by counting newlines before it, and a field by finding the deepest key
 //! whose key or value span contains it; a field path becomes a line by walking the spanned
-//! document ([`toml::de::DeTable`]) to that key.
+//! document ([`toml::de::DeTable`]) to that key. A field missing from a table is reported at
+//! the table's line and name; one missing from the top level, for which serde gives an empty
+//! span, has neither (``cal.toml: missing field `radius` at the top level``).
 
 use std::fmt;
 use std::io;
@@ -205,12 +207,19 @@ where
     V: FnOnce(&T) -> Result<(), FieldError>,
 {
     let value: T = toml::from_str(text).map_err(|e| {
-        let offset = e.span().map(|s| s.start);
+        // serde reports a field missing from the document's top level with an empty span at
+        // its start, which points at no line or key (inside a table the span is the table's);
+        // such an error names neither, and says where the field is missing
+        let offset = e.span().filter(|s| !s.is_empty()).map(|s| s.start);
+        let mut message = e.message().trim().to_owned();
+        if offset.is_none() && message.starts_with("missing field") {
+            message.push_str(" at the top level");
+        }
         ConfigError {
             source_name: source_name.to_owned(),
             line: offset.map(|o| line_of_offset(text, o)),
             field: offset.and_then(|o| field_at_offset(text, o)),
-            message: e.message().trim().to_owned(),
+            message,
             kind: ConfigErrorKind::Parse,
             io: None,
         }
@@ -303,6 +312,42 @@ mod tests {
         assert_eq!(field_at_offset(text, text.find("c =").unwrap()).as_deref(), Some("b.c"));
         let x2 = text.rfind("x = 2").unwrap() + 4;
         assert_eq!(field_at_offset(text, x2).as_deref(), Some("b.list[1].x"));
+    }
+
+    #[derive(serde::Deserialize, Debug)]
+    #[allow(dead_code)]
+    struct Inner {
+        x: f64,
+        y: f64,
+    }
+
+    #[derive(serde::Deserialize, Debug)]
+    #[allow(dead_code)]
+    struct Outer {
+        a: f64,
+        b: f64,
+        inner: Inner,
+    }
+
+    #[test]
+    fn missing_fields_name_the_table_or_the_top_level() {
+        let load = |text: &str| from_toml_str::<Outer, _>(text, "c.toml", |_| Ok(())).unwrap_err();
+        // top level: no line, no field (whatever key or comment comes first)
+        for text in [
+            "a = 1\n[inner]\nx = 1\ny = 2\n",
+            "# c\nb = 1\n[inner]\nx = 1\ny = 2\n",
+            "[inner]\nx = 1\ny = 2\n",
+        ] {
+            let e = load(text);
+            assert_eq!((e.line, e.field.as_deref()), (None, None), "{text:?}: {e}");
+            assert!(e.to_string().starts_with("c.toml: missing field `"), "{e}");
+            assert!(e.to_string().ends_with("` at the top level"), "{e}");
+        }
+        // in a table (a header or an inline table): its line and name
+        let e = load("a = 1\nb = 2\n[inner]\nx = 1\n");
+        assert_eq!(e.to_string(), "c.toml:3: inner: missing field `y`");
+        let e = load("a = 1\nb = 2\ninner = { x = 1 }\n");
+        assert_eq!(e.to_string(), "c.toml:3: inner: missing field `y`");
     }
 
     #[test]

@@ -246,6 +246,29 @@ fn check_duration(field: &str, value: f64) -> Result<(), MotionError> {
     }
 }
 
+/// The largest rate a motion may hold, rad/s (about 5.7e5 deg/s, 95 000 rpm).
+///
+/// A bound on what can be simulated, far above any rotary table: at a radius of 0.25 m the
+/// centripetal acceleration `omega^2 R` is already 2.5e7 m/s^2 here, and the study's rates end
+/// at 1e3 deg/s (17 rad/s). Below it every quantity the simulator forms from the rate stays
+/// representable: `omega^2 R` for any plausible radius, the angle `omega t` and the encoder's
+/// count `omega t K / 2 pi` (below `i64::MAX` for a day at 2^32 counts per revolution); above
+/// it `omega^2 R` overflows on the way to 1e154 rad/s and the samples would be NaN.
+pub const MAX_RATE: f64 = 1e4;
+
+/// A rate: finite and at most [`MAX_RATE`] in magnitude.
+fn check_rate(field: &str, value: f64) -> Result<(), MotionError> {
+    check_finite(field, value)?;
+    if value.abs() <= MAX_RATE {
+        Ok(())
+    } else {
+        Err(MotionError {
+            field: field.to_owned(),
+            message: format!("must be at most {MAX_RATE:e} rad/s in magnitude, got {value:e}"),
+        })
+    }
+}
+
 fn check_finite(field: &str, value: f64) -> Result<(), MotionError> {
     if value.is_finite() {
         Ok(())
@@ -276,7 +299,8 @@ impl Motion {
         })
     }
 
-    /// Checks that every duration and frequency is positive and every value finite.
+    /// Checks that every duration and frequency is positive, every value finite, and every
+    /// rate (a sine's peak `|mean| + |amplitude|` included) at most [`MAX_RATE`] in magnitude.
     pub fn validate(&self) -> Result<(), MotionError> {
         self.validate_at("")
     }
@@ -285,17 +309,27 @@ impl Motion {
         match self {
             Self::Rest { duration } => check_duration(&join(at, "duration"), *duration),
             Self::Constant { rate, duration } => {
-                check_finite(&join(at, "rate"), *rate)?;
+                check_rate(&join(at, "rate"), *rate)?;
                 check_duration(&join(at, "duration"), *duration)
             }
             Self::Ramp { from, to, duration } => {
-                check_finite(&join(at, "from"), *from)?;
-                check_finite(&join(at, "to"), *to)?;
+                check_rate(&join(at, "from"), *from)?;
+                check_rate(&join(at, "to"), *to)?;
                 check_duration(&join(at, "duration"), *duration)
             }
             Self::Sine { mean, amplitude, frequency, phase, duration } => {
-                check_finite(&join(at, "mean"), *mean)?;
-                check_finite(&join(at, "amplitude"), *amplitude)?;
+                check_rate(&join(at, "mean"), *mean)?;
+                check_rate(&join(at, "amplitude"), *amplitude)?;
+                let peak = mean.abs() + amplitude.abs();
+                if peak > MAX_RATE {
+                    return Err(MotionError {
+                        field: join(at, "amplitude"),
+                        message: format!(
+                            "the peak rate |mean| + |amplitude| = {peak:e} rad/s must be at most \
+                             {MAX_RATE:e}"
+                        ),
+                    });
+                }
                 check_finite(&join(at, "phase"), *phase)?;
                 if !(frequency.is_finite() && *frequency > 0.0) {
                     return Err(MotionError {
@@ -306,7 +340,7 @@ impl Motion {
                 check_duration(&join(at, "duration"), *duration)
             }
             Self::Steps { initial_rate, max_accel, steps } => {
-                check_finite(&join(at, "initial_rate"), *initial_rate)?;
+                check_rate(&join(at, "initial_rate"), *initial_rate)?;
                 if !(max_accel.is_finite() && *max_accel > 0.0) {
                     return Err(MotionError {
                         field: join(at, "max_accel"),
@@ -320,7 +354,7 @@ impl Motion {
                     });
                 }
                 for (i, step) in steps.iter().enumerate() {
-                    check_finite(&join(at, &format!("steps[{i}].rate")), step.rate)?;
+                    check_rate(&join(at, &format!("steps[{i}].rate")), step.rate)?;
                     check_duration(&join(at, &format!("steps[{i}].duration")), step.duration)?;
                 }
                 Ok(())
@@ -764,6 +798,43 @@ mod tests {
         assert_eq!(nan.validate().unwrap_err().field, "rate");
         let empty = Motion::Sequence { segments: vec![] };
         assert_eq!(empty.validate().unwrap_err().field, "segments");
+    }
+
+    #[test]
+    fn rates_beyond_the_bound_are_refused() {
+        let c = |rate| Motion::Constant { rate, duration: 1.0 };
+        assert!(c(MAX_RATE).validate().is_ok() && c(-MAX_RATE).validate().is_ok());
+        assert_eq!(
+            c(1e300).validate().unwrap_err().to_string(),
+            "motion.rate: must be at most 1e4 rad/s in magnitude, got 1e300"
+        );
+        assert_eq!(c(-2e4).validate().unwrap_err().field, "rate");
+        let ramp = Motion::Ramp { from: 0.0, to: 1e5, duration: 1.0 };
+        assert_eq!(ramp.validate().unwrap_err().field, "to");
+        let sine =
+            Motion::Sine { mean: 6e3, amplitude: 5e3, frequency: 1.0, phase: 0.0, duration: 1.0 };
+        assert_eq!(
+            sine.validate().unwrap_err().to_string(),
+            "motion.amplitude: the peak rate |mean| + |amplitude| = 1.1e4 rad/s must be at most 1e4"
+        );
+        let steps = Motion::Steps {
+            initial_rate: 0.0,
+            max_accel: 1.0,
+            steps: vec![Step { rate: 1.0, duration: 1.0 }, Step { rate: 1e9, duration: 1.0 }],
+        };
+        assert_eq!(steps.validate().unwrap_err().field, "steps[1].rate");
+        let seq = Motion::Sequence { segments: vec![c(1.0), c(f64::MAX)] };
+        assert_eq!(seq.validate().unwrap_err().field, "segments[1].rate");
+        // the bound keeps the simulated outputs finite
+        let rec = crate::simulate(
+            &crate::StandProfile::default(),
+            &Motion::Constant { rate: MAX_RATE, duration: 0.01 },
+            crate::Scenario::RandomOnly,
+            0.01,
+            1,
+        )
+        .unwrap();
+        assert!(rec.centripetal.values().iter().chain(rec.gyro.values()).all(|v| v.is_finite()));
     }
 
     #[test]

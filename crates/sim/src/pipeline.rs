@@ -21,13 +21,16 @@
 //!   evidence; a failed sensor is set aside and flagged, an unresolvable disagreement widens the
 //!   interval to cover both readings).
 //!
-//! Before any estimator, each stream is screened ([`Screen`]): non-finite samples are dropped,
-//! and so are gross outliers, samples farther from a local robust reference (the running
-//! median of the series detrended by its Theil-Sen slope) than the calibrated law and the local
-//! rate of change allow (uniform + Gaussian sensors: `6 d + 15 sigma + 10 MAD + 8 speed`, where
-//! the law itself has no mass beyond `d + 8 sigma`; encoder: the mixture's extent in place of
-//! `d` and `sigma`). On clean data nothing is dropped and the results
-//! are those of the plain pipeline; what was dropped is counted in [`WindowResult::screen`].
+//! Before any estimator, each stream is screened ([`Screen`]): samples out of time order are
+//! dropped (an encoder sample whose time is not after the previous kept one's, since the
+//! encoder's line needs increasing times; a gyro or centripetal sample whose time goes back),
+//! non-finite samples are dropped, and so are gross outliers, samples farther from a local
+//! robust reference (the running median of the series detrended by its Theil-Sen slope) than
+//! the calibrated law and the local rate of change allow (uniform + Gaussian sensors:
+//! `6 d + 15 sigma + 10 MAD + 8 speed`, where the law itself has no mass beyond `d + 8 sigma`;
+//! encoder: the mixture's extent in place of `d` and `sigma`). On clean data nothing is dropped
+//! and the results are those of the plain pipeline; what was dropped is counted in
+//! [`WindowResult::screen`].
 //!
 //! The tangential accelerometer sees no constant rate; it enters only through rate increments
 //! (see `experiment::runup`).
@@ -107,6 +110,13 @@ pub struct WindowResult {
 /// Samples dropped from each stream (gyro, encoder, centripetal) before estimation.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Screen {
+    /// Samples out of time order, or with a non-finite time: for the encoder, a time that is
+    /// not after the previous kept sample's (a duplicated timestamp: the first is kept, since
+    /// the encoder's line needs increasing times); for the gyro and the centripetal sensor, a
+    /// time before it (equal times are kept: their estimators do not use the times, and the
+    /// Kalman baseline takes a step of 0). A recording read from CSV or built in Python has no
+    /// decreasing times, but may repeat one.
+    pub bad_time: [usize; 3],
     /// Non-finite samples (NaN, +-inf).
     pub non_finite: [usize; 3],
     /// Gross outliers (beyond what the calibrated law allows).
@@ -118,8 +128,33 @@ pub struct Screen {
 impl Screen {
     /// Whether anything was dropped.
     pub fn any(&self) -> bool {
-        self.non_finite.iter().chain(&self.outliers).chain(&self.stuck).any(|&n| n > 0)
+        self.dropped() > 0
     }
+
+    /// Every sample dropped, all streams and reasons together (the `dropped_samples` column
+    /// of `ratefuse estimate` and of Python's `ratefuse.estimate`).
+    pub fn dropped(&self) -> usize {
+        self.bad_time.iter().chain(&self.non_finite).chain(&self.outliers).chain(&self.stuck).sum()
+    }
+}
+
+/// Indices of the samples in time order: a finite time, after (`strict`) or not before the
+/// previous kept sample's; of a run of equal (`strict`) or decreasing times the first is kept.
+fn in_time_order(t: &[f64], strict: bool) -> Vec<usize> {
+    let mut keep = Vec::with_capacity(t.len());
+    let mut last = f64::NEG_INFINITY;
+    for (i, &x) in t.iter().enumerate() {
+        if x.is_finite() && (x > last || (!strict && x == last)) {
+            keep.push(i);
+            last = x;
+        }
+    }
+    keep
+}
+
+/// `v[i]` for each `i` of `keep`.
+fn take<T: Copy>(v: &[T], keep: &[usize]) -> Vec<T> {
+    keep.iter().map(|&i| v[i]).collect()
 }
 
 /// Median of `v` (reordered); NaN when empty.
@@ -233,7 +268,7 @@ fn screen_ug(y: &[f64], d: f64, sigma: f64) -> (Vec<usize>, usize, usize, usize)
 
 /// Indices of the encoder samples to keep: not a gross outlier ([`outlier_mask`] on the counts
 /// against time, with `10 (mixture extent) + 1` counts as the base of the gate). Timestamps must
-/// be finite (the recording guarantees it).
+/// be finite and increasing (the time-order screen runs first).
 fn screen_encoder(t: &[f64], c: &[i64], extent: f64) -> (Vec<usize>, usize) {
     let n = t.len();
     let Some(&c0) = c.first() else { return (Vec::new(), 0) };
@@ -251,6 +286,23 @@ fn rv(rate: f64, variance: f64) -> Option<RateVar> {
 
 fn fused(f: Result<Fused<f64, 3>, CoreError>) -> Option<(RateVar, [f64; 3])> {
     f.ok().and_then(|f| rv(f.rate, f.variance).map(|r| (r, f.weights)))
+}
+
+/// Whether `rec` has anything for [`Pipeline::run_windows`] to estimate from: `Err` with the
+/// reason, to follow the recording's name (`"has no samples"`: a header and no rows; `"has no
+/// gyro, encoder or centripetal samples"`: only the tangential stream, which enters no
+/// window's estimate).
+///
+/// # Errors
+/// As above.
+pub fn check_samples(rec: &Recording) -> Result<(), &'static str> {
+    if !(rec.gyro.is_empty() && rec.encoder.is_empty() && rec.centripetal.is_empty()) {
+        Ok(())
+    } else if rec.tangential.is_empty() {
+        Err("has no samples")
+    } else {
+        Err("has no gyro, encoder or centripetal samples")
+    }
 }
 
 /// The estimators of a calibrated stand, built once and run on many windows.
@@ -357,14 +409,32 @@ impl Pipeline {
     /// else the cleaned copy.
     fn screen(&self, rec: &Recording, screen: &mut Screen) -> Option<Recording> {
         let cal = &self.cal;
+        // the time order first: the other screens see the samples in order, and the indices
+        // they keep are mapped back through it
+        let back = |order: &[usize], keep: Vec<usize>| take(order, &keep);
+        let g_order = in_time_order(rec.gyro.times(), false);
         let (g_keep, g_nf, g_out, g_stuck) =
-            screen_ug(rec.gyro.values(), cal.gyro.half_width, cal.gyro.sigma);
+            screen_ug(&take(rec.gyro.values(), &g_order), cal.gyro.half_width, cal.gyro.sigma);
+        let g_keep = back(&g_order, g_keep);
         let c = &cal.centripetal;
+        let c_order = in_time_order(rec.centripetal.times(), false);
         let (c_keep, c_nf, c_out, c_stuck) =
-            screen_ug(rec.centripetal.values(), c.half_width, c.sigma);
+            screen_ug(&take(rec.centripetal.values(), &c_order), c.half_width, c.sigma);
+        let c_keep = back(&c_order, c_keep);
         let extent = cal.encoder.noise_rad * cal.counts_per_rad() + self.encoder_mixture_extent;
-        let (e_keep, e_out) = screen_encoder(rec.encoder.times(), rec.encoder.values(), extent);
+        let e_order = in_time_order(rec.encoder.times(), true);
+        let (e_keep, e_out) = screen_encoder(
+            &take(rec.encoder.times(), &e_order),
+            &take(rec.encoder.values(), &e_order),
+            extent,
+        );
+        let e_keep = back(&e_order, e_keep);
         *screen = Screen {
+            bad_time: [
+                rec.gyro.len() - g_order.len(),
+                rec.encoder.len() - e_order.len(),
+                rec.centripetal.len() - c_order.len(),
+            ],
             non_finite: [g_nf, 0, c_nf],
             outliers: [g_out, e_out, c_out],
             stuck: [g_stuck, 0, c_stuck],
@@ -487,9 +557,9 @@ impl Pipeline {
         out.ml_fusion_random =
             fused(fuse(&[cand(out.gyro_ml, none), cand(out.encoder_ml, none), c_cen_r]))
                 .map(|(r, _)| r);
-        out.mean = mean(&[c_gyro, c_enc, c_cen])
-            .filter(|(r, _)| r.is_finite())
-            .map(|(rate, variance)| RateVar { rate, variance });
+        // a finite rate with a finite, positive variance, as every other method (a
+        // centripetal rate of exactly 0 makes its `inv_rate / omega` budget infinite)
+        out.mean = mean(&[c_gyro, c_enc, c_cen]).and_then(|(rate, variance)| rv(rate, variance));
 
         // classical
         let cc_cen = if informative { cand(out.centripetal_mean, cen_sys) } else { None };

@@ -460,7 +460,20 @@ impl Recording {
                     let at = (p.byte() as usize).clamp(scanned, body.len());
                     scanned_line + newlines(&body[scanned..at])
                 });
-                RecordingError::at(source_name, Some(line), None, e.to_string())
+                // the message without the csv crate's own position (its record and line numbers
+                // count from the first row, not from the file's first line)
+                let (field, message) = match e.kind() {
+                    csv::ErrorKind::Utf8 { err, .. } => (
+                        ["time_s", "sensor", "value"].get(err.field()).copied(),
+                        format!(
+                            "not valid UTF-8 (after {} valid bytes of the cell)",
+                            err.valid_up_to()
+                        ),
+                    ),
+                    csv::ErrorKind::Io(io) => (None, format!("read error: {io}")),
+                    _ => (None, e.to_string()),
+                };
+                RecordingError::at(source_name, Some(line), field, message)
             })?;
             if !more {
                 break;

@@ -141,53 +141,96 @@ fn empty_and_one_sample_recordings() {
     assert!(w.encoder_ml.is_none() && w.encoder_ls.is_none());
 }
 
-/// The `mean` method (the arithmetic mean of the ML rates) filters a non-finite rate but not a
-/// non-finite variance: a centripetal rate of exactly 0 makes its systematic budget
-/// (`inv_rate / omega`) infinite, and `WindowResult::mean` is `Some` with an infinite variance
-/// (the other methods go through a check that refuses it). The CLI and Python tables print
-/// only the mean's rate.
+/// The `mean` method (the arithmetic mean of the ML rates) keeps only a finite rate with a
+/// finite, positive variance, like every other method: a centripetal rate of exactly 0 makes
+/// its systematic budget (`inv_rate / omega`) infinite, and the mean is then `None`.
 #[test]
-fn known_gap_the_mean_method_can_carry_an_infinite_variance() {
+fn the_mean_method_has_a_finite_variance_or_none() {
     let mut one = Recording::new("x", 1 << 20, 0.25);
     one.gyro.push(0.0, 0.1);
     one.centripetal.push(0.0, 0.0);
-    let m = pipeline().run(&one, 0.1).mean.unwrap();
-    assert!(m.rate.is_finite() && m.variance.is_infinite(), "{m:?}");
+    let w = pipeline().run(&one, 0.1);
+    assert!(w.gyro_ml.is_some() && w.mean.is_none(), "{w:?}");
+    // a clean window has one
+    let m = pipeline().run(&window(), 0.1).mean.unwrap();
+    assert!(m.rate.is_finite() && m.variance.is_finite() && m.variance > 0.0, "{m:?}");
 }
 
 /// Two encoder samples with the same timestamp pass the CSV reader (equal times are allowed in
-/// a recording) but not the encoder's ML, which refuses them (`NonIncreasingTime`): the
-/// pipeline then has no encoder ML for the window, and nothing says why (the screen counts
-/// nothing, no error). The least-squares baseline still answers.
+/// a recording) but not the encoder's ML, which needs increasing times: the screen drops the
+/// second and counts it (`bad_time`), and the encoder ML answers from the rest. Times that go
+/// back (possible only through the Rust API: the reader and Python refuse them) are dropped the
+/// same way, from every stream.
 #[test]
-fn known_gap_duplicated_encoder_timestamps_drop_the_encoder_silently() {
+fn duplicated_or_decreasing_timestamps_are_screened_and_counted() {
     let head = "# counts_per_revolution = 1000\n# radius_m = 0.25\ntime_s,sensor,value\n";
     let r = read(&format!("{head}0.0,encoder,1\n0.0,encoder,2\n0.001,encoder,3\n")).unwrap();
     assert_eq!(r.encoder.times(), &[0.0, 0.0, 0.001]);
+    let clean = pipeline().run(&window(), 0.1);
     let mut rec = window();
     let mut t = rec.encoder.times().to_vec();
     t[5] = t[4];
     rec.encoder = Samples::from_parts(t, rec.encoder.values().to_vec()).unwrap();
     let w = pipeline().run(&rec, 0.1);
-    assert!(w.encoder_ml.is_none() && w.encoder_ls.is_some());
-    assert!(!w.screen.any());
+    assert_eq!(w.screen.bad_time, [0, 1, 0]);
+    assert_eq!(w.screen.dropped(), 1);
+    let (enc, clean_enc) = (w.encoder_ml.unwrap(), clean.encoder_ml.unwrap());
+    assert!((enc.rate - clean_enc.rate).abs() < 3.0 * clean_enc.variance.sqrt(), "{w:?}");
+    holds_the_truth(&w);
+    // three equal encoder times: the first kept
+    let mut rec = window();
+    let mut t = rec.encoder.times().to_vec();
+    t[11] = t[10];
+    t[12] = t[10];
+    rec.encoder = Samples::from_parts(t, rec.encoder.values().to_vec()).unwrap();
+    assert_eq!(pipeline().run(&rec, 0.1).screen.bad_time, [0, 2, 0]);
+    // times that go back in the gyro and centripetal streams, and a NaN time in the encoder's
+    let mut rec = window();
+    let mut t = rec.gyro.times().to_vec();
+    t[20] = t[18];
+    rec.gyro = Samples::from_parts(t, rec.gyro.values().to_vec()).unwrap();
+    let mut t = rec.centripetal.times().to_vec();
+    t[3] = -1.0;
+    rec.centripetal = Samples::from_parts(t, rec.centripetal.values().to_vec()).unwrap();
+    let mut t = rec.encoder.times().to_vec();
+    t[7] = f64::NAN;
+    rec.encoder = Samples::from_parts(t, rec.encoder.values().to_vec()).unwrap();
+    let w = pipeline().run(&rec, 0.1);
+    assert_eq!(w.screen.bad_time, [1, 1, 1]);
+    assert!(w.gyro_ml.is_some() && w.encoder_ml.is_some() && w.kalman.is_some(), "{w:?}");
+    holds_the_truth(&w);
+    // equal gyro times are kept (the gyro's ML does not use them)
+    let mut rec = window();
+    let mut t = rec.gyro.times().to_vec();
+    t[20] = t[19];
+    rec.gyro = Samples::from_parts(t, rec.gyro.values().to_vec()).unwrap();
+    assert!(!pipeline().run(&rec, 0.1).screen.any());
 }
 
 /// A gyro stream of 1e300 (finite, so the CSV reader and the screen accept it; all equal, so
-/// no sample is an outlier of the window) gives a gyro ML of 1e300 rad/s, and the fusion of it
-/// overflows (the core's `fuse` returns an infinite rate, see
-/// crates/core/tests/bad_input.rs): the ML fusion and the checked fusion are both `None` for
-/// the window, instead of the gyro being set aside.
+/// no sample is an outlier of the window) gives a gyro ML of 1e300 rad/s. The fusion no longer
+/// overflows: the ML and the checked fusion hold the encoder's rate, the gyro with weight 0 (its
+/// scale-factor budget at a rate of that order is infinite, so it is not usable there); the
+/// fusion without budgets, where the gyro and the others cannot all be right, is refused
+/// (`chi2` is not representable) rather than infinite.
+///
+/// Known gap (the doc's first): the check should flag the gyro (`excluded[0]`, `failed[0]`
+/// near 1) and keep the centripetal sensor; the budgets' pilot drops both before the check
+/// sees them, and `excluded` is all false.
 #[test]
-fn known_gap_a_huge_reading_stops_the_fusion() {
+fn known_gap_a_huge_reading_gets_no_weight_but_is_not_flagged() {
     let mut rec = window();
     rec.gyro = set_values(&rec.gyro, |_, _| 1e300);
     let w = pipeline().run(&rec, 0.1);
     assert!(!w.screen.any());
     assert_eq!(w.gyro_ml.unwrap().rate, 1e300);
-    assert!(w.ml_fusion.is_none() && w.checked.is_none());
+    let (fused, enc) = (w.ml_fusion.unwrap(), w.encoder_ml.unwrap());
+    assert_eq!(w.ml_weights[0], 0.0);
+    assert!((fused.rate - enc.rate).abs() < 1e-3 * enc.variance.sqrt(), "{w:?}");
+    holds_the_truth(&w);
     let c = w.check.unwrap();
-    assert!(c.rate.is_infinite() && c.excluded == [false; 3], "{c:?}");
+    assert_eq!((c.weights[0], c.excluded, c.offered), (0.0, [false; 3], 1), "{c:?}");
+    assert!(w.ml_fusion_random.is_none() && w.mean.is_none());
 }
 
 fn read(text: &str) -> Result<Recording, RecordingError> {
@@ -251,17 +294,26 @@ fn malformed_csv_names_the_line_and_field() {
     assert!(r.gyro.is_empty() && r.encoder.is_empty());
 }
 
-/// Invalid UTF-8 in a row: the error has the right line (5), but carries the csv crate's own
-/// position too, counted from the first row ("line 2"), so the message names two lines.
+/// Invalid UTF-8 in a row: the error names the file's line (5) and the column, and not the
+/// csv crate's own position (counted from the first row, it said "line 2").
 #[test]
-fn known_gap_invalid_utf8_names_two_different_lines() {
+fn invalid_utf8_names_the_line_and_the_column() {
     let mut bytes = format!("{HEAD}0.0,gyro,1.0\n0.1,gyro,").into_bytes();
     bytes.extend_from_slice(&[0xff, 0xfe, b'\n']);
     let error = Recording::from_csv_reader(Cursor::new(bytes), "log.csv").unwrap_err();
-    let text = error.to_string();
-    assert_eq!(error.line, Some(5));
-    assert!(text.starts_with("log.csv:5: CSV parse error"), "{text}");
-    assert!(text.contains("line 2") && text.contains("invalid utf-8"), "{text}");
+    assert_eq!((error.line, error.field.as_deref()), (Some(5), Some("value")));
+    assert_eq!(
+        error.to_string(),
+        "log.csv:5: value: not valid UTF-8 (after 0 valid bytes of the cell)"
+    );
+    // in the sensor column, after two valid bytes
+    let mut bytes = format!("{HEAD}0.0,gy").into_bytes();
+    bytes.extend_from_slice(&[0xc3, b',', b'1', b'\n']);
+    let error = Recording::from_csv_reader(Cursor::new(bytes), "log.csv").unwrap_err();
+    assert_eq!(
+        error.to_string(),
+        "log.csv:4: sensor: not valid UTF-8 (after 2 valid bytes of the cell)"
+    );
 }
 
 fn calibration_text() -> String {
@@ -365,22 +417,25 @@ fn malformed_calibration_names_file_line_and_field() {
     }
 }
 
-/// A missing top-level field: serde reports it at the start of the document, and the error is
-/// attributed to whatever key is there. In a calibration (which starts with `format = ...`) a
-/// missing `radius` reads "cal.toml:1: format: missing field `radius`", naming the wrong
-/// field; a stand profile (which starts with comments) gets line 1 and no field. A missing
-/// field inside a table is right: the table's line and name.
+/// A missing top-level field names no line and no field (serde reports it with an empty span
+/// at the start of the document, which used to be attributed to whatever key was there) and
+/// says it is missing at the top level. A missing field inside a table: the table's line and
+/// name.
 #[test]
-fn known_gap_a_missing_top_level_field_is_attributed_to_the_first_key() {
+fn a_missing_field_names_its_table_or_the_top_level() {
     let bad = calibration_text().replacen("radius = 0.25\n", "", 1);
     let error = Calibration::from_toml_str(&bad, "cal.toml").unwrap_err();
-    assert_eq!(error.to_string(), "cal.toml:1: format: missing field `radius`");
+    assert_eq!(error.to_string(), "cal.toml: missing field `radius` at the top level");
+    assert_eq!(
+        (error.line, error.field.as_deref(), error.kind),
+        (None, None, ConfigErrorKind::Parse)
+    );
     let stand =
         std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../stands/default.toml"))
             .unwrap();
     let error =
         StandProfile::from_toml_str(&stand.replacen("radius = 0.25", "", 1), "s.toml").unwrap_err();
-    assert_eq!(error.to_string(), "s.toml:1: missing field `radius`");
+    assert_eq!(error.to_string(), "s.toml: missing field `radius` at the top level");
     let bad = stand.replacen("nonlinearity_ppm = 10.0", "", 1);
     let error = StandProfile::from_toml_str(&bad, "s.toml").unwrap_err();
     assert_eq!(
@@ -389,20 +444,23 @@ fn known_gap_a_missing_top_level_field_is_attributed_to_the_first_key() {
     );
 }
 
-/// A constant rate of 1e300 rad/s passes the motion's check (finite) and the simulated
-/// centripetal output (`omega^2 R`) overflows: `simulate` returns `Ok` with NaN samples. Only
-/// the CSV writer refuses them (naming the output, not the rate).
+/// A constant rate of 1e300 rad/s is refused by the motion's check (at most
+/// `motion::MAX_RATE` = 1e4 rad/s, where every simulated output is still finite), naming the
+/// field, instead of simulating NaN centripetal samples.
 #[test]
-fn known_gap_simulating_an_absurd_rate_gives_nan_samples() {
-    let motion = Motion::Constant { rate: 1e300, duration: 0.1 };
-    let rec =
-        ratefuse_sim::simulate(&StandProfile::default(), &motion, Scenario::RandomOnly, 0.1, 1)
-            .unwrap();
-    assert!(rec.centripetal.values().iter().all(|v| v.is_nan()));
-    assert!(rec.gyro.values().iter().all(|v| v.is_finite()));
-    let error = rec.to_csv_writer(Vec::new(), "out.csv").unwrap_err();
-    assert_eq!(
-        error.to_string(),
-        "out.csv: value: acc_centripetal sample 0: value must be finite, got NaN"
-    );
+fn simulating_an_absurd_rate_is_refused() {
+    let profile = StandProfile::default();
+    for rate in [1e300, -1e300, 2e4, f64::MAX] {
+        let motion = Motion::Constant { rate, duration: 0.1 };
+        let error =
+            ratefuse_sim::simulate(&profile, &motion, Scenario::RandomOnly, 0.1, 1).unwrap_err();
+        assert!(
+            error.to_string().starts_with("motion.rate: must be at most 1e4 rad/s in magnitude"),
+            "{error}"
+        );
+    }
+    let motion = Motion::Constant { rate: ratefuse_sim::motion::MAX_RATE, duration: 0.1 };
+    let rec = ratefuse_sim::simulate(&profile, &motion, Scenario::RandomOnly, 0.1, 1).unwrap();
+    assert!(rec.centripetal.values().iter().all(|v| v.is_finite()));
+    assert!(rec.to_csv_writer(Vec::new(), "out.csv").is_ok());
 }
