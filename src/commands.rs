@@ -7,7 +7,7 @@ use clap::Subcommand;
 use ratefuse_sim::calibrate::{Rotation, calibrate};
 use ratefuse_sim::calibration::Calibration;
 use ratefuse_sim::experiment::{DEG, study_calibration};
-use ratefuse_sim::pipeline::{Pipeline, RateVar};
+use ratefuse_sim::pipeline::{Pipeline, RateVar, check_samples};
 use ratefuse_sim::{Motion, Recording, Scenario, simulate};
 
 use crate::load_profile;
@@ -97,14 +97,19 @@ pub fn run(o: &Other) -> Result<(), String> {
         Other::Simulate { out, stand, motion, rate, duration, scenario, seed } => {
             let profile = load_profile(stand.as_ref())?;
             let scenario: Scenario = scenario.parse().map_err(|e| format!("--scenario: {e}"))?;
-            let motion = match motion {
-                Some(p) => {
-                    let text =
-                        std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()))?;
-                    Motion::from_toml_str(&text, &p.display().to_string())
-                        .map_err(|e| e.to_string())?
-                }
-                None => Motion::Constant { rate: rate / DEG, duration: *duration },
+            let motion = if let Some(p) = motion {
+                let text =
+                    std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()))?;
+                Motion::from_toml_str(&text, &p.display().to_string()).map_err(|e| e.to_string())?
+            } else {
+                // the motion's checks, naming the options they came from (--rate in deg/s)
+                let m = Motion::Constant { rate: rate / DEG, duration: *duration };
+                m.validate().map_err(|e| match e.field.as_str() {
+                    "rate" => format!("--rate {} (deg/s): {e}", short(*rate)),
+                    "duration" => format!("--duration {}: {e}", short(*duration)),
+                    _ => e.to_string(),
+                })?;
+                m
             };
             let rec = simulate(&profile, &motion, scenario, *duration, *seed)
                 .map_err(|e| e.to_string())?;
@@ -122,6 +127,8 @@ pub fn run(o: &Other) -> Result<(), String> {
                 return Err(format!("--window must be a positive number of seconds, got {window}"));
             }
             let rec = Recording::read_csv(recording).map_err(|e| e.to_string())?;
+            check_samples(&rec)
+                .map_err(|why| format!("{}: the recording {why}", recording.display()))?;
             let cal = match calibration {
                 Some(p) => Calibration::load(p).map_err(|e| e.to_string())?,
                 None => {
@@ -165,6 +172,12 @@ pub fn run(o: &Other) -> Result<(), String> {
     }
 }
 
+/// `x` as typed: plain, or in exponent form when that is much shorter (1e300).
+fn short(x: f64) -> String {
+    let (plain, exp) = (x.to_string(), format!("{x:e}"));
+    if exp.len() + 3 < plain.len() { exp } else { plain }
+}
+
 /// The per-window table of `estimate`.
 pub fn estimate_table(rec: &Recording, pipe: &Pipeline, window: f64) -> String {
     let mut s = String::from(
@@ -186,8 +199,7 @@ pub fn estimate_table(rec: &Recording, pipe: &Pipeline, window: f64) -> String {
             r.check.map_or(([String::new(), String::new(), String::new()], String::new()), |c| {
                 (c.failed.map(|p| format!("{p:.3e}")), u8::from(c.conflict).to_string())
             });
-        let dropped: usize =
-            r.screen.non_finite.iter().chain(&r.screen.outliers).chain(&r.screen.stuck).sum();
+        let dropped = r.screen.dropped();
         let _ = writeln!(
             s,
             "{t0:.6},{t1:.6},{g},{gse},{e},{ese},{c},{cse},{f},{fse},{:.4},{:.4},{:.4},{},{},{},{},{k},{kse},{},{},{},{conflict},{dropped}",

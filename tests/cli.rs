@@ -152,8 +152,9 @@ fn estimate_and_calibrate_round_trip() {
 
 // ---------------------------------------------------------------------------------------------
 // The bad-input catalogue (docs/bad-input.md): what the CLI does with each malformed input.
-// Tests named `known_gap_*` pin behaviour that is weaker than it should be (the doc's "Known
-// gaps"): fixing the gap fails the test, and the doc's row is updated with it.
+// Tests named `known_gap_*` would pin behaviour that is weaker than it should be (the doc's
+// "Known gaps"): fixing the gap fails the test, and the doc's row is updated with it. None is
+// left here.
 
 /// `ratefuse simulate` of `args` into `dir/name` (0.3 s at the default 10 deg/s unless `args`
 /// say otherwise).
@@ -324,8 +325,11 @@ fn simulate_and_calibrate_reject_bad_arguments_naming_them() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("x.csv");
     for (args, message) in [
-        (&["--rate", "nan"][..], "motion.rate: must be finite, got NaN"),
-        (&["--duration", "0"], "motion.duration: must be a positive number of seconds, got 0"),
+        (&["--rate", "nan"][..], "--rate NaN (deg/s): motion.rate: must be finite, got NaN"),
+        (
+            &["--duration", "0"],
+            "--duration 0: motion.duration: must be a positive number of seconds, got 0",
+        ),
         (&["--duration", "nan"], "motion.duration: must be a positive number of seconds, got NaN"),
         (&["--scenario", "both"], "--scenario: unknown scenario `both`"),
     ] {
@@ -355,43 +359,57 @@ fn simulate_and_calibrate_reject_bad_arguments_naming_them() {
     }
 }
 
-/// `simulate --rate 1e300` (deg/s) passes the motion's check (a finite rate) and the
-/// simulator's centripetal output overflows to NaN; the CSV writer refuses it, so no file is
-/// written, but the error names the output file's centripetal sample, not `--rate`.
+/// `simulate --rate 1e300` (deg/s) is refused by the motion's check (at most 1e4 rad/s, where
+/// every simulated output is finite), naming `--rate` in its own units and the bound; no file.
 #[test]
-fn known_gap_simulating_an_absurd_rate_fails_at_the_writer() {
+fn simulating_an_absurd_rate_is_refused_naming_the_option() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("x.csv");
-    let st = ratefuse()
-        .args(["simulate", "--rate", "1e300", "--duration", "0.1", "--out"])
-        .arg(&out)
-        .output()
-        .unwrap();
-    failed_with(&st, &["x.csv: value: acc_centripetal sample 0: value must be finite, got NaN"]);
-    assert!(!String::from_utf8_lossy(&st.stderr).contains("--rate"));
-    assert!(!out.exists());
+    for (rate, shown) in [("1e300", "1e300"), ("-6e5", "-600000")] {
+        let st = ratefuse()
+            .args(["simulate", "--rate", rate, "--duration", "0.1", "--out"])
+            .arg(&out)
+            .output()
+            .unwrap();
+        failed_with(
+            &st,
+            &[&format!(
+                "--rate {shown} (deg/s): motion.rate: must be at most 1e4 rad/s in magnitude"
+            )],
+        );
+        assert!(!out.exists());
+    }
+    // 5e5 deg/s (8727 rad/s) is inside the bound
+    simulated(dir.path(), "fast.csv", &["--rate", "5e5"]);
 }
 
-/// A recording with a header and no rows is read without error and `estimate` writes a table
-/// with no windows, exiting 0 (it says "0 windows" on stdout).
+/// A recording with a header and no rows is an error naming the file, and no table is written.
 #[test]
-fn known_gap_a_recording_with_no_samples_gives_an_empty_table() {
+fn a_recording_with_no_samples_is_an_error() {
     let dir = tempfile::tempdir().unwrap();
     let rec = simulated(dir.path(), "r.csv", &[]);
     let header = first_line(&rec, "time_s,");
     rewrite(&rec, |n, l| (n <= header).then(|| l.to_owned()));
     let out = dir.path().join("est.csv");
     let st = estimate(&rec, &out, &[]);
-    assert!(st.status.success(), "{}", String::from_utf8_lossy(&st.stderr));
-    assert!(String::from_utf8_lossy(&st.stdout).contains("(0 windows of 0.1 s)"));
-    assert_eq!(std::fs::read_to_string(&out).unwrap().lines().count(), 1);
+    failed_with(&st, &["r.csv: the recording has no samples"]);
+    assert!(!out.exists());
+    // tangential samples alone: none of the streams the estimate uses
+    let only = simulated(dir.path(), "t.csv", &[]);
+    rewrite(&only, |_, l| {
+        (!l.contains(",gyro,") && !l.contains(",encoder,") && !l.contains(",acc_centripetal,"))
+            .then(|| l.to_owned())
+    });
+    let st = estimate(&only, &out, &[]);
+    failed_with(&st, &["t.csv: the recording has no gyro, encoder or centripetal samples"]);
+    assert!(!out.exists());
 }
 
-/// Two encoder rows with the same time are a valid recording (equal times are allowed), but
-/// the encoder's ML refuses them and the window's `encoder_ml` cells are empty, with
-/// `dropped_samples` 0: nothing in the table says why.
+/// Two encoder rows with the same time are a valid recording (equal times are allowed), but the
+/// encoder's line needs increasing times: the screen drops the second, the window's
+/// `encoder_ml` cell holds the estimate from the rest, and `dropped_samples` counts it.
 #[test]
-fn known_gap_duplicated_encoder_timestamps_empty_the_encoder_cells_silently() {
+fn duplicated_encoder_timestamps_are_dropped_and_counted() {
     let dir = tempfile::tempdir().unwrap();
     let rec = simulated(dir.path(), "r.csv", &[]);
     let first = first_line(&rec, "0.0,encoder,");
@@ -406,8 +424,8 @@ fn known_gap_duplicated_encoder_timestamps_empty_the_encoder_cells_silently() {
     let table = std::fs::read_to_string(&out).unwrap();
     let enc = column(&table, "encoder_ml_deg_s");
     assert_eq!(enc.len(), 3);
-    assert!(enc[0].is_empty() && !enc[1].is_empty(), "{enc:?}");
-    assert_eq!(column(&table, "dropped_samples"), ["0", "0", "0"]);
+    assert!(enc.iter().all(|c| (c.parse::<f64>().unwrap() - 10.0).abs() < 0.01), "{enc:?}");
+    assert_eq!(column(&table, "dropped_samples"), ["1", "0", "0"]);
 }
 
 #[test]
@@ -439,11 +457,12 @@ fn saturated_gyro_is_set_aside_and_stuck_accelerometer_dropped() {
     assert!(num("dropped_samples").iter().all(|&n| n >= 40.0), "{table}");
 }
 
-/// A gyro stream of 1e300 (finite, so the reader and the screen accept it) overflows the
-/// fusion: the `ml_fusion` and `checked` cells are empty in every window, and `p_fail_gyro`
-/// is 0, instead of the gyro being set aside.
+/// A gyro stream of 1e300 (finite, so the reader and the screen accept it) no longer
+/// overflows the fusion: the `ml_fusion` and `checked` cells hold the other sensors' rate
+/// (about 10 deg/s), with the gyro's weight 0 (its scale-factor budget at a rate of that order
+/// is infinite).
 #[test]
-fn known_gap_a_huge_gyro_reading_empties_the_fused_cells() {
+fn a_huge_gyro_reading_gets_no_weight() {
     let dir = tempfile::tempdir().unwrap();
     let rec = simulated(dir.path(), "r.csv", &[]);
     rewrite(&rec, |_, l| {
@@ -457,8 +476,14 @@ fn known_gap_a_huge_gyro_reading_empties_the_fused_cells() {
     let st = estimate(&rec, &out, &[]);
     assert!(st.status.success(), "{}", String::from_utf8_lossy(&st.stderr));
     let table = std::fs::read_to_string(&out).unwrap();
-    for name in ["ml_fusion_deg_s", "checked_deg_s"] {
-        assert!(column(&table, name).iter().all(String::is_empty), "{name}: {table}");
+    let num = |name: &str| -> Vec<f64> {
+        column(&table, name).iter().map(|c| c.parse().unwrap()).collect()
+    };
+    for name in ["ml_fusion", "checked"] {
+        let (rate, se) = (num(&format!("{name}_deg_s")), num(&format!("{name}_se")));
+        for (k, (r, s)) in rate.iter().zip(&se).enumerate() {
+            assert!((r - 10.0).abs() < 5.0 * s, "{name}, window {k}: {r} +- {s}");
+        }
     }
-    assert!(column(&table, "p_fail_gyro").iter().all(|p| p.parse::<f64>().unwrap() == 0.0));
+    assert!(num("w_gyro").iter().all(|&w| w == 0.0), "{table}");
 }
