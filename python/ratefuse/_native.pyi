@@ -2,7 +2,7 @@
 
 import os
 from collections.abc import Mapping, Sequence
-from typing import Any, ClassVar, final, overload
+from typing import Any, ClassVar, Literal, final, overload
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -61,6 +61,7 @@ MAX_SENSORS: int
 _Path: TypeAlias = str | os.PathLike[str]
 _Estimate: TypeAlias = RateEstimate | tuple[float, float] | None
 _Budget: TypeAlias = Systematic | tuple[float, float] | tuple[float, float, float] | None
+_VarianceSource: TypeAlias = Literal["observed", "expected", "closed_form"]
 
 @final
 class UniformGauss:
@@ -143,7 +144,7 @@ def fit_mixture(
 
 @disjoint_base
 class RateEstimate:
-    """A rate estimate with its standard error and the solver's diagnostics."""
+    """A rate estimate with its standard error, the solver's diagnostics and how it was obtained."""
 
     def __new__(
         cls,
@@ -153,6 +154,12 @@ class RateEstimate:
         loglike: float | None = None,
         converged: bool = True,
         iterations: int = 0,
+        *,
+        variance_source: _VarianceSource = "observed",
+        scale_collapsed: bool = False,
+        not_identifiable: bool = False,
+        scale_fixed: bool = False,
+        uninformative: bool = False,
     ) -> Self: ...
     @property
     def rate(self) -> float: ...
@@ -168,6 +175,18 @@ class RateEstimate:
     def converged(self) -> bool: ...
     @property
     def iterations(self) -> int: ...
+    @property
+    def fallback(self) -> bool: ...
+    @property
+    def scale_collapsed(self) -> bool: ...
+    @property
+    def not_identifiable(self) -> bool: ...
+    @property
+    def scale_fixed(self) -> bool: ...
+    @property
+    def uninformative(self) -> bool: ...
+    @property
+    def variance_source(self) -> _VarianceSource: ...
     def conf_int(self, level: float = 0.95) -> tuple[float, float]: ...
 
 @final
@@ -312,8 +331,6 @@ class CentripetalEstimate(RateEstimate):
     def acceleration(self) -> float: ...
     @property
     def acceleration_std_err(self) -> float: ...
-    @property
-    def uninformative(self) -> bool: ...
 
 @final
 class BatchEstimate:
@@ -331,6 +348,16 @@ class BatchEstimate:
     def converged(self) -> NDArray[np.bool_]: ...
     @property
     def iterations(self) -> NDArray[np.int64]: ...
+    @property
+    def fallback(self) -> NDArray[np.bool_]: ...
+    @property
+    def scale_collapsed(self) -> NDArray[np.bool_]: ...
+    @property
+    def not_identifiable(self) -> NDArray[np.bool_]: ...
+    @property
+    def scale_fixed(self) -> NDArray[np.bool_]: ...
+    @property
+    def variance_source(self) -> list[_VarianceSource]: ...
     @property
     def offset(self) -> NDArray[np.float64] | None: ...
     def __len__(self) -> int: ...

@@ -82,6 +82,7 @@ VALUE_ERRORS = [
     (lambda: rf.RateEstimate(1.0, -1.0), "std_err"),
     (lambda: rf.RateEstimate(1.0, 1.0, sigma=0.0), "sigma"),
     (lambda: rf.RateEstimate(1.0, 1.0, iterations=-1), "iterations"),
+    (lambda: rf.RateEstimate(1.0, 1.0, variance_source="fisher"), "variance_source"),
     (lambda: rf.RateEstimate(1.0, 1.0).conf_int(1.0), "level"),
     (lambda: rf.RateEstimate(1.0, 1.0).conf_int(np.nan), "level"),
     (lambda: rf.Systematic(bias=-1.0), "bias"),
@@ -181,6 +182,21 @@ REC = rf.simulate(rate=0.1, duration=0.3, seed=1)
 SIM_VALUE_ERRORS = [
     (lambda: rf.simulate(rate=np.nan), "rate"),
     (lambda: rf.simulate(rate=-np.inf), "rate"),
+    (lambda: rf.simulate(rate=1e300, duration=0.1), "rate must be at most 1e4 rad/s"),
+    (lambda: rf.simulate(rate=-2e4), "rate must be at most 1e4 rad/s"),
+    (
+        lambda: rf.simulate(motion={"kind": "constant", "rate": 1e5, "duration": 1}),
+        "motion.rate: must be at most 1e4 rad/s in magnitude, got 1e5",
+    ),
+    (
+        lambda: rf.simulate(motion={"kind": "ramp", "to": 2e4, "duration": 1}),
+        "motion.to: must be at most 1e4 rad/s",
+    ),
+    (lambda: rf.estimate(rf.Recording(4096, 0.1)), "recording has no samples"),
+    (
+        lambda: rf.estimate(rf.Recording(4096, 0.1, tangential_times=[0.0], tangential=[0.1])),
+        "recording has no gyro, encoder or centripetal samples",
+    ),
     (lambda: rf.simulate(rate=0.1, duration=-1.0), "duration"),
     (lambda: rf.simulate(duration=0.0), "duration"),
     (lambda: rf.simulate(rate=0.1, duration=np.nan), "duration"),
@@ -220,6 +236,12 @@ SIM_VALUE_ERRORS = [
     (lambda: rf.Recording(4096, 0.1, gyro_times=[0, 1], gyro=[1.0, np.nan]), "gyro[1]"),
     (lambda: rf.Recording(4096, 0.1, tangential_times=[np.inf], tangential=[0.0]), "tangential"),
     (lambda: rf.Recording(4096, 0.1, encoder_times=[0, 1], encoder_counts=[1]), "encoder_counts"),
+    (
+        lambda: rf.Recording(
+            4096, 0.1, encoder_times=[0, 1], encoder_counts=np.array([0, 2**63], dtype=np.uint64)
+        ),
+        "encoder_counts[1] must fit in int64 (at most 2**63 - 1), got 9223372036854775808",
+    ),
     (lambda: rf.Recording(4096, 0.1, centripetal_times=[[0]], centripetal=[[1.0]]), "centripetal"),
     (lambda: rf.Recording(4096, 0.1, metadata={"seed": "1\n2"}), "seed"),
     (lambda: rf.Recording(4096, 0.1, metadata={"radius_m": "1"}), "radius_m"),
@@ -335,8 +357,9 @@ def test_bad_stand_profile_names_file_line_and_field(tmp_path) -> None:
 
 
 # The bad-input catalogue (docs/bad-input.md): the estimators, fusion and calibration files.
-# Tests named `test_known_gap_*` pin behaviour that is weaker than it should be (the doc's
-# "Known gaps"): fixing the gap fails the test, and the doc's row is updated with it.
+# Tests named `test_known_gap_*` would pin behaviour that is weaker than it should be (the doc's
+# "Known gaps"): fixing the gap fails the test, and the doc's row is updated with it. None is
+# left here.
 
 W = np.linspace(-1.0, 1.0, 41)
 F32_MAX = float(np.finfo(np.float32).max)
@@ -388,15 +411,34 @@ ESTIMATOR_VALUE_ERRORS = [
     (lambda: rf.fit_gyro([1.0, 2.0], 0.5, sigma=0.0), "sigma must be positive, got 0"),
     (lambda: rf.fit_gyro([1.0, 2.0], 0.5, sigma=np.nan), "sigma must be finite, got NaN"),
     (lambda: rf.fit_gyro([1.0, 2.0], 0.5, np.nan), "scale must be finite"),
+    # a negative scale is a sensor mounted the other way (accepted): zero is the error
+    (lambda: rf.fit_gyro([1.0, 2.0], 0.5, 0.0), "scale must be non-zero"),
+    (lambda: rf.fit_tangential([1.0, 2.0], 0.5, 0.25, -0.0), "scale must be non-zero"),
+    (lambda: rf.sample_mean_rate([1.0, 2.0], scale=0.0), "scale must be non-zero"),
     (lambda: rf.fit_gyro([[1.0, 2.0]], 0.5), "samples must be 1-D"),
     (lambda: rf.fit_encoder([], [], MIX), "times must not be empty"),
     (lambda: rf.fit_encoder([0.0], [1], MIX), "times: too few samples: need at least 3, got 1"),
     (lambda: rf.fit_encoder([0.0, 1.0], [1, 2], MIX), "need at least 3, got 2"),
     (lambda: rf.fit_encoder([0.0, 1.0, 1.0], [1, 2, 3], MIX), "times[2] is not after"),
     (lambda: rf.fit_encoder([0.0, 1.0, 2.0], [-(2**63), 0, 2**63 - 1], MIX), "overflow i64"),
+    # uint64 counts beyond int64 would wrap in the conversion (2**64 - 1 read as -1)
     (
-        lambda: rf.fit_encoder([0.0, 1.0, 2.0], [1, 2, 3], rf.GaussMixture([1.0], [0.0], [5e-324])),
+        lambda: rf.fit_encoder([0.0, 1.0, 2.0], np.array([0, 1, 2**64 - 1], dtype=np.uint64), MIX),
+        "angles[2] must fit in int64 (at most 2**63 - 1), got 18446744073709551615",
+    ),
+    (
+        lambda: rf.fit_encoder_batch(
+            [0.0, 1.0, 2.0], np.array([[0, 1, 2], [2**63, 1, 2]], dtype=np.uint64), MIX
+        ),
+        "angles[1, 0] must fit in int64",
+    ),
+    (
+        lambda: rf.fit_encoder([0.0, 1.0, 2.0], [1, 2, 3], rf.GaussMixture([1.0], [0.0], [1e-160])),
         "mixture: degenerate data: the mixture's information is not finite",
+    ),
+    (
+        lambda: rf.GaussMixture([0.5, 0.5], [0.0, 1.0], [1.0, 5e-324]),
+        "sigmas[1] is too small (subnormal: 1 / sigma overflows), got 5e-324",
     ),
     (lambda: rf.fit_centripetal([], 0.5, 0.25), "samples must not be empty"),
     (lambda: rf.fit_centripetal([1.0, np.inf], 0.5, 0.25), "samples[1] must be finite"),
@@ -409,6 +451,15 @@ ESTIMATOR_VALUE_ERRORS = [
     (lambda: rf.fuse([(1.0, np.inf)]), "estimates[0]: variance must be finite"),
     (lambda: rf.fuse([(1.0, 1.0), (1.0, -1.0)]), "estimates[1]: variance must be positive"),
     (lambda: rf.fuse([(1.0, 1.0)], [(np.nan, 0.0)]), "systematic[0]: bias must be finite"),
+    # 1e300 and 1 (unit variance) cannot both be right: chi2 is not representable
+    (
+        lambda: rf.fuse([(1e300, 1e-150), (1.0, 1.0)]),
+        "estimates: degenerate data: the consistency statistic is not representable",
+    ),
+    (
+        lambda: rf.fuse([(1e308, 1.0), (1.7e308, 1.0)]),
+        "estimates: degenerate data: the fused rate is not representable",
+    ),
 ]
 
 
@@ -480,41 +531,87 @@ def test_malformed_calibration_toml_names_the_line_and_field() -> None:
             rf.Calibration.from_toml(bad, "cal.toml")
 
 
-def test_known_gap_no_fallback_flags_in_python() -> None:
-    # the core flags a collapsed or non-identifiable fit (Flags::scale_collapsed,
-    # not_identifiable); the Python estimate carries no flag: sigma == 0 and iterations == 0
-    # are the only signs, and `converged` is True
-    est = rf.fit_gyro(np.full(30, 7.0), 0.5)
-    public = {k for k in dir(est) if not k.startswith("_")}
-    assert not public & {"flags", "scale_collapsed", "not_identifiable", "fallback"}, public
-    assert (est.sigma, est.iterations, est.converged) == (0.0, 0, True)
+def test_fallback_flags_are_exposed() -> None:
+    d = 0.5
+    # stuck (one level): collapsed and not identifiable, the closed form's variance
+    est = rf.fit_gyro(np.full(30, 7.0), d)
+    flags = (est.fallback, est.scale_collapsed, est.not_identifiable, est.scale_fixed)
+    assert flags == (True, True, True, False)
+    assert (est.variance_source, est.uninformative) == ("closed_form", False)
+    assert "variance_source='closed_form', scale_collapsed=True, not_identifiable=True" in repr(est)
+    # range below 2d: collapsed only
+    est = rf.fit_gyro([0.1, 0.5, -0.2, 0.3, 0.05, 0.45, -0.1], d, 2.0, 0.1)
+    assert (est.fallback, est.scale_collapsed, est.not_identifiable) == (True, True, False)
+    # the joint fit: no flag, the observed information
+    y = np.random.default_rng(1).normal(size=200) * 2.0
+    est = rf.fit_gyro(y, d)
+    assert (est.fallback, est.scale_fixed, est.variance_source) == (False, False, "observed")
+    assert repr(est).endswith(f"iterations={est.iterations})")
+    # stuck with sigma calibrated: the fixed-sigma fit after the fallback
+    est = rf.fit_gyro(np.full(30, 7.0), d, sigma=0.2)
+    assert (est.fallback, est.scale_fixed, est.not_identifiable) == (True, True, True)
+    # sigma known: fixed, no fallback; a small window with sigma calibrated: expected info
+    assert rf.fit_gyro(y[:50], d, sigma=2.0, fix_sigma=True).scale_fixed
+    assert rf.fit_gyro(y[:10], d, sigma=2.0).variance_source == "expected"
+    # the centripetal sensor near rest says nothing about the rate
+    acc = np.random.default_rng(2).normal(size=50) * 0.1
+    est = rf.fit_centripetal(acc, 0.05, 0.25, pilot_rate=0.01)
+    assert est.uninformative
+    assert not est.fallback
+    # a stuck encoder (its scale calibrated at 1): collapsed, fitted with the scale fixed
+    est = rf.fit_encoder([0.0, 1.0, 2.0, 3.0], [5, 5, 5, 5], MIX)
+    assert (est.fallback, est.scale_collapsed, est.scale_fixed) == (True, True, True)
+    # classical estimators: their own formula, no flag
+    est = rf.sample_mean_rate([1.0, 2.0, 3.0])
+    assert (est.fallback, est.variance_source) == (False, "closed_form")
+    # built in Python: no flag by default, or the ones given
+    est = rf.RateEstimate(1.0, 0.1)
+    assert (est.fallback, est.uninformative, est.variance_source) == (False, False, "observed")
+    est = rf.RateEstimate(1.0, 0.1, variance_source="expected", not_identifiable=True)
+    assert (est.fallback, est.not_identifiable, est.variance_source) == (True, True, "expected")
+    # batches: one entry per window
+    b = rf.fit_gyro_batch(np.vstack([y[:50], np.full(50, 7.0)]), d)
+    assert b.fallback.tolist() == [False, True]
+    assert b.scale_collapsed.tolist() == [False, True]
+    assert b.not_identifiable.tolist() == [False, True]
+    assert b.scale_fixed.tolist() == [False, False]
+    assert b.variance_source == ["observed", "closed_form"]
+    b = rf.fit_encoder_batch([0.0, 1.0, 2.0, 3.0], [[5, 5, 5, 5], [0, 10, 20, 31]], MIX)
+    assert b.scale_collapsed.tolist() == [True, False]
 
 
-def test_known_gap_uint64_counts_wrap_silently() -> None:
-    # a uint64 count above 2**63 - 1 is converted with astype(int64) and wraps: 2**64 - 1
-    # is read as -1, without an error
+def test_uint64_counts_within_int64_are_accepted() -> None:
     t = [0.0, 1.0, 2.0]
-    wrapped = rf.fit_encoder(t, np.array([0, 1, 2**64 - 1], dtype=np.uint64), MIX)
-    assert wrapped.rate == rf.fit_encoder(t, [0, 1, -1], MIX).rate
+    counts = np.array([0, 10, 2**63 - 1], dtype=np.uint64)
+    ref = rf.fit_encoder(t, counts.astype(np.int64), MIX)
+    est = rf.fit_encoder(t, counts, MIX)
+    assert (est.rate, est.first_count) == (ref.rate, ref.first_count)
+    small = rf.fit_encoder(t, np.array([0, 10, 20], dtype=np.uint64), MIX)
+    assert small.rate == rf.fit_encoder(t, [0, 10, 20], MIX).rate
 
 
-def test_known_gap_fusion_overflow_and_subnormal_variance() -> None:
-    # a finite rate of 1e300 with a small variance overflows the weighted sum: an infinite rate
-    assert np.isinf(rf.fuse([(1e300, 1e-150), (1.0, 1.0)]).rate)
-    # a subnormal variance overflows its weight: "no usable sensor", though the other is good
-    with pytest.raises(ValueError, match=re.escape("estimates: degenerate data: no usable sensor")):
-        rf.fuse([(1.0, 5e-324), (1.0, 1.0)])
+def test_fusion_of_extreme_estimates() -> None:
+    # a subnormal variance: its weight is taken relative to the smallest variance, so the good
+    # estimate beside it is kept (it dominates)
+    f = rf.fuse([(1.0, 5e-324), (1.0, 1.0)])
+    assert (f.rate, f.variance, f.used, f.chi2) == (1.0, 5e-324, 2, 0.0)
+    assert f.weights[0] == 1.0
+    # a large but representable rate fuses
+    f = rf.fuse([(1e300, 2.0**-996), (1e300, 2.0**-900)])
+    assert (f.rate, f.chi2) == (1e300, 0.0)
 
 
-def test_known_gap_simulating_an_absurd_rate_gives_nan_samples() -> None:
-    rec = rf.simulate(rate=1e300, duration=0.1)
-    assert np.isnan(rec.centripetal).all()
+def test_simulating_an_absurd_rate_is_refused() -> None:
+    with pytest.raises(ValueError, match=re.escape("rate must be at most 1e4 rad/s in magnitude")):
+        rf.simulate(rate=1e300, duration=0.1)
+    rec = rf.simulate(rate=1e4, duration=0.01)
+    assert np.isfinite(rec.centripetal).all()
     assert np.isfinite(rec.gyro).all()
 
 
-def test_known_gap_a_missing_calibration_field_is_attributed_to_the_first_key() -> None:
+def test_a_missing_calibration_field_is_missing_at_the_top_level() -> None:
     bad = rf.study_calibration().to_toml().replace("radius = 0.25\n", "", 1)
-    with pytest.raises(ValueError, match=re.escape("cal.toml:1: format: missing field `radius`")):
+    with pytest.raises(ValueError, match=re.escape("cal.toml: missing field `radius` at the top")):
         rf.Calibration.from_toml(bad, "cal.toml")
 
 
@@ -531,23 +628,26 @@ def _copy(rec: rf.Recording, **change: Any) -> rf.Recording:
     return rf.Recording(rec.counts_per_revolution, rec.radius, **streams)
 
 
-def test_known_gap_estimate_on_degenerate_recordings() -> None:
-    # no samples: no windows, no error
-    empty = rf.estimate(rf.Recording(REC.counts_per_revolution, REC.radius))
-    assert all(len(v) == 0 for v in empty.values())
-    # a duplicated encoder timestamp (allowed in a recording): the first window's encoder ML is
-    # missing and nothing is counted as dropped
+def test_estimate_on_degenerate_recordings() -> None:
+    # no samples: an error naming the recording (see SIM_VALUE_ERRORS)
+    with pytest.raises(ValueError, match=re.escape("recording has no samples")):
+        rf.estimate(rf.Recording(REC.counts_per_revolution, REC.radius))
+    # a duplicated encoder timestamp (allowed in a recording): the second sample is dropped and
+    # counted, and the encoder ML answers from the rest
     t = REC.encoder_times.copy()
     t[5] = t[4]
     table = rf.estimate(_copy(REC, encoder_times=t))
-    assert np.isnan(table["encoder_ml_deg_s"][0])
-    assert np.isfinite(table["encoder_ml_deg_s"][1])
-    assert (table["dropped_samples"] == 0).all()
-    # a gyro reading 1e300 everywhere: no fused rate in any window, p_fail_gyro 0
+    clean = rf.estimate(REC)
+    assert np.isfinite(table["encoder_ml_deg_s"]).all()
+    assert abs(table["encoder_ml_deg_s"][0] - clean["encoder_ml_deg_s"][0]) < (
+        3.0 * clean["encoder_ml_se"][0]
+    )
+    assert table["dropped_samples"].tolist() == [1.0] + [0.0] * (len(table["dropped_samples"]) - 1)
+    # a gyro reading 1e300 everywhere: weight 0, the fused rates are the other sensors'
     table = rf.estimate(_copy(REC, gyro=np.full(REC.gyro.size, 1e300)))
-    assert np.isnan(table["ml_fusion_deg_s"]).all()
-    assert np.isnan(table["checked_deg_s"]).all()
-    assert (table["p_fail_gyro"] == 0).all()
+    assert np.isfinite(table["ml_fusion_deg_s"]).all()
+    assert np.isfinite(table["checked_deg_s"]).all()
+    assert (table["w_gyro"] == 0).all()
     # NaN samples cannot reach the pipeline from Python: the Recording refuses them
     with pytest.raises(ValueError, match=re.escape("gyro[1]")):
         _copy(REC, gyro=np.r_[REC.gyro[:1], np.nan, REC.gyro[2:]])

@@ -369,6 +369,9 @@ fn classical(rate: f64, var: f64) -> RateEstimate {
         loglike: f64::NAN,
         converged: true,
         iterations: 0,
+        flags: ratefuse_core::Flags::default(),
+        // the classical estimator's own formula
+        variance_source: ratefuse_core::VarianceSource::ClosedForm,
     }
 }
 

@@ -131,7 +131,32 @@ pub(crate) fn vector<'py>(ob: &Bound<'py, PyAny>, name: &'static str) -> PyResul
     Ok(f)
 }
 
-/// Converts an argument to an array of integers (any integer dtype; floats are refused).
+/// `ValueError` for the first value of the integer array `a` (of `shape`) beyond `i64::MAX`:
+/// only an unsigned dtype of 8 bytes has one (uint64, which numpy also picks for Python ints
+/// from 2**63 to 2**64 - 1), and converting it to int64 would wrap it silently (2**64 - 1 is
+/// read as -1).
+pub(crate) fn check_fits_i64(a: &Bound<'_, PyAny>, name: &str, shape: &[usize]) -> PyResult<()> {
+    let py = a.py();
+    let dtype = a.getattr(intern!(py, "dtype"))?;
+    let kind: String = dtype.getattr(intern!(py, "kind"))?.extract()?;
+    let size: usize = dtype.getattr(intern!(py, "itemsize"))?.extract()?;
+    if kind != "u" || size < 8 {
+        return Ok(());
+    }
+    let flat = a.call_method0(intern!(py, "ravel"))?;
+    let values: Vec<u64> = flat.call_method0(intern!(py, "tolist"))?.extract()?;
+    match values.iter().position(|&v| i64::try_from(v).is_err()) {
+        None => Ok(()),
+        Some(i) => Err(PyValueError::new_err(format!(
+            "{} must fit in int64 (at most 2**63 - 1), got {}",
+            at(name, shape, i),
+            values[i]
+        ))),
+    }
+}
+
+/// Converts an argument to an array of integers (any integer dtype; floats are refused;
+/// values beyond int64 are a `ValueError` naming the index).
 pub(crate) fn integers(ob: &Bound<'_, PyAny>, name: &'static str) -> PyResult<(Vec<i64>, bool)> {
     if ob.is_instance_of::<PyBool>() || ob.is_instance_of::<PyFloat>() {
         return Err(PyTypeError::new_err(format!(
@@ -154,6 +179,7 @@ pub(crate) fn integers(ob: &Bound<'_, PyAny>, name: &'static str) -> PyResult<(V
             shape_str(a.shape())
         )));
     }
+    check_fits_i64(a.as_any(), name, a.shape())?;
     let v: Vec<i64> = a
         .call_method1(intern!(ob.py(), "astype"), (intern!(ob.py(), "int64"),))?
         .call_method0(intern!(ob.py(), "ravel"))?

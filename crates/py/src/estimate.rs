@@ -5,6 +5,7 @@ use numpy::{IntoPyArray, PyArray1};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyString};
+use ratefuse_core::estimate::{Flags, VarianceSource};
 use ratefuse_core::fusion::{self, Candidate, Systematic as CoreSystematic};
 use ratefuse_core::special::ln_ndtr;
 
@@ -49,8 +50,20 @@ fn py_bool(b: bool) -> &'static str {
     if b { "True" } else { "False" }
 }
 
+/// The Python name of a variance source.
+pub(crate) fn source_name(v: VarianceSource) -> &'static str {
+    match v {
+        VarianceSource::Observed => "observed",
+        VarianceSource::Expected => "expected",
+        VarianceSource::ClosedForm => "closed_form",
+        // the enum is non-exhaustive; every variant of this core version is named above
+        _ => "unknown",
+    }
+}
+
 /// A rate estimate with its standard error (from the observed Fisher information), the fitted
-/// noise scale, the log-likelihood and the solver's report.
+/// noise scale, the log-likelihood and the solver's report, and how it was obtained: the
+/// core's fallback flags and the source of its variance.
 #[pyclass(frozen, subclass, module = "ratefuse._native")]
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct RateEstimate {
@@ -60,12 +73,28 @@ pub(crate) struct RateEstimate {
     pub(crate) loglike: f64,
     pub(crate) converged: bool,
     pub(crate) iterations: usize,
+    pub(crate) flags: Flags,
+    pub(crate) variance_source: VarianceSource,
 }
 
 #[pymethods]
 impl RateEstimate {
     #[new]
-    #[pyo3(signature = (rate, std_err, sigma = None, loglike = None, converged = true, iterations = 0))]
+    #[pyo3(signature = (
+        rate,
+        std_err,
+        sigma = None,
+        loglike = None,
+        converged = true,
+        iterations = 0,
+        *,
+        variance_source = "observed",
+        scale_collapsed = false,
+        not_identifiable = false,
+        scale_fixed = false,
+        uninformative = false,
+    ))]
+    #[allow(clippy::too_many_arguments, clippy::fn_params_excessive_bools)]
     fn new(
         rate: f64,
         std_err: f64,
@@ -73,6 +102,11 @@ impl RateEstimate {
         loglike: Option<f64>,
         converged: bool,
         iterations: i64,
+        variance_source: &str,
+        scale_collapsed: bool,
+        not_identifiable: bool,
+        scale_fixed: bool,
+        uninformative: bool,
     ) -> PyResult<Self> {
         check_scalar("rate", rate, Need::Finite)?;
         check_scalar("std_err", std_err, Need::Positive)?;
@@ -85,6 +119,23 @@ impl RateEstimate {
         let iterations = usize::try_from(iterations).map_err(|_| {
             PyValueError::new_err(format!("iterations must not be negative, got {iterations}"))
         })?;
+        let variance_source = match variance_source {
+            "observed" => VarianceSource::Observed,
+            "expected" => VarianceSource::Expected,
+            "closed_form" => VarianceSource::ClosedForm,
+            other => {
+                return Err(PyValueError::new_err(format!(
+                    "variance_source must be 'observed', 'expected' or 'closed_form', got {other:?}"
+                )));
+            }
+        };
+        let flags = Flags {
+            scale_collapsed,
+            not_identifiable,
+            scale_fixed,
+            uninformative,
+            ..Flags::default()
+        };
         Ok(Self {
             rate,
             std_err,
@@ -92,6 +143,8 @@ impl RateEstimate {
             loglike: loglike.unwrap_or(f64::NAN),
             converged,
             iterations,
+            flags,
+            variance_source,
         })
     }
 
@@ -137,6 +190,50 @@ impl RateEstimate {
         self.iterations
     }
 
+    /// True when a fallback produced the estimate (`scale_collapsed` or `not_identifiable`):
+    /// a closed form, or a fit with the noise scale fixed at its calibrated value, in place of
+    /// the joint fit.
+    #[getter]
+    fn fallback(&self) -> bool {
+        self.flags.fallback()
+    }
+
+    /// The joint fit drove the noise scale to zero (a window inside one quantisation step):
+    /// the likelihood is flat in the rate over an interval.
+    #[getter]
+    fn scale_collapsed(&self) -> bool {
+        self.flags.scale_collapsed
+    }
+
+    /// The window determines only a ridge of (rate, scale): one or two output levels (a
+    /// stuck or saturated sensor), or a near-singular information.
+    #[getter]
+    fn not_identifiable(&self) -> bool {
+        self.flags.not_identifiable
+    }
+
+    /// The rate was fitted with the noise scale fixed (known, or calibrated after a fallback).
+    #[getter]
+    fn scale_fixed(&self) -> bool {
+        self.flags.scale_fixed
+    }
+
+    /// The estimate carries (almost) no information about the rate: the centripetal sensor's
+    /// acceleration at the pilot rate is within three standard errors of zero (near rest).
+    /// False for the other sensors.
+    #[getter]
+    fn uninformative(&self) -> bool {
+        self.flags.uninformative
+    }
+
+    /// Where the variance came from: `"observed"` (the observed Fisher information),
+    /// `"expected"` (the calibrated, expected information: small windows) or `"closed_form"`
+    /// (the law of a fallback, or a classical estimator's formula).
+    #[getter]
+    fn variance_source(&self) -> &'static str {
+        source_name(self.variance_source)
+    }
+
     /// The two-sided normal confidence interval `(low, high)` at `level`.
     #[pyo3(signature = (level = 0.95))]
     fn conf_int(&self, level: f64) -> PyResult<(f64, f64)> {
@@ -144,15 +241,36 @@ impl RateEstimate {
     }
 
     fn __repr__(&self) -> String {
-        format!(
-            "RateEstimate(rate={:?}, std_err={:?}, sigma={:?}, loglike={:?}, converged={}, iterations={})",
+        let mut s = format!(
+            "RateEstimate(rate={:?}, std_err={:?}, sigma={:?}, loglike={:?}, converged={}, iterations={}",
             self.rate,
             self.std_err,
             self.sigma,
             self.loglike,
             py_bool(self.converged),
             self.iterations
-        )
+        );
+        // how it was obtained, when not the plain joint fit
+        if self.variance_source != VarianceSource::Observed {
+            s.push_str(", variance_source='");
+            s.push_str(source_name(self.variance_source));
+            s.push('\'');
+        }
+        let f = &self.flags;
+        for (name, set) in [
+            ("scale_collapsed", f.scale_collapsed),
+            ("not_identifiable", f.not_identifiable),
+            ("scale_fixed", f.scale_fixed),
+            ("uninformative", f.uninformative),
+        ] {
+            if set {
+                s.push_str(", ");
+                s.push_str(name);
+                s.push_str("=True");
+            }
+        }
+        s.push(')');
+        s
     }
 }
 

@@ -13,8 +13,10 @@ use ratefuse_core::{
     Centripetal, Encoder, EncoderEstimate as CoreEncoderEstimate, Gyro, Tangential,
 };
 
-use crate::convert::{Floats, Need, check, check_scalar, core_msg, floats, shape_str, vector};
-use crate::estimate::RateEstimate;
+use crate::convert::{
+    Floats, Need, check, check_fits_i64, check_scalar, core_msg, floats, shape_str, vector,
+};
+use crate::estimate::{RateEstimate, source_name};
 use crate::laws::{GaussMixture, MAX_COMPONENTS};
 
 /// How the noise scale is treated: estimated (`None`), estimated with a calibrated fallback
@@ -70,6 +72,8 @@ fn to_rate(e: &Estimate<f64>) -> RateEstimate {
         loglike: e.log_likelihood,
         converged: converged(e),
         iterations: e.report.iterations,
+        flags: e.flags,
+        variance_source: e.variance_source,
     }
 }
 
@@ -116,6 +120,8 @@ fn counts(ob: &Bound<'_, PyAny>, name: &'static str) -> PyResult<(Vec<i64>, Vec<
             a.getattr(intern!(py, "dtype"))?.str()?
         )));
     }
+    let shape: Vec<usize> = a.getattr(intern!(py, "shape"))?.extract()?;
+    check_fits_i64(&a, name, &shape)?;
     let kw =
         [(intern!(py, "dtype"), intern!(py, "int64")), (intern!(py, "order"), intern!(py, "C"))]
             .into_py_dict(py)?;
@@ -139,6 +145,10 @@ pub(crate) struct BatchEstimate {
     loglike: Vec<f64>,
     converged: Vec<bool>,
     iterations: Vec<i64>,
+    scale_collapsed: Vec<bool>,
+    not_identifiable: Vec<bool>,
+    scale_fixed: Vec<bool>,
+    variance_source: Vec<&'static str>,
     offset: Option<Vec<f64>>,
 }
 
@@ -151,6 +161,10 @@ impl BatchEstimate {
             loglike: Vec::with_capacity(n),
             converged: Vec::with_capacity(n),
             iterations: Vec::with_capacity(n),
+            scale_collapsed: Vec::with_capacity(n),
+            not_identifiable: Vec::with_capacity(n),
+            scale_fixed: Vec::with_capacity(n),
+            variance_source: Vec::with_capacity(n),
             offset: encoder.then(|| Vec::with_capacity(n)),
         }
     }
@@ -162,6 +176,10 @@ impl BatchEstimate {
         self.loglike.push(e.log_likelihood);
         self.converged.push(converged(e));
         self.iterations.push(e.report.iterations as i64);
+        self.scale_collapsed.push(e.flags.scale_collapsed);
+        self.not_identifiable.push(e.flags.not_identifiable);
+        self.scale_fixed.push(e.flags.scale_fixed);
+        self.variance_source.push(source_name(e.variance_source));
     }
 }
 
@@ -201,6 +219,44 @@ impl BatchEstimate {
     #[getter]
     fn iterations<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<i64>> {
         self.iterations.clone().into_pyarray(py)
+    }
+
+    /// Per window, whether a fallback produced the estimate (`scale_collapsed` or
+    /// `not_identifiable`), as `RateEstimate.fallback`.
+    #[getter]
+    fn fallback<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<bool>> {
+        let v: Vec<bool> = self
+            .scale_collapsed
+            .iter()
+            .zip(&self.not_identifiable)
+            .map(|(a, b)| *a || *b)
+            .collect();
+        v.into_pyarray(py)
+    }
+
+    /// Per window, `RateEstimate.scale_collapsed`.
+    #[getter]
+    fn scale_collapsed<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<bool>> {
+        self.scale_collapsed.clone().into_pyarray(py)
+    }
+
+    /// Per window, `RateEstimate.not_identifiable`.
+    #[getter]
+    fn not_identifiable<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<bool>> {
+        self.not_identifiable.clone().into_pyarray(py)
+    }
+
+    /// Per window, `RateEstimate.scale_fixed`.
+    #[getter]
+    fn scale_fixed<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<bool>> {
+        self.scale_fixed.clone().into_pyarray(py)
+    }
+
+    /// Per window, `RateEstimate.variance_source` (`"observed"`, `"expected"` or
+    /// `"closed_form"`).
+    #[getter]
+    fn variance_source(&self) -> Vec<&'static str> {
+        self.variance_source.clone()
     }
 
     /// The encoder's angle at each window's mean time (rad from the window's first count);
@@ -286,7 +342,6 @@ impl EncoderEstimate {
 pub(crate) struct CentripetalEstimate {
     acceleration: f64,
     acceleration_std_err: f64,
-    uninformative: bool,
 }
 
 #[pymethods]
@@ -301,13 +356,6 @@ impl CentripetalEstimate {
     #[getter]
     fn acceleration_std_err(&self) -> f64 {
         self.acceleration_std_err
-    }
-
-    /// True when the acceleration at the pilot rate is within three standard errors of zero:
-    /// the sensor says (almost) nothing about the rate there.
-    #[getter]
-    fn uninformative(&self) -> bool {
-        self.uninformative
     }
 }
 
@@ -526,7 +574,6 @@ pub(crate) fn fit_centripetal(
     let sub = CentripetalEstimate {
         acceleration: e.acceleration.value,
         acceleration_std_err: e.acceleration.std_error(),
-        uninformative: e.rate.flags.uninformative,
     };
     Py::new(py, PyClassInitializer::from(to_rate(&e.rate)).add_subclass(sub))
 }

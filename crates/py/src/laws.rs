@@ -124,6 +124,13 @@ fn component_arrays<'py>(
     check(&w, Need::Positive)?;
     check(&m, Need::Finite)?;
     check(&s, Need::Positive)?;
+    // the core refuses a sigma whose reciprocal overflows (subnormal) without an index
+    if let Some(i) = s.slice()?.iter().position(|&x| !x.recip().is_finite()) {
+        return Err(PyValueError::new_err(format!(
+            "sigmas[{i}] is too small (subnormal: 1 / sigma overflows), got {:e}",
+            s.slice()?[i]
+        )));
+    }
     Ok((w, m, s))
 }
 

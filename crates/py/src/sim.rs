@@ -447,11 +447,13 @@ pub(crate) fn read_recording(py: Python<'_>, path: PathBuf) -> PyResult<Recordin
 /// `ratefuse_sim::Motion` (`{"kind": "constant", "rate": 0.1, "duration": 1.0}`, `"rest"`,
 /// `"ramp"` with `from`/`to`, `"sine"`, `"steps"`, `"sequence"` of `segments`; rates in
 /// rad/s, accelerations in rad/s^2, durations in s, frequencies in Hz) or the path of a motion
-/// TOML file; neither: the table at rest. `duration` (s): the recording's length, by default
-/// the motion's (1 s for a constant `rate` or rest). `scenario`: `"with_systematic"` (residual
-/// biases and scale factors drawn per stand instance, encoder harmonics, gyro nonlinearity and
-/// drift) or `"random_only"`. `stand`: the path of a stand profile (TOML); by default the
-/// built-in one (stands/default.toml). The GIL is released while the samples are drawn.
+/// TOML file; neither: the table at rest. Rates are at most 1e4 rad/s in magnitude (a
+/// `ValueError` beyond: the simulated outputs would overflow). `duration` (s): the recording's
+/// length, by default the motion's (1 s for a constant `rate` or rest). `scenario`:
+/// `"with_systematic"` (residual biases and scale factors drawn per stand instance, encoder
+/// harmonics, gyro nonlinearity and drift) or `"random_only"`. `stand`: the path of a stand
+/// profile (TOML); by default the built-in one (stands/default.toml). The GIL is released while
+/// the samples are drawn.
 #[pyfunction]
 #[pyo3(
     signature = (
@@ -487,7 +489,16 @@ pub(crate) fn simulate(
         }
         (Some(r), None) => {
             check_scalar("rate", r, Need::Finite)?;
-            Motion::Constant { rate: r, duration: duration.unwrap_or(1.0) }
+            let m = Motion::Constant { rate: r, duration: duration.unwrap_or(1.0) };
+            // the motion's bound on the rate (motion::MAX_RATE), naming the argument
+            m.validate().map_err(|e| {
+                PyValueError::new_err(if e.field == "rate" {
+                    format!("rate {}", e.message)
+                } else {
+                    e.to_string()
+                })
+            })?;
+            m
         }
         (None, Some(m)) => motion_arg(m)?,
         (None, None) => Motion::Rest { duration: duration.unwrap_or(1.0) },

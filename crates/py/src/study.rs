@@ -443,12 +443,7 @@ fn estimate_columns(rec: &SimRecording, pipe: &Pipeline, window: f64) -> Vec<Vec
             r.check.map_or(f64::NAN, |c| c.failed[1]),
             r.check.map_or(f64::NAN, |c| c.failed[2]),
             r.check.map_or(f64::NAN, |c| f64::from(u8::from(c.conflict))),
-            r.screen
-                .non_finite
-                .iter()
-                .chain(&r.screen.outliers)
-                .chain(&r.screen.stuck)
-                .sum::<usize>() as f64,
+            r.screen.dropped() as f64,
         ];
         for (c, v) in cols.iter_mut().zip(row) {
             c.push(v);
@@ -467,13 +462,15 @@ fn estimate_columns(rec: &SimRecording, pipe: &Pipeline, window: f64) -> Vec<Vec
 /// `switching_deg_s`, `mean_deg_s`, `ivw_classical_deg_s`, `kalman_deg_s`; the fusion with its
 /// consistency check `checked_deg_s`, `checked_se`, the posterior probability that each sensor
 /// failed `p_fail_gyro`, `p_fail_encoder`, `p_fail_centripetal`, `conflict` (1 when the data
-/// cannot say which of two disagreeing sensors failed), and `dropped_samples` (non-finite,
-/// gross outliers and stuck repeats screened out). Rates are in
+/// cannot say which of two disagreeing sensors failed), and `dropped_samples` (samples out of
+/// time order, such as a repeated encoder timestamp, non-finite ones, gross outliers and stuck
+/// repeats, screened out). Rates are in
 /// **deg/s** as the names say; NaN where a method gave no estimate (the CLI's empty cells).
 ///
 /// `calibration`: a `Calibration` or the path of a calibration TOML file; by default
 /// `study_calibration(stand)` (the stand profile's own values with an encoder mixture
-/// identified on a simulated rotation).
+/// identified on a simulated rotation). A `recording` with no samples (or only tangential
+/// ones) is a `ValueError`.
 #[pyfunction]
 #[pyo3(signature = (recording, window = 0.1, calibration = None, *, stand = None))]
 pub(crate) fn estimate<'py>(
@@ -485,6 +482,8 @@ pub(crate) fn estimate<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     check_scalar("window", window, Need::Positive)?;
     let rec = &recording.get().inner;
+    ratefuse_sim::pipeline::check_samples(rec)
+        .map_err(|why| PyValueError::new_err(format!("recording {why}")))?;
     if let Some((a, b)) = span(rec) {
         let n = (b - a) / window;
         if !(n <= MAX_WINDOWS) {
