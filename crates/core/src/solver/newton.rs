@@ -21,7 +21,7 @@
 //! optimum a step is not refused for a decrease that is below the precision of `F`.
 //!
 //! The test also stops at working precision: when the last step gained no more than
-//! `16 eps |F|` and `lambda^2 / 2` is below that too (see [`precision_floor`]).
+//! `16 eps |F|` and `lambda^2 / 2` is below that too (see `precision_floor`).
 //!
 //! At a converged point the computed step is applied once more without evaluating (it costs no
 //! pass and squares the remaining error, since `lambda` is the distance to the optimum in the
