@@ -138,6 +138,14 @@ impl Screen {
     }
 }
 
+/// The samples of `s` at `keep`, in that order.
+fn subset<T: Copy>(
+    s: &crate::recording::Samples<T>,
+    keep: &[usize],
+) -> Option<crate::recording::Samples<T>> {
+    crate::recording::Samples::from_parts(take(s.times(), keep), take(s.values(), keep))
+}
+
 /// Indices of the samples in time order: a finite time, after (`strict`) or not before the
 /// previous kept sample's; of a run of equal (`strict`) or decreasing times the first is kept.
 fn in_time_order(t: &[f64], strict: bool) -> Vec<usize> {
@@ -443,22 +451,13 @@ impl Pipeline {
             return None;
         }
         let mut w = rec.clone();
-        let pick = |s: &crate::recording::Samples<f64>, keep: &[usize]| {
-            crate::recording::Samples::from_parts(
-                keep.iter().map(|&i| s.times()[i]).collect(),
-                keep.iter().map(|&i| s.values()[i]).collect(),
-            )
-        };
-        if let Some(g) = pick(&rec.gyro, &g_keep) {
+        if let Some(g) = subset(&rec.gyro, &g_keep) {
             w.gyro = g;
         }
-        if let Some(cs) = pick(&rec.centripetal, &c_keep) {
+        if let Some(cs) = subset(&rec.centripetal, &c_keep) {
             w.centripetal = cs;
         }
-        if let Some(e) = crate::recording::Samples::from_parts(
-            e_keep.iter().map(|&i| rec.encoder.times()[i]).collect(),
-            e_keep.iter().map(|&i| rec.encoder.values()[i]).collect(),
-        ) {
+        if let Some(e) = subset(&rec.encoder, &e_keep) {
             w.encoder = e;
         }
         Some(w)
