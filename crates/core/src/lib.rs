@@ -21,6 +21,7 @@
 #[cfg(any(test, feature = "std"))]
 extern crate std;
 
+mod erfcx_table;
 pub mod error;
 pub mod fisher;
 pub mod mixture;

@@ -123,10 +123,13 @@ pub fn erfcx<T: Real>(x: T) -> T {
     erfcx_nonneg(x)
 }
 
+/// `erfcx(x)` for `x >= 0`: the piecewise polynomial of [`erfcx_table`](crate::erfcx_table)
+/// below [`Real::ERFCX_ASYMPTOTIC`] (no exponential and no `erfc`: about a quarter of the cost
+/// of `exp(x^2) erfc(x)`, which it replaced), the asymptotic series above.
 #[inline]
-fn erfcx_nonneg<T: Real>(x: T) -> T {
+pub(crate) fn erfcx_nonneg<T: Real>(x: T) -> T {
     if x < T::ERFCX_ASYMPTOTIC {
-        return exp_sq(x) * x.erfc();
+        return erfcx_piecewise(x);
     }
     // Asymptotic series; at the switch its tenth term is below 1e-13 (f32) / 1e-22 (f64).
     let y = (T::cst(2.0) * x * x).recip();
@@ -139,6 +142,35 @@ fn erfcx_nonneg<T: Real>(x: T) -> T {
         k += 1.0;
     }
     sum * T::cst(FRAC_1_SQRT_PI) / x
+}
+
+/// The table of `scripts/gen_erfcx_table.py`: with `t = 4 / (4 + y)`, the piece holding `t` and
+/// its polynomial in `s = (t - centre) / half_width`, by Estrin's scheme. For `0 <= y <= 26`
+/// (3.6 ulp in f64 on the script's grid; `docs/accuracy.md` has the test vectors' worst).
+#[inline]
+fn erfcx_piecewise<T: Real>(y: T) -> T {
+    use crate::erfcx_table::{COEFFS, INTERVALS, T0, Y_MAX};
+    const {
+        assert!(f64::ERFCX_ASYMPTOTIC <= Y_MAX);
+        assert!((f32::ERFCX_ASYMPTOTIC as f64) <= Y_MAX);
+    }
+    let width = (1.0 - T0) / INTERVALS as f64;
+    let t = T::cst(4.0) / (T::cst(4.0) + y);
+    let pos = ((t - T::cst(T0)) * T::cst(1.0 / width)).to_f64();
+    // saturating casts: NaN and negatives go to piece 0, where the polynomial carries a NaN on
+    let i = (pos as usize).min(INTERVALS - 1);
+    let Some(coeffs) = COEFFS.get(i) else {
+        return T::NAN;
+    };
+    let centre = T0 + (i as f64 + 0.5) * width;
+    let s = (t - T::cst(centre)) * T::cst(2.0 / width);
+    // Estrin's scheme: a dependency chain of 4 multiply-adds instead of Horner's 8
+    let [c0, c1, c2, c3, c4, c5, c6, c7, c8] = coeffs.map(T::cst);
+    let s2 = s * s;
+    let s4 = s2 * s2;
+    let q0 = (c0 + c1 * s) + (c2 + c3 * s) * s2;
+    let q1 = (c4 + c5 * s) + (c6 + c7 * s) * s2;
+    q0 + (q1 + c8 * s4) * s4
 }
 
 /// `ln Phi(x)` split as `r - q` with `q = x^2/2` in the lower tail (`x < -1`) and `q = 0`

@@ -41,7 +41,14 @@
 
 use crate::Real;
 use crate::error::{Error, positive};
-use crate::special::{LN_SQRT_2PI, ln_ndtr_split, log1mexp, narrow_moments};
+use crate::special::{
+    FRAC_1_SQRT_2, LN_SQRT_2PI, erfcx_nonneg, ln_ndtr_split, log1mexp, narrow_moments,
+};
+
+/// `1 / sqrt(2 pi)`.
+const FRAC_1_SQRT_2PI: f64 = 0.398_942_280_401_432_677_939_946_059_934_381_9;
+/// `sqrt(2 / pi)`.
+const SQRT_2_OVER_PI: f64 = 0.797_884_560_802_865_355_879_892_119_868_763_7;
 
 /// The uniform(+-d) + Gaussian(sigma) law with known half-width `d`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -65,6 +72,26 @@ pub struct UgDerivs<T> {
     pub d_es: T,
     /// `d2 ln f / d (ln sigma)^2`.
     pub d_ss: T,
+}
+
+/// Division by `sigma` as a multiplication by `1/sigma` (one division a sample instead of
+/// six), except where `1/sigma` overflows (a subnormal `sigma`), where it divides.
+struct Scale<T> {
+    sigma: T,
+    inv: T,
+}
+
+impl<T: Real> Scale<T> {
+    #[inline]
+    fn new(sigma: T) -> Self {
+        Self { sigma, inv: sigma.recip() }
+    }
+
+    /// `x / sigma`.
+    #[inline]
+    fn of(&self, x: T) -> T {
+        if self.inv.finite() { x * self.inv } else { x / self.sigma }
+    }
 }
 
 /// Moments of `w` for `z = u >= 0`: `(ln P, m1, m2, var w, cov(w, w^2), var w^2)`.
@@ -102,10 +129,11 @@ impl<T: Real> UniformGauss<T> {
         if !e.finite() {
             return -T::INF;
         }
-        if let Some(lim) = self.uniform_limit(e, sigma) {
+        let sc = Scale::new(sigma);
+        if let Some(lim) = self.uniform_limit(e, sigma, &sc) {
             return lim.ln_f;
         }
-        self.ln_mass(e.abs(), sigma) - self.ln_2d
+        self.ln_mass(e.abs(), &sc) - self.ln_2d
     }
 
     /// Where `|e| / sigma` or `d / sigma` overflows `T` (sigma negligible against `e` or `d`:
@@ -114,9 +142,9 @@ impl<T: Real> UniformGauss<T> {
     /// its edge `ln f = -ln 4d`; outside `ln f = -inf` and the far tail's limits (see
     /// [`derivs`](Self::derivs)). `None` when nothing overflows. (Fuzzing finding F1: the
     /// general path gave NaN there, `-inf - -inf`.)
-    fn uniform_limit(&self, e: T, sigma: T) -> Option<UgDerivs<T>> {
+    fn uniform_limit(&self, e: T, sigma: T, sc: &Scale<T>) -> Option<UgDerivs<T>> {
         let ae = e.abs();
-        if (ae / sigma).finite() && (self.d / sigma).finite() {
+        if sc.of(ae).finite() && sc.of(self.d).finite() {
             return None;
         }
         let z = T::zero();
@@ -141,24 +169,28 @@ impl<T: Real> UniformGauss<T> {
 
     /// `ln P = ln(Phi(z + h) - Phi(z - h))` for `ae = |e|`, the value alone.
     #[inline]
-    fn ln_mass(&self, ae: T, sigma: T) -> T {
-        let u = ae / sigma;
-        let h = self.d / sigma;
+    fn ln_mass(&self, ae: T, sc: &Scale<T>) -> T {
+        let u = sc.of(ae);
+        let h = sc.of(self.d);
         if h < T::cst(0.1) && u * h < T::one() {
             let (ln_i, ..) = narrow_moments(u * h, h);
             return -T::cst(0.5) * u * u - T::cst(LN_SQRT_2PI) + h.ln() + ln_i;
         }
-        let a = -(ae + self.d) / sigma;
-        let b = (self.d - ae) / sigma;
+        let a = -sc.of(ae + self.d);
+        let b = sc.of(self.d - ae);
+        if -b <= T::cst(CENTRAL_ALPHA) {
+            let (big_e, _) = exp_and_complement(T::cst(2.0) * u * h);
+            return central_mass(-b, -a, big_e).0;
+        }
         let (ra, qa) = ln_ndtr_split(a);
         let (rb, qb) = ln_ndtr_split(b);
         let dq = if qa > T::zero() && qb > T::zero() { T::cst(2.0) * u * h } else { qa - qb };
         rb - qb + log1mexp((ra - rb) - dq)
     }
 
-    fn moments(&self, ae: T, sigma: T) -> Moments<T> {
-        let u = ae / sigma;
-        let h = self.d / sigma;
+    fn moments(&self, ae: T, sc: &Scale<T>) -> Moments<T> {
+        let u = sc.of(ae);
+        let h = sc.of(self.d);
         let uh = u * h;
         let half = T::cst(0.5);
         if h < T::cst(0.1) && uh < T::one() {
@@ -176,54 +208,21 @@ impl<T: Real> UniformGauss<T> {
             return Moments { ln_p, m1, m2, var_w, cov_w_w2, var_w2 };
         }
         // w is N(0,1) truncated to [alpha, beta] = [u - h, u + h].
-        let alpha = (ae - self.d) / sigma;
-        let beta = (ae + self.d) / sigma;
+        let alpha = sc.of(ae - self.d);
+        let beta = sc.of(ae + self.d);
+        if alpha <= T::cst(CENTRAL_ALPHA) {
+            let (big_e, em) = exp_and_complement(uh + uh);
+            let (ln_p, rho) = central_mass(alpha, beta, big_e);
+            return stein_moments(ln_p, rho, big_e, em, alpha, beta, u, h);
+        }
         let (ra, qa) = ln_ndtr_split(-beta);
         let (rb, qb) = ln_ndtr_split(-alpha);
         let dq = if qa > T::zero() && qb > T::zero() { T::cst(2.0) * uh } else { qa - qb };
         // delta = ln Q(beta) - ln Q(alpha), Q the upper tail
         let delta = (ra - rb) - dq;
-        let l1 = log1mexp(delta);
-        let ln_p = rb - qb + l1;
-        if alpha > T::cst(TAIL_ALPHA) {
-            return tail_moments(alpha, beta, (self.d + self.d) / sigma, delta, ln_p);
-        }
-        // ln rho = ln phi(alpha) - ln P; phi's alpha^2/2 equals qb when qb is in use.
-        let ln_rho = if qb > T::zero() {
-            -T::cst(LN_SQRT_2PI) - rb - l1
-        } else {
-            -half * alpha * alpha - T::cst(LN_SQRT_2PI) - ln_p
-        };
-        // Raw moments by E[w^k] = (k-1) E[w^(k-2)] + rho alpha^(k-1) - q beta^(k-1), with
-        // rho = phi(alpha)/P, q = phi(beta)/P = rho E: every term is O(alpha^k) here (alpha <= 8).
-        let rho = ln_rho.exp();
-        let two_uh = uh + uh;
-        let big_e = (-two_uh).exp();
-        let em = -(-two_uh).exp_m1();
-        let q = rho * big_e;
-        let m1 = rho * em;
-        let m2 = T::one() + rho * (alpha - big_e * beta);
-        // alpha^k - beta^k E: near E = 1 (centre of the law, u h small) through the exact
-        // alpha^k - beta^k and 1 - E = em, so the odd moments keep their relative precision;
-        // elsewhere directly, multiplied out from rho and q so that beta^k never overflows.
-        let (b2, b3) = if big_e >= half && beta <= T::cst(40.0) {
-            let four = T::cst(4.0);
-            (
-                rho * (beta * beta * em - four * uh),
-                rho * (beta * beta * beta * em - T::cst(2.0) * h * (T::cst(3.0) * u * u + h * h)),
-            )
-        } else {
-            (
-                rho * alpha * alpha - q * beta * beta,
-                rho * alpha * alpha * alpha - q * beta * beta * beta,
-            )
-        };
-        let m3 = T::cst(2.0) * m1 + b2;
-        let m4 = T::cst(3.0) * m2 + b3;
-        let var_w = (m2 - m1 * m1).max(T::zero()).min(T::one());
-        let cov_w_w2 = m3 - m1 * m2;
-        let var_w2 = (m4 - m2 * m2).max(T::zero());
-        Moments { ln_p, m1, m2, var_w, cov_w_w2, var_w2 }
+        let ln_p = rb - qb + log1mexp(delta);
+        // alpha > TAIL_ALPHA here
+        tail_moments(alpha, beta, sc.of(self.d + self.d), delta, ln_p)
     }
 
     /// `ln f` with its first and second derivatives in `e` and `ln sigma`.
@@ -250,12 +249,13 @@ impl<T: Real> UniformGauss<T> {
                 d_ss: -inf,
             };
         }
-        if let Some(lim) = self.uniform_limit(e, sigma) {
+        let sc = Scale::new(sigma);
+        if let Some(lim) = self.uniform_limit(e, sigma, &sc) {
             return lim;
         }
-        let m = self.moments(e.abs(), sigma);
+        let m = self.moments(e.abs(), &sc);
         let sign = if e < T::zero() { -T::one() } else { T::one() };
-        let inv_s = sigma.recip();
+        let inv_s = sc.inv;
         UgDerivs {
             ln_f: m.ln_p - self.ln_2d,
             d_e: -sign * m.m1 * inv_s,
@@ -270,6 +270,106 @@ impl<T: Real> UniformGauss<T> {
     /// (see [`fisher::uniform_gauss_location`](crate::fisher::uniform_gauss_location)).
     pub fn fisher_information(&self, sigma: T) -> T {
         crate::fisher::uniform_gauss_location(self.d / sigma) / (sigma * sigma)
+    }
+}
+
+/// Moments of `w ~ N(0, 1)` truncated to `[alpha, beta] = [u - h, u + h]` from `ln P` and
+/// `rho = phi(alpha) / P`, for `alpha <= TAIL_ALPHA`. Raw moments by
+/// `E[w^k] = (k-1) E[w^(k-2)] + rho alpha^(k-1) - q beta^(k-1)`, with `q = phi(beta)/P = rho E`,
+/// `E = exp(-2 u h)`: every term is O(alpha^k) here.
+#[inline]
+fn stein_moments<T: Real>(
+    ln_p: T,
+    rho: T,
+    big_e: T,
+    em: T,
+    alpha: T,
+    beta: T,
+    u: T,
+    h: T,
+) -> Moments<T> {
+    let half = T::cst(0.5);
+    let uh = u * h;
+    let q = rho * big_e;
+    let m1 = rho * em;
+    let m2 = T::one() + rho * (alpha - big_e * beta);
+    // alpha^k - beta^k E: near E = 1 (centre of the law, u h small) through the exact
+    // alpha^k - beta^k and 1 - E = em, so the odd moments keep their relative precision;
+    // elsewhere directly, multiplied out from rho and q so that beta^k never overflows.
+    let (b2, b3) = if big_e >= half && beta <= T::cst(40.0) {
+        let four = T::cst(4.0);
+        (
+            rho * (beta * beta * em - four * uh),
+            rho * (beta * beta * beta * em - T::cst(2.0) * h * (T::cst(3.0) * u * u + h * h)),
+        )
+    } else {
+        (
+            rho * alpha * alpha - q * beta * beta,
+            rho * alpha * alpha * alpha - q * beta * beta * beta,
+        )
+    };
+    let m3 = T::cst(2.0) * m1 + b2;
+    let m4 = T::cst(3.0) * m2 + b3;
+    let var_w = (m2 - m1 * m1).max(T::zero()).min(T::one());
+    let cov_w_w2 = m3 - m1 * m2;
+    let var_w2 = (m4 - m2 * m2).max(T::zero());
+    Moments { ln_p, m1, m2, var_w, cov_w_w2, var_w2 }
+}
+
+/// Up to this `alpha = |z| - h` (and off the narrow branch, so `h >= 0.1`) the mass and `rho`
+/// come from [`central_mass`]; above it the far tail's scaled moments take over.
+const CENTRAL_ALPHA: f64 = TAIL_ALPHA;
+
+/// `(ln P, rho)` for `P = Phi(beta) - Phi(alpha)` and `rho = phi(alpha) / P`, with
+/// `alpha = u - h <= CENTRAL_ALPHA`, `beta = u + h`, `h >= 0.1`, through the scaled function
+/// `erfcx` (a table: no exponential) and `E = exp(-2 u h) = phi(beta) / phi(alpha)`, writing
+/// `Q(x) = exp(-x^2 / 2) erfcx(x / sqrt 2) / 2` for the upper tail:
+///
+/// - `alpha >= 0`: `P = exp(-alpha^2 / 2) D / 2`, `D = erfcx(alpha/sqrt2) - E erfcx(beta/sqrt2)`,
+///   so `ln P = -alpha^2/2 - ln 2 + ln D` and `rho = sqrt(2/pi) / D`: one `exp`, two table
+///   look-ups and one `ln`. The difference loses at most `1 / (1 - Q(alpha + 0.2) / Q(alpha))
+///   <= 6.3` (Q is log-concave: the worst case is `alpha = 0`), and `erfcx`'s relative condition
+///   is below 1, so the rounding of `alpha` costs nothing beyond the `alpha^2 eps / 2 <= 32 eps`
+///   (absolute) of the quadratic term of `ln P`.
+/// - `alpha < 0`: `1 - P = Q(-alpha) + Q(beta) = exp(-alpha^2/2) [erfcx(-alpha/sqrt2)
+///   + E erfcx(beta/sqrt2)] / 2`, a sum of positive terms, and `ln P = ln1p(-(1 - P))` while
+///   `1 - P <= 1/2` (so `P = 1 - (1 - P)` loses at most a factor 2); below that (possible only
+///   for `h < 0.68`) `P = [erf(-alpha/sqrt2) + erf(beta/sqrt2)] / 2`, a sum of positive terms.
+///
+/// The caller's `E` comes with `1 - E` (`stein_moments` needs both); five elementary calls a
+/// sample where the log-space path of the tails takes about thirteen.
+#[inline]
+fn central_mass<T: Real>(alpha: T, beta: T, big_e: T) -> (T, T) {
+    let r = T::cst(FRAC_1_SQRT_2);
+    let half = T::cst(0.5);
+    if alpha >= T::zero() {
+        let dd = erfcx_nonneg(alpha * r) - big_e * erfcx_nonneg(beta * r);
+        let ln_p = -half * alpha * alpha - T::ln_2() + dd.ln();
+        (ln_p, T::cst(SQRT_2_OVER_PI) / dd)
+    } else {
+        let ga = (-half * alpha * alpha).exp();
+        let c = half * ga * (erfcx_nonneg(-alpha * r) + big_e * erfcx_nonneg(beta * r));
+        let rho = |p: T| ga * T::cst(FRAC_1_SQRT_2PI) / p;
+        if c <= half {
+            ((-c).ln_1p(), rho(T::one() - c))
+        } else {
+            // P < 1/2 (a step narrower than about 1.4 sigma): as the sum of two erf values
+            let p = half * ((-alpha * r).erf() + (beta * r).erf());
+            (p.ln(), rho(p))
+        }
+    }
+}
+
+/// `E = exp(-x)` and `1 - E` for `x >= 0`, from one call: the one below 1/2 directly, the other
+/// as its complement (exact to rounding, since it is above 1/2).
+#[inline]
+fn exp_and_complement<T: Real>(x: T) -> (T, T) {
+    if x < T::ln_2() {
+        let em = -(-x).exp_m1();
+        (T::one() - em, em)
+    } else {
+        let e = (-x).exp();
+        (e, T::one() - e)
     }
 }
 
