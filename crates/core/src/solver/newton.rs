@@ -21,7 +21,8 @@
 //! optimum a step is not refused for a decrease that is below the precision of `F`.
 //!
 //! The test also stops at working precision: when the last step gained no more than
-//! `16 eps |F|` and `lambda^2 / 2` is below that too (see `precision_floor`).
+//! `16 eps |F|` and `lambda^2 / 2` is below that too (see `precision_floor`). A step whose
+//! predicted decrease is already below that floor is tested against it instead of `4 eps |F|`.
 //!
 //! At a converged point the computed step is applied once more without evaluating (it costs no
 //! pass and squares the remaining error, since `lambda` is the distance to the optimum in the
@@ -192,7 +193,12 @@ pub fn newton<T: Real, const P: usize, Q: Problem<T, P> + ?Sized>(
             report.termination = Termination::LineSearchFailed;
             break;
         }
-        let slack = T::cst(4.0) * T::EPS * f.abs();
+        // Where the decrease the step predicts is itself below what F resolves (f32, long
+        // windows), the test allows the full floor: otherwise rounding makes it backtrack for
+        // passes before the precision stop (7 passes where 3 do at N = 8192 in f32).
+        let floor = precision_floor(f);
+        let slack =
+            if T::cst(0.5) * decrement <= floor { floor } else { T::cst(4.0) * T::EPS * f.abs() };
         let mut t = T::one();
         let mut accepted = false;
         for _ in 0..options.max_line_search() {
