@@ -273,6 +273,17 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         })
     }
 
+    /// The same encoder with another scale `counts_per_rad`, keeping what [`new`](Self::new)
+    /// computed from the mixture (its location information, by quadrature: the costly part of
+    /// building an encoder).
+    ///
+    /// # Errors
+    /// `InvalidParameter { name: "counts_per_rad" }` unless it is finite and positive.
+    pub fn with_counts_per_rad(mut self, counts_per_rad: T) -> Result<Self, Error> {
+        self.counts_per_rad = positive("counts_per_rad", counts_per_rad)?;
+        Ok(self)
+    }
+
     /// How `lambda` is treated ([`NoiseScale::Calibrated`]`(1)` by default).
     ///
     /// # Errors

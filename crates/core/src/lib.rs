@@ -23,6 +23,7 @@ extern crate std;
 
 mod erfcx_table;
 pub mod error;
+mod fastmath;
 pub mod fisher;
 pub mod mixture;
 pub mod scalar;

@@ -51,7 +51,7 @@ use crate::Real;
 use crate::error::{Error, positive};
 use crate::estimate::{Estimate, FitOptions, Flags, Method, NoiseScale, VarianceSource};
 use crate::solver::{Problem, Report, Solution, Termination, bfgs, newton};
-use crate::uniform_gauss::UniformGauss;
+use crate::uniform_gauss::{LANES, UgDerivs, UniformGauss};
 
 /// ML location of uniform(+-d) + Gaussian(sigma) samples with known `d`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -206,6 +206,41 @@ impl<T: Real> Scaled<'_, T> {
     }
 }
 
+impl<T: Real> Scaled<'_, T> {
+    /// Calls `f(derivs, weight)` for every sample (or distinct value) at location `m`, in
+    /// order, `LANES` at a time through [`UniformGauss::derivs_lanes`] where it applies and one
+    /// by one through `derivs` elsewhere; the lane kernel is bitwise equal to `derivs`, so the
+    /// sums do not depend on which path a chunk took.
+    #[inline]
+    fn each_derivs(&self, m: T, sigma: T, mut f: impl FnMut(&UgDerivs<T>, T)) {
+        let mut es = [T::zero(); LANES];
+        let mut ws = [T::zero(); LANES];
+        let mut k = 0;
+        self.each(|y, c| {
+            if let (Some(e), Some(w)) = (es.get_mut(k), ws.get_mut(k)) {
+                *e = self.x(y) - m;
+                *w = c;
+            }
+            k += 1;
+            if k == LANES {
+                k = 0;
+                if let Some(ds) = self.law.derivs_lanes(&es, sigma) {
+                    for (d, &w) in ds.iter().zip(&ws) {
+                        f(d, w);
+                    }
+                } else {
+                    for (&e, &w) in es.iter().zip(&ws) {
+                        f(&self.law.derivs(e, sigma), w);
+                    }
+                }
+            }
+        });
+        for (&e, &w) in es.iter().zip(&ws).take(k) {
+            f(&self.law.derivs(e, sigma), w);
+        }
+    }
+}
+
 /// Minus the log-likelihood in `(m, ln sigma)`, scaled coordinates.
 struct Joint<'a, T> {
     w: Scaled<'a, T>,
@@ -255,8 +290,7 @@ impl<T: Real> Problem<T, 2> for Joint<'_, T> {
         let (pf, pg, ph) = self.penalty(l);
         let (mut f, mut gm, mut gl) = (pf, T::zero(), pg);
         let (mut hmm, mut hml, mut hll) = (T::zero(), T::zero(), ph);
-        self.w.each(|y, c| {
-            let d = self.w.law.derivs(self.w.x(y) - m, sigma);
+        self.w.each_derivs(m, sigma, |d, c| {
             f -= c * d.ln_f;
             gm += c * d.d_e;
             gl -= c * d.d_s;
@@ -298,8 +332,7 @@ impl<T: Real> Problem<T, 1> for Fixed<'_, T> {
             return T::INF;
         }
         let (mut f, mut gm, mut hmm) = (T::zero(), T::zero(), T::zero());
-        self.w.each(|y, c| {
-            let d = self.w.law.derivs(self.w.x(y) - m, self.sigma);
+        self.w.each_derivs(m, self.sigma, |d, c| {
             f -= c * d.ln_f;
             gm += c * d.d_e;
             hmm -= c * d.d_ee;

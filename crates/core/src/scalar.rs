@@ -21,12 +21,26 @@ pub trait Real: RealField + Copy + Default + core::fmt::Debug + core::fmt::Displ
     const INF: Self;
     /// Not a number.
     const NAN: Self;
-    /// Above this argument `erfcx(x)` switches from `exp(x^2) erfc(x)` to its asymptotic series
-    /// (just below where `exp(x^2)` would overflow and `erfc(x)` would lose to subnormals).
+    /// Above this argument `erfcx(x)` switches from its table to its asymptotic series (where
+    /// ten terms of the series are exact to the precision; at most the table's end, 26).
     const ERFCX_ASYMPTOTIC: Self;
     /// Veltkamp's splitting constant `2^ceil(p/2) + 1` (p the mantissa bits), for exact products.
     const SPLITTER: Self;
 
+    /// `ln 2` split for Cody and Waite's reduction: a head with trailing zero bits (so that
+    /// `k LN2_HI` is exact for the exponents `k` of the type) and the rest.
+    const LN2_HI: Self;
+    /// See [`LN2_HI`](Self::LN2_HI).
+    const LN2_LO: Self;
+    /// `1.5 2^p` (p the mantissa bits): `(v + M) - M` rounds `v` to an integer, `|v| < 2^(p-1)`.
+    const ROUND_MAGIC: Self;
+    /// Below this `|x|` the inline `exp` builds `2^k` from its bits (`k` a normal exponent).
+    const EXP_INLINE_MAX: Self;
+
+    /// `2^k` for a normal exponent `k` (clamped into the normal range otherwise).
+    fn pow2i(k: i32) -> Self;
+    /// `(m, k)` with `self = m 2^k`, `m` in `[1, 2)`, for a positive normal `self`.
+    fn split_exponent(self) -> (Self, i32);
     /// Converts a literal or an `f64` value (rounding to nearest for `f32`).
     fn cst(x: f64) -> Self;
     /// Converts to `f64` (exact for both implementations).
@@ -65,6 +79,21 @@ impl Real for f64 {
     const NAN: Self = f64::NAN;
     const ERFCX_ASYMPTOTIC: Self = 26.0;
     const SPLITTER: Self = 134217729.0;
+    const LN2_HI: Self = 6.93147180369123816490e-01;
+    const LN2_LO: Self = 1.90821492927058770002e-10;
+    const ROUND_MAGIC: Self = 6_755_399_441_055_744.0;
+    const EXP_INLINE_MAX: Self = 700.0;
+
+    #[inline]
+    fn pow2i(k: i32) -> Self {
+        f64::from_bits(((k + 1023).clamp(1, 2046) as u64) << 52)
+    }
+    #[inline]
+    fn split_exponent(self) -> (Self, i32) {
+        let bits = self.to_bits();
+        let k = ((bits >> 52) & 0x7ff) as i32 - 1023;
+        (f64::from_bits((bits & 0x000f_ffff_ffff_ffff) | (1023 << 52)), k)
+    }
 
     #[inline]
     fn cst(x: f64) -> Self {
@@ -108,6 +137,21 @@ impl Real for f32 {
     const NAN: Self = f32::NAN;
     const ERFCX_ASYMPTOTIC: Self = 9.0;
     const SPLITTER: Self = 4097.0;
+    const LN2_HI: Self = 6.931_381_225_6e-01;
+    const LN2_LO: Self = 9.058_000_614_5e-06;
+    const ROUND_MAGIC: Self = 12_582_912.0;
+    const EXP_INLINE_MAX: Self = 87.0;
+
+    #[inline]
+    fn pow2i(k: i32) -> Self {
+        f32::from_bits(((k + 127).clamp(1, 254) as u32) << 23)
+    }
+    #[inline]
+    fn split_exponent(self) -> (Self, i32) {
+        let bits = self.to_bits();
+        let k = ((bits >> 23) & 0xff) as i32 - 127;
+        (f32::from_bits((bits & 0x007f_ffff) | (127 << 23)), k)
+    }
 
     #[inline]
     fn cst(x: f64) -> Self {

@@ -1,8 +1,10 @@
 //! Special functions of the normal law, stable in the far tails.
 //!
 //! - `erf`, `erfc`: from the `libm` crate (through [`Real`]).
-//! - `erfcx(x) = exp(x^2) erfc(x)`: `exp(x^2)` is formed from an exact split of `x^2`
-//!   (Veltkamp), so the product keeps full relative precision; above
+//! - `erfcx(x) = exp(x^2) erfc(x)`: for `x >= 0` below [`Real::ERFCX_ASYMPTOTIC`] a table of
+//!   32 polynomials of degree 8 in `t = 4/(4 + x)` (`scripts/gen_erfcx_table.py`, from mpmath;
+//!   4.2 ulp in f64 on its check grid), no exponential and no `erfc`; for `x < 0`
+//!   `2 exp(x^2) - erfcx(-x)`, with `exp(x^2)` from an exact split of `x^2` (Veltkamp); above
 //!   [`Real::ERFCX_ASYMPTOTIC`] the asymptotic series
 //!   `erfcx(x) = 1/(x sqrt(pi)) sum_k (-1)^k (2k-1)!! / (2x^2)^k` (ten terms) takes over.
 //! - `ln_ndtr(x) = ln Phi(x)`: `ln1p(-erfcx(x/sqrt2) exp(-x^2/2) / 2)` above 0 (with
@@ -148,7 +150,7 @@ pub(crate) fn erfcx_nonneg<T: Real>(x: T) -> T {
 /// its polynomial in `s = (t - centre) / half_width`, by Estrin's scheme. For `0 <= y <= 26`
 /// (3.6 ulp in f64 on the script's grid; `docs/accuracy.md` has the test vectors' worst).
 #[inline]
-fn erfcx_piecewise<T: Real>(y: T) -> T {
+pub(crate) fn erfcx_piecewise<T: Real>(y: T) -> T {
     use crate::erfcx_table::{COEFFS, INTERVALS, T0, Y_MAX};
     const {
         assert!(f64::ERFCX_ASYMPTOTIC <= Y_MAX);

@@ -20,27 +20,33 @@
 //! ```
 //!
 //! Numerics (METHOD.md section 6). `f` is even in `e`, so with `u = |z|` the mass is that of
-//! `[-u - h, h - u]`. Wide intervals go through [`ln_ndtr`](crate::special::ln_ndtr) split into its
-//! quadratic and scaled parts (the `x^2/2` terms of the two logs cancel exactly, and
-//! `ln(phi(u - h)/P)` is formed without them). The truncated-normal moments, with
-//! `alpha = u - h`, `beta = u + h`:
+//! `[-u - h, h - u]`. The truncated-normal moments, with `alpha = u - h`, `beta = u + h`:
 //!
 //! - narrow intervals (`h < 0.1`, `u h < 1`): the 8-node Gauss-Legendre form of METHOD.md,
 //!   whose central moments come out directly with no cancellation;
-//! - `alpha <= 8` (the centre, the edges, the near tail): raw moments from Stein's recursion
+//! - `alpha <= 8` (the centre, the edges, the near tail; `h >= 0.1` here): the mass `P` and
+//!   `rho = phi(alpha)/P` from the scaled function `erfcx` (a table: no exponential) and
+//!   `E = exp(-2uh) = phi(beta)/phi(alpha)` (see `central_mass`: two inline exponentials, two
+//!   table look-ups and one inline logarithm a sample, without a branch on the sign of
+//!   `alpha`); then raw moments from Stein's recursion
 //!   `E w^k = (k-1) E w^(k-2) + (alpha^(k-1) phi(alpha) - beta^(k-1) phi(beta)) / P`, with
-//!   `-expm1(-2uh)` in place of `1 - phi(beta)/phi(alpha)` near the centre; every term is at
-//!   most O(alpha^4) <= 4096, so the central moments lose at most ~12 bits, absolutely;
-//! - `alpha > 8` (the far tail, and every wide interval with `h < 0.1`): the moments of the
-//!   scaled offset `t = alpha (w - alpha)`, O(1) however large alpha is, from the Laplace
-//!   continued fraction of the Mills ratio (see `tail_moments`). Raw moments about 0 would
-//!   cancel there (`Var w^2 = E w^4 - (E w^2)^2` loses `alpha^2` ulp: 1e-4 relative at
-//!   `|z| = 1e6`, `h = 1e-6`) and overflow with `alpha^4`.
+//!   `alpha^k - beta^k E` through `1 - E` near the centre; every term is at most
+//!   O(alpha^4) <= 4096, so the central moments lose at most ~12 bits, absolutely;
+//! - `alpha > 8` (the far tail, and every wide interval with `h < 0.1`): `ln P` through
+//!   [`ln_ndtr`](crate::special::ln_ndtr) split into its quadratic and scaled parts (the
+//!   `x^2/2` terms of the two logs cancel exactly), and the moments of the scaled offset
+//!   `t = alpha (w - alpha)`, O(1) however large alpha is, from the Laplace continued fraction
+//!   of the Mills ratio (see `tail_moments`). Raw moments about 0 would cancel there
+//!   (`Var w^2 = E w^4 - (E w^2)^2` loses `alpha^2` ulp: 1e-4 relative at `|z| = 1e6`,
+//!   `h = 1e-6`) and overflow with `alpha^4`.
+//!
+//! Division by `sigma` is a multiplication by `1/sigma` (one division a sample).
 //!
 //! Accuracy against 50-digit references: `docs/accuracy.md` (`tests/kernel_vectors.rs`).
 
 use crate::Real;
 use crate::error::{Error, positive};
+use crate::fastmath;
 use crate::special::{
     FRAC_1_SQRT_2, LN_SQRT_2PI, erfcx_nonneg, ln_ndtr_split, log1mexp, narrow_moments,
 };
@@ -266,6 +272,95 @@ impl<T: Real> UniformGauss<T> {
         }
     }
 
+    /// [`derivs`](Self::derivs) of `LANES` values at once for the common case, bitwise equal
+    /// to it lane by lane, or `None` when some lane needs another branch (the caller then
+    /// evaluates that chunk with `derivs`).
+    ///
+    /// The central branch (`central_mass`, `stein_moments`) written as one straight-line body
+    /// per lane, with selects for its cases and the inline `exp`, `ln` and `erfcx` without
+    /// their range fallbacks, which the lane conditions make unnecessary: `h >= 0.1` (never
+    /// the narrow branch), `alpha <= 8`, both `erfcx` arguments below
+    /// [`Real::ERFCX_ASYMPTOTIC`], both exponents within [`Real::EXP_INLINE_MAX`], and not the
+    /// rare `P < 1/2` case of `central_mass`. The compiler can then keep several samples in
+    /// flight (and vectorise what it can) where the branchy general path runs one at a time.
+    #[inline]
+    // `&` between the lane conditions on purpose: no short-circuit branch in the loop body
+    #[allow(clippy::needless_bitwise_bool)]
+    pub(crate) fn derivs_lanes(&self, e: &[T; LANES], sigma: T) -> Option<[UgDerivs<T>; LANES]> {
+        let inv_s = sigma.recip();
+        let h = self.d * inv_s;
+        if !(sigma > T::zero() && inv_s.finite() && h >= T::cst(0.1) && h.finite()) {
+            return None;
+        }
+        let half = T::cst(0.5);
+        let r = T::cst(FRAC_1_SQRT_2);
+        let lim_x = T::ERFCX_ASYMPTOTIC;
+        let lim_e = T::EXP_INLINE_MAX;
+        let mut out = [UgDerivs::default(); LANES];
+        let mut ok = true;
+        for (o, &e) in out.iter_mut().zip(e) {
+            let ae = e.abs();
+            let u = ae * inv_s;
+            let uh = u * h;
+            let alpha = (ae - self.d) * inv_s;
+            let beta = (ae + self.d) * inv_s;
+            let two_uh = uh + uh;
+            let am = alpha.min(T::zero());
+            let x_ga = half * am * am;
+            ok &= e.finite()
+                & (alpha <= T::cst(CENTRAL_ALPHA))
+                & (alpha.abs() * r < lim_x)
+                & (beta * r < lim_x)
+                & (two_uh <= lim_e)
+                & (x_ga <= lim_e);
+            // exp_and_complement
+            let big_e = fastmath::exp_in_range(-two_uh);
+            let em = T::one() - big_e;
+            // central_mass
+            let neg = alpha < T::zero();
+            let a = crate::special::erfcx_piecewise(alpha.abs() * r);
+            let b = big_e * crate::special::erfcx_piecewise(beta * r);
+            let ga = fastmath::exp_in_range(-x_ga);
+            let x = if neg { a + b } else { a - b };
+            let c = half * ga * x;
+            let y = if neg { T::one() - c } else { x };
+            ok &= !(neg & (c > half)) & (y >= T::TINY);
+            let offset = if neg { T::zero() } else { -half * alpha * alpha - T::ln_2() };
+            let num = if neg { ga * T::cst(FRAC_1_SQRT_2PI) } else { T::cst(SQRT_2_OVER_PI) };
+            let ln_p = offset + fastmath::ln_normal(y);
+            let rho = num / y;
+            // stein_moments
+            let q = rho * big_e;
+            let m1 = rho * em;
+            let m2 = T::one() + rho * (alpha - big_e * beta);
+            let four = T::cst(4.0);
+            let centre = (big_e >= half) & (beta <= T::cst(40.0));
+            let b2c = rho * (beta * beta * em - four * uh);
+            let b3c =
+                rho * (beta * beta * beta * em - T::cst(2.0) * h * (T::cst(3.0) * u * u + h * h));
+            let b2o = rho * alpha * alpha - q * beta * beta;
+            let b3o = rho * alpha * alpha * alpha - q * beta * beta * beta;
+            let b2 = if centre { b2c } else { b2o };
+            let b3 = if centre { b3c } else { b3o };
+            let m3 = T::cst(2.0) * m1 + b2;
+            let m4 = T::cst(3.0) * m2 + b3;
+            let var_w = (m2 - m1 * m1).max(T::zero()).min(T::one());
+            let cov_w_w2 = m3 - m1 * m2;
+            let var_w2 = (m4 - m2 * m2).max(T::zero());
+            // derivs
+            let sign = if e < T::zero() { -T::one() } else { T::one() };
+            *o = UgDerivs {
+                ln_f: ln_p - self.ln_2d,
+                d_e: -sign * m1 * inv_s,
+                d_s: m2 - T::one(),
+                d_ee: (var_w - T::one()) * inv_s * inv_s,
+                d_es: sign * (T::cst(2.0) * m1 - cov_w_w2) * inv_s,
+                d_ss: var_w2 - T::cst(2.0) * m2,
+            };
+        }
+        if ok { Some(out) } else { None }
+    }
+
     /// Fisher information per sample for the location, `J(d/sigma) / sigma^2`
     /// (see [`fisher::uniform_gauss_location`](crate::fisher::uniform_gauss_location)).
     pub fn fisher_information(&self, sigma: T) -> T {
@@ -294,7 +389,7 @@ fn stein_moments<T: Real>(
     let m1 = rho * em;
     let m2 = T::one() + rho * (alpha - big_e * beta);
     // alpha^k - beta^k E: near E = 1 (centre of the law, u h small) through the exact
-    // alpha^k - beta^k and 1 - E = em, so the odd moments keep their relative precision;
+    // alpha^k - beta^k and 1 - E = em, so that nothing cancels but em's own rounding;
     // elsewhere directly, multiplied out from rho and q so that beta^k never overflows.
     let (b2, b3) = if big_e >= half && beta <= T::cst(40.0) {
         let four = T::cst(4.0);
@@ -316,6 +411,9 @@ fn stein_moments<T: Real>(
     Moments { ln_p, m1, m2, var_w, cov_w_w2, var_w2 }
 }
 
+/// Samples evaluated together by [`UniformGauss::derivs_lanes`].
+pub(crate) const LANES: usize = 4;
+
 /// Up to this `alpha = |z| - h` (and off the narrow branch, so `h >= 0.1`) the mass and `rho`
 /// come from [`central_mass`]; above it the far tail's scaled moments take over.
 const CENTRAL_ALPHA: f64 = TAIL_ALPHA;
@@ -326,51 +424,53 @@ const CENTRAL_ALPHA: f64 = TAIL_ALPHA;
 /// `Q(x) = exp(-x^2 / 2) erfcx(x / sqrt 2) / 2` for the upper tail:
 ///
 /// - `alpha >= 0`: `P = exp(-alpha^2 / 2) D / 2`, `D = erfcx(alpha/sqrt2) - E erfcx(beta/sqrt2)`,
-///   so `ln P = -alpha^2/2 - ln 2 + ln D` and `rho = sqrt(2/pi) / D`: one `exp`, two table
-///   look-ups and one `ln`. The difference loses at most `1 / (1 - Q(alpha + 0.2) / Q(alpha))
-///   <= 6.3` (Q is log-concave: the worst case is `alpha = 0`), and `erfcx`'s relative condition
-///   is below 1, so the rounding of `alpha` costs nothing beyond the `alpha^2 eps / 2 <= 32 eps`
-///   (absolute) of the quadratic term of `ln P`.
+///   so `ln P = -alpha^2/2 - ln 2 + ln D` and `rho = sqrt(2/pi) / D`. The difference loses at
+///   most `1 / (1 - Q(alpha + 0.2) / Q(alpha)) <= 6.3` (Q is log-concave: the worst case is
+///   `alpha = 0`), and `erfcx`'s relative condition is below 1, so the rounding of `alpha`
+///   costs nothing beyond the `alpha^2 eps / 2 <= 32 eps` (absolute) of the quadratic term of
+///   `ln P`.
 /// - `alpha < 0`: `1 - P = Q(-alpha) + Q(beta) = exp(-alpha^2/2) [erfcx(-alpha/sqrt2)
-///   + E erfcx(beta/sqrt2)] / 2`, a sum of positive terms, and `ln P = ln1p(-(1 - P))` while
-///   `1 - P <= 1/2` (so `P = 1 - (1 - P)` loses at most a factor 2); below that (possible only
+///   + E erfcx(beta/sqrt2)] / 2`, a sum of positive terms, and `ln P = ln(1 - (1 - P))` while
+///   `1 - P <= 1/2` (so `P` loses at most a factor 2, and `ln P` is good to a few `eps`
+///   absolutely, which is what a sum of log-likelihood terms needs); below that (possible only
 ///   for `h < 0.68`) `P = [erf(-alpha/sqrt2) + erf(beta/sqrt2)] / 2`, a sum of positive terms.
 ///
-/// The caller's `E` comes with `1 - E` (`stein_moments` needs both); five elementary calls a
-/// sample where the log-space path of the tails takes about thirteen.
+/// Both cases are computed by one straight-line sequence with selects (the sign of `alpha` is
+/// a coin flip from sample to sample near the step's edge, so a branch would mispredict): one
+/// inline exponential ([`fastmath::exp`]; `exp(0)` for `alpha >= 0`), two table look-ups, one
+/// inline logarithm and one division; the caller adds one exponential for `E`.
 #[inline]
 fn central_mass<T: Real>(alpha: T, beta: T, big_e: T) -> (T, T) {
     let r = T::cst(FRAC_1_SQRT_2);
     let half = T::cst(0.5);
-    if alpha >= T::zero() {
-        let dd = erfcx_nonneg(alpha * r) - big_e * erfcx_nonneg(beta * r);
-        let ln_p = -half * alpha * alpha - T::ln_2() + dd.ln();
-        (ln_p, T::cst(SQRT_2_OVER_PI) / dd)
-    } else {
-        let ga = (-half * alpha * alpha).exp();
-        let c = half * ga * (erfcx_nonneg(-alpha * r) + big_e * erfcx_nonneg(beta * r));
-        let rho = |p: T| ga * T::cst(FRAC_1_SQRT_2PI) / p;
-        if c <= half {
-            ((-c).ln_1p(), rho(T::one() - c))
-        } else {
-            // P < 1/2 (a step narrower than about 1.4 sigma): as the sum of two erf values
-            let p = half * ((-alpha * r).erf() + (beta * r).erf());
-            (p.ln(), rho(p))
-        }
+    let neg = alpha < T::zero();
+    let a = erfcx_nonneg(alpha.abs() * r);
+    let b = big_e * erfcx_nonneg(beta * r);
+    // exp(-alpha^2 / 2) where alpha < 0, and exp(0) = 1 otherwise: no branch around the call
+    let am = alpha.min(T::zero());
+    let ga = fastmath::exp(-half * am * am);
+    // alpha < 0: 1 - P = ga (a + b) / 2; alpha >= 0: P = exp(-alpha^2 / 2) (a - b) / 2
+    let x = if neg { a + b } else { a - b };
+    let c = half * ga * x;
+    if neg && c > half {
+        // P < 1/2 (possible only for a step narrower than about 1.4 sigma): 1 - c would
+        // cancel, so the sum of two erf values instead
+        let p = half * ((-alpha * r).erf() + (beta * r).erf());
+        return (p.ln(), ga * T::cst(FRAC_1_SQRT_2PI) / p);
     }
+    let y = if neg { T::one() - c } else { x };
+    let offset = if neg { T::zero() } else { -half * alpha * alpha - T::ln_2() };
+    let num = if neg { ga * T::cst(FRAC_1_SQRT_2PI) } else { T::cst(SQRT_2_OVER_PI) };
+    (offset + fastmath::ln(y), num / y)
 }
 
-/// `E = exp(-x)` and `1 - E` for `x >= 0`, from one call: the one below 1/2 directly, the other
-/// as its complement (exact to rounding, since it is above 1/2).
+/// `E = exp(-x)` and `1 - E` for `x >= 0`. `1 - E` is formed as the difference, so near
+/// `x = 0` it is exact only absolutely (to `eps`), which is all the moments need: it enters
+/// them multiplied by `rho <= 1` and the kernel is held to absolute accuracy there.
 #[inline]
 fn exp_and_complement<T: Real>(x: T) -> (T, T) {
-    if x < T::ln_2() {
-        let em = -(-x).exp_m1();
-        (T::one() - em, em)
-    } else {
-        let e = (-x).exp();
-        (e, T::one() - e)
-    }
+    let e = fastmath::exp(-x);
+    (e, T::one() - e)
 }
 
 /// Above this `alpha = |z| - h` the moments are taken about `alpha` (see [`tail_moments`]):
@@ -470,6 +570,63 @@ mod tests {
         assert!((big.ln_pdf(0.5, 1e-10) + (2e300_f64).ln()).abs() < 1e-12);
     }
     use super::*;
+
+    /// The lane kernel is an exact re-expression of `derivs`' central branch: every lane it
+    /// accepts is bitwise equal to `derivs`, and it declines chunks that need another branch.
+    fn lanes_match<T: Real>(d: T, sigmas: &[T], zs: &[f64]) -> (usize, usize) {
+        let ug = UniformGauss::new(d).unwrap();
+        let (mut taken, mut declined) = (0, 0);
+        for &sigma in sigmas {
+            for chunk in zs.chunks_exact(LANES) {
+                let mut e = [T::zero(); LANES];
+                for (x, &z) in e.iter_mut().zip(chunk) {
+                    *x = T::cst(z) * sigma;
+                }
+                match ug.derivs_lanes(&e, sigma) {
+                    Some(ds) => {
+                        taken += 1;
+                        for (dl, &x) in ds.iter().zip(&e) {
+                            let ds = ug.derivs(x, sigma);
+                            let same = |a: T, b: T| a.to_f64().to_bits() == b.to_f64().to_bits();
+                            assert!(
+                                same(dl.ln_f, ds.ln_f)
+                                    && same(dl.d_e, ds.d_e)
+                                    && same(dl.d_s, ds.d_s)
+                                    && same(dl.d_ee, ds.d_ee)
+                                    && same(dl.d_es, ds.d_es)
+                                    && same(dl.d_ss, ds.d_ss),
+                                "d={d:?} sigma={sigma:?} e={x:?}: {dl:?} vs {ds:?}"
+                            );
+                        }
+                    }
+                    None => declined += 1,
+                }
+            }
+        }
+        (taken, declined)
+    }
+
+    #[test]
+    fn lane_kernel_is_bitwise_derivs() {
+        // z = e / sigma over the centre, the edges and beyond, in a scrambled order so that
+        // chunks mix signs of alpha and branches
+        let zs: std::vec::Vec<f64> =
+            (0..4000).map(|i| f64::from((i * 7919) % 4000) / 100.0 - 20.0 + 1e-3).collect();
+        // d / sigma from 0.05 (narrow: always declined) to 300 (tails beyond the lanes' range)
+        let sigmas = [20.0, 10.0, 2.0, 1.0, 0.5, 0.1, 0.01, 1.0 / 300.0];
+        let (t64, n64) = lanes_match(1.0_f64, &sigmas, &zs);
+        let s32: std::vec::Vec<f32> = sigmas.iter().map(|&s| s as f32).collect();
+        let (t32, n32) = lanes_match(1.0_f32, &s32, &zs);
+        // both paths exercised in both precisions
+        assert!(t64 > 1000 && n64 > 1000, "{t64} taken, {n64} declined");
+        assert!(t32 > 1000 && n32 > 1000, "{t32} taken, {n32} declined");
+        // and declined for the cases it must not take
+        let ug = UniformGauss::new(1.0_f64).unwrap();
+        assert!(ug.derivs_lanes(&[0.0, 0.1, f64::NAN, 0.3], 1.0).is_none());
+        assert!(ug.derivs_lanes(&[0.0, 0.1, 0.2, 0.3], 20.0).is_none()); // narrow, h = 0.05
+        assert!(ug.derivs_lanes(&[0.0, 0.1, 0.2, 0.3], 0.0).is_none());
+        assert!(ug.derivs_lanes(&[0.0, 0.1, 0.2, 1e3], 1.0).is_none()); // far tail
+    }
 
     #[test]
     fn rejects_bad_half_width() {

@@ -10,8 +10,10 @@ use pyo3::{PyClassInitializer, intern};
 use ratefuse_core::estimate::{Estimate, FitOptions, NoiseScale};
 use ratefuse_core::solver::Termination;
 use ratefuse_core::{
-    Centripetal, Encoder, EncoderEstimate as CoreEncoderEstimate, Gyro, Tangential,
+    Centripetal, Encoder, EncoderEstimate as CoreEncoderEstimate, Error as CoreError,
+    GaussMixture as CoreMixture, Gyro, Tangential,
 };
+use std::sync::Mutex;
 
 use crate::convert::{
     Floats, Need, check, check_fits_i64, check_scalar, core_msg, floats, shape_str, vector,
@@ -427,9 +429,29 @@ fn encoder(
     fix_scale: bool,
 ) -> PyResult<Encoder<f64, MAX_COMPONENTS>> {
     let nz = noise(scale, fix_scale, "scale", "fix_scale")?;
-    Encoder::new(mixture.inner, counts_per_rad)
+    base_encoder(mixture)
+        .and_then(|e| e.with_counts_per_rad(counts_per_rad))
         .and_then(|e| e.with_noise(nz))
         .map_err(|e| err(e, "mixture"))
+}
+
+/// The encoder of `mixture` at 1 count/rad. `Encoder::new` integrates the mixture's location
+/// information by quadrature (about 30 us, more than an N = 128 fit), so the last mixture's
+/// encoder is kept: repeated fits with one calibrated mixture build it once.
+fn base_encoder(mixture: &GaussMixture) -> Result<Encoder<f64, MAX_COMPONENTS>, CoreError> {
+    static LAST: Mutex<Option<(CoreMixture<f64, MAX_COMPONENTS>, Encoder<f64, MAX_COMPONENTS>)>> =
+        Mutex::new(None);
+    // a poisoned lock only means another thread panicked while holding it: the cache entry is
+    // still a complete (mixture, encoder) pair or None
+    let mut last = LAST.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+    if let Some((m, e)) = last.as_ref()
+        && *m == mixture.inner
+    {
+        return Ok(*e);
+    }
+    let e = Encoder::new(mixture.inner, 1.0)?;
+    *last = Some((mixture.inner, e));
+    Ok(e)
 }
 
 fn encoder_result(py: Python<'_>, e: CoreEncoderEstimate<f64>) -> PyResult<Py<EncoderEstimate>> {
