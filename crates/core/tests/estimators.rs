@@ -303,6 +303,18 @@ fn encoder_errors_are_typed() {
         Err(Error::InvalidParameter { name: "tick_period", reason: Reason::NotPositive })
     ));
     assert!(Encoder::new(mix, -1.0).is_err());
+    // another scale on a built encoder is the encoder built with it (the information kept)
+    // (compared as Debug text: an unset option is NaN, and NaN != NaN)
+    assert_eq!(
+        format!("{:?}", enc.with_counts_per_rad(250.0).unwrap()),
+        format!("{:?}", Encoder::new(mix, 250.0).unwrap())
+    );
+    for bad in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+        assert!(matches!(
+            enc.with_counts_per_rad(bad),
+            Err(Error::InvalidParameter { name: "counts_per_rad", .. })
+        ));
+    }
     assert!(enc.with_noise(NoiseScale::Known(0.0)).is_err());
     // lambda known: two samples suffice
     let known = enc.with_noise(NoiseScale::Known(1.0)).unwrap();
