@@ -516,6 +516,15 @@ fn pass(c: &mut Criterion) {
         g.bench_function(BenchmarkId::new("uniform_gauss_f32", n), |b| {
             b.iter(|| ug_pass(&law32, black_box(&y32), RATE as f32, SIGMA as f32));
         });
+        // the solvers' pass: the same sums through `sum_derivs` (four samples at a time)
+        let e: Vec<f64> = y.iter().map(|&v| v - RATE).collect();
+        let e32: Vec<f32> = y32.iter().map(|&v| v - RATE as f32).collect();
+        g.bench_function(BenchmarkId::new("uniform_gauss_lanes_f64", n), |b| {
+            b.iter(|| law.sum_derivs(black_box(&e), SIGMA));
+        });
+        g.bench_function(BenchmarkId::new("uniform_gauss_lanes_f32", n), |b| {
+            b.iter(|| law32.sum_derivs(black_box(&e32), SIGMA as f32));
+        });
         let mix = mixture();
         let mix32 =
             GaussMixture::<f32, 3>::new(&[0.2, 0.5, 0.3], &[-1.2, 0.1, 0.6333], &[0.5, 0.3, 0.8])

@@ -79,7 +79,7 @@ struct Groups<T> {
 /// Groups `y` by its position on the grid `min + k step` (`step = 2d`, the output step of a
 /// digital sensor), if every sample lies on it (to 1e-6 of a step, or to the readings' own
 /// rounding, `8 eps |y| / step` steps, where that is coarser: `f32`) within `GROUPS` steps.
-/// Each group keeps the exact value of its first sample, so the grouped likelihood is the
+/// Each group keeps the exact value of its last sample, so the grouped likelihood is the
 /// per-sample one with the terms of equal values added first.
 fn group<T: Real>(y: &[T], min: T, step: T) -> Option<Groups<T>> {
     let inv = step.recip();
@@ -94,18 +94,15 @@ fn group<T: Real>(y: &[T], min: T, step: T) -> Option<Groups<T>> {
     let tol = T::cst(1e-6).max(T::cst(8.0) * T::EPS * scale * inv);
     for &v in y {
         let k = (v - min) * inv;
-        let kr = k.round();
+        // round to nearest by the magic-number trick (no libm call): exact for |k| < 2^(p-1);
+        // beyond that kr is off by at most 1, and the range test below refuses it anyway
+        let kr = (k + T::ROUND_MAGIC) - T::ROUND_MAGIC;
         if (k - kr).abs() > tol || !(kr >= T::zero()) || kr >= T::count(GROUPS) {
             return None;
         }
         let i = kr.to_f64() as usize;
-        let c = counts.get_mut(i)?;
-        if *c == T::zero()
-            && let Some(slot) = values.get_mut(i)
-        {
-            *slot = v;
-        }
-        *c += T::one();
+        *values.get_mut(i)? = v;
+        *counts.get_mut(i)? += T::one();
     }
     // compact the occupied bins to the front
     let mut len = 0;
@@ -466,17 +463,15 @@ impl<T: Real> UniformGaussLocation<T> {
         let law = UniformGauss::new(d_rel)?;
         let table = if self.options.grouping { group(y, sc.min, self.d + self.d) } else { None };
         let w = Scaled { y, c, s, inv_s, d: d_rel, law, groups: table.as_ref() };
-        // pilot moments in scaled units
+        // pilot moments in scaled units (once per distinct value when grouped)
         let mut sum = T::zero();
-        for &v in y {
-            sum += w.x(v);
-        }
+        w.each(|v, c| sum += c * w.x(v));
         let mean = sum / T::count(n);
         let mut ss = T::zero();
-        for &v in y {
+        w.each(|v, c| {
             let dv = w.x(v) - mean;
-            ss += dv * dv;
-        }
+            ss += c * dv * dv;
+        });
         let var = ss / T::count(n);
         let pilot = Pilot::new(&w, mean, var, r * inv_s, n, self.options.max_scale_ratio);
         let start = start.and_then(|st| {
@@ -739,10 +734,23 @@ impl<T: Real> Pilot<T> {
         let (m0, sigma0) = if gaussian {
             (mean, excess.sqrt())
         } else {
-            // uniform part dominates: the midrange, sigma from the edges' overshoot of d
+            // uniform part dominates: the midrange, and sigma from the mean overshoot of the
+            // step, E[(|e| - d)+] = sigma^2 / (4 d) (to within the Gaussian tail beyond 2h, which
+            // is negligible on this branch, h >= 3), a moment of every sample outside the step;
+            // the range's overshoot alone (one sample at each end) grows with N and started
+            // Newton 1.2x (N = 128) to 1.9x (N = 1000) off at h = 10
             let nf = T::count(n);
             let spacing = T::cst(2.0) * d / (nf + T::one());
-            (T::zero(), (r - d + spacing).max(spacing))
+            let mut over = T::zero();
+            w.each(|y, c| {
+                let a = w.x(y).abs() - d;
+                if a > T::zero() {
+                    over += c * a;
+                }
+            });
+            let s2 = T::cst(4.0) * d * over / nf;
+            let sigma0 = if s2 > T::zero() { s2.sqrt() } else { (r - d + spacing).max(spacing) };
+            (T::zero(), sigma0.max(spacing))
         };
         let l0 = sigma0.ln().max(l_min + T::ln_2()).min(l_max);
         let l0 = if l0.finite() { l0 } else { T::zero() };

@@ -361,6 +361,33 @@ impl<T: Real> UniformGauss<T> {
         if ok { Some(out) } else { None }
     }
 
+    /// One likelihood pass: the sums over `e` of [`derivs`](Self::derivs) at one `sigma`,
+    /// equal to adding `derivs(e_i, sigma)` in order (bitwise), with the samples evaluated
+    /// four at a time through the straight-line central branch wherever it applies. The
+    /// location estimators' passes are this loop.
+    pub fn sum_derivs(&self, e: &[T], sigma: T) -> UgDerivs<T> {
+        let mut acc = UgDerivs::default();
+        let mut add = |d: &UgDerivs<T>| {
+            acc.ln_f += d.ln_f;
+            acc.d_e += d.d_e;
+            acc.d_s += d.d_s;
+            acc.d_ee += d.d_ee;
+            acc.d_es += d.d_es;
+            acc.d_ss += d.d_ss;
+        };
+        let mut chunks = e.chunks_exact(LANES);
+        for ch in &mut chunks {
+            match <&[T; LANES]>::try_from(ch).ok().and_then(|a| self.derivs_lanes(a, sigma)) {
+                Some(ds) => ds.iter().for_each(&mut add),
+                None => ch.iter().for_each(|&x| add(&self.derivs(x, sigma))),
+            }
+        }
+        for &x in chunks.remainder() {
+            add(&self.derivs(x, sigma));
+        }
+        acc
+    }
+
     /// Fisher information per sample for the location, `J(d/sigma) / sigma^2`
     /// (see [`fisher::uniform_gauss_location`](crate::fisher::uniform_gauss_location)).
     pub fn fisher_information(&self, sigma: T) -> T {
@@ -626,6 +653,28 @@ mod tests {
         assert!(ug.derivs_lanes(&[0.0, 0.1, 0.2, 0.3], 20.0).is_none()); // narrow, h = 0.05
         assert!(ug.derivs_lanes(&[0.0, 0.1, 0.2, 0.3], 0.0).is_none());
         assert!(ug.derivs_lanes(&[0.0, 0.1, 0.2, 1e3], 1.0).is_none()); // far tail
+    }
+
+    #[test]
+    fn sum_derivs_is_the_sum_of_derivs_in_order() {
+        let ug = UniformGauss::new(0.7_f64).unwrap();
+        // 1003 samples: chunks through the lanes, chunks declined (the far tail), a remainder
+        let e: std::vec::Vec<f64> =
+            (0..1003).map(|i| f64::from((i * 7919) % 1003) / 40.0 - 12.5).collect();
+        for sigma in [0.05, 0.3, 1.0, 9.0] {
+            let got = ug.sum_derivs(&e, sigma);
+            let mut want = UgDerivs::default();
+            for &x in &e {
+                let d = ug.derivs(x, sigma);
+                want.ln_f += d.ln_f;
+                want.d_e += d.d_e;
+                want.d_s += d.d_s;
+                want.d_ee += d.d_ee;
+                want.d_es += d.d_es;
+                want.d_ss += d.d_ss;
+            }
+            assert_eq!(got, want, "sigma = {sigma}");
+        }
     }
 
     #[test]
