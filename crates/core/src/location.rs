@@ -17,8 +17,8 @@
 //!   is fitted, not `sigma`, with a floor `sigma >= d / ratio`
 //!   ([`FitOptions::with_scale_floor_ratio`]).
 //! - Pilot (the "standard start"): the mean and `sigma^2 = var(y) - d^2/3` when the Gaussian
-//!   part dominates (`sigma > d/3` by that moment); the midrange and the excess of the
-//!   half-range over `d` when the uniform part does. A warm start (the previous window's
+//!   part dominates (`sigma > d/3` by that moment); the midrange and, from the mean overshoot
+//!   of the step, `sigma^2 = 4 d mean((|y - c| - d)+)`, when the uniform part does. A warm start (the previous window's
 //!   estimate) replaces the pilot only in the second case: in the first the moments of the
 //!   current window are already closer to its ML than any previous estimate.
 //! - Collapse: if the range is below `2d`, every `mu` in `[max - d, min + d]` reaches the
@@ -36,6 +36,10 @@
 //!   leaves the likelihood flat between the edges (a plateau) and its observed information
 //!   near zero; the variance is then capped by the closed form: `2 d^2/((N+1)(N+2))` plus the
 //!   expected variance, or the quantisation cell.
+//! - A digital output's window (every sample on the grid of its step `2d`, within 32 steps)
+//!   is summed once per distinct value with its count ([`FitOptions::with_grouping`]); the
+//!   passes evaluate four samples (or values) at a time through
+//!   [`UniformGauss::sum_derivs`]'s straight-line kernel, bitwise equal to one at a time.
 //! - Small windows (below [`FitOptions::with_small_window`]) with a calibrated or known `sigma`
 //!   report the larger of the observed variance and the expected one, `sigma^2 / (N J(d/sigma))`:
 //!   the observed information understates the variance at N = 10.

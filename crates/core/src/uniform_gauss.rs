@@ -283,9 +283,10 @@ impl<T: Real> UniformGauss<T> {
     /// [`Real::ERFCX_ASYMPTOTIC`], both exponents within [`Real::EXP_INLINE_MAX`], and not the
     /// rare `P < 1/2` case of `central_mass`. The compiler can then keep several samples in
     /// flight (and vectorise what it can) where the branchy general path runs one at a time.
-    #[inline]
+    // inlined into the pass loop: a call per chunk copies the 24 results through memory
+    #[inline(always)]
     // `&` between the lane conditions on purpose: no short-circuit branch in the loop body
-    #[allow(clippy::needless_bitwise_bool)]
+    #[allow(clippy::needless_bitwise_bool, clippy::inline_always)]
     pub(crate) fn derivs_lanes(&self, e: &[T; LANES], sigma: T) -> Option<[UgDerivs<T>; LANES]> {
         let inv_s = sigma.recip();
         let h = self.d * inv_s;
