@@ -271,7 +271,7 @@ ten samples of a multi-modal law) is no better than least squares, its observed 
 understates the variance 4 times and even the expected information 2.5 times (the ML is not \
 efficient there), so small encoder windows should be weighted by the least-squares variance or \
 fitted with `lambda` fixed.
-- **Iterations.** From the standard start the mean is at most 3.6 for the gyro and 4.7 for the \
+- **Iterations.** From the standard start the mean is at most 2.8 for the gyro and 4.7 for the \
 encoder (N = 10); near-Gaussian windows need none (the pilot's moments are the ML). From a warm \
 start (5 % hop) the gyro needs at most 1.9 in every cell and the encoder 2.0 at N = 1000, but \
 2.2 at N = 100 and 3.9 at N = 10: its likelihood is far from quadratic and a slope moves by \

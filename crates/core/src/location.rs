@@ -207,13 +207,24 @@ impl<T: Real> Scaled<'_, T> {
     }
 }
 
+/// Whether the passes go through the lane kernel: on 64-bit hosts (x86-64, AArch64).
+const LANE_PASS: bool = cfg!(any(target_arch = "x86_64", target_arch = "aarch64"));
+
 impl<T: Real> Scaled<'_, T> {
     /// Calls `f(derivs, weight)` for every sample (or distinct value) at location `m`, in
     /// order, `LANES` at a time through [`UniformGauss::derivs_lanes`] where it applies and one
     /// by one through `derivs` elsewhere; the lane kernel is bitwise equal to `derivs`, so the
     /// sums do not depend on which path a chunk took.
+    ///
+    /// On targets without wide floating-point units (the Cortex-M4F: no SIMD, 32 single
+    /// registers) the lane kernel costs instructions and flash instead of saving time, and the
+    /// samples go through `derivs` one by one (`LANE_PASS`).
     #[inline]
     fn each_derivs(&self, m: T, sigma: T, mut f: impl FnMut(&UgDerivs<T>, T)) {
+        if !LANE_PASS {
+            self.each(|y, c| f(&self.law.derivs(self.x(y) - m, sigma), c));
+            return;
+        }
         let mut es = [T::zero(); LANES];
         let mut ws = [T::zero(); LANES];
         let mut k = 0;
