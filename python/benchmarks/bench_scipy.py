@@ -16,7 +16,8 @@ The scipy side is written as a competent user would: vectorised numpy, the analy
 (``jac=True``, value and gradient from one pass), the data in natural units of the problem
 (the gyro's outputs centred on their midrange and in units of ``d``; the encoder's counts
 relative to the first one and its times centred and in units of half the window), the same
-pilot as ratefuse (sample mean or midrange and the moment estimate of ``sigma``; the
+pilot as ratefuse (sample mean and the moment estimate of ``sigma``, or the midrange and
+``sigma`` from the mean overshoot of the step; the
 least-squares line and the residual scale for the encoder) and scipy's default tolerances:
 ``gtol=1e-5`` on the inf-norm of the gradient of the summed negative log-likelihood, Wolfe line
 search with ``c1=1e-4``, ``c2=0.9``, ``maxiter=200 * len(x0)``, ``xrtol=0``. The gyro density
@@ -234,8 +235,14 @@ def ug_pilot(x: FloatArray, w: FloatArray | None, half_range: float, n: int) -> 
     if excess > 1.0 / 9.0:
         m0, s0 = mean, math.sqrt(excess)
     else:
+        # the uniform part dominates: the midrange, sigma from the mean overshoot of the step,
+        # E[(|e| - d)+] = sigma^2 / (4 d) (location.rs, Pilot::new)
         spacing = 2.0 / (n + 1)
-        m0, s0 = 0.0, max(half_range - 1.0 + spacing, spacing)
+        over = np.maximum(np.abs(x) - 1.0, 0.0)
+        mean_over = float(over.mean()) if w is None else float(w @ over) / n
+        s2 = 4.0 * mean_over
+        s0 = math.sqrt(s2) if s2 > 0.0 else max(half_range - 1.0 + spacing, spacing)
+        m0, s0 = 0.0, max(s0, spacing)
     return np.array([m0, max(math.log(s0), math.log(2e-4))])
 
 
@@ -618,7 +625,7 @@ def cells(r: Row) -> list[str]:
 def table(rows: Sequence[Row], markdown: bool) -> str:
     body = [cells(r) for r in rows]
     if markdown:
-        lines = ["| " + " | ".join(HEADER) + " |"]
+        lines = ["| " + " | ".join(h.replace("|", "\\|") for h in HEADER) + " |"]
         lines.append("|" + "|".join(["---"] + ["---:"] * (len(HEADER) - 2) + ["---"]) + "|")
         lines += ["| " + " | ".join(b) + " |" for b in body]
         return "\n".join(lines)
