@@ -384,6 +384,53 @@ def failures(fits: Sequence[Fit]) -> list[str]:
 # cases
 
 
+def measure(
+    cfg: Config,
+    case: str,
+    n: int,
+    h: float | None,
+    counts: tuple[int, int, int, int],
+    forms: tuple[
+        Callable[[], Sequence[rf.RateEstimate]],
+        Callable[[], rf.BatchEstimate],
+        Callable[[], Sequence[Fit]],
+    ],
+    variant: str = "",
+) -> Row:
+    """One case's row: an untimed pass of the three forms (warm-up, and the answers compared),
+    then the timing; ``counts`` is (windows, batch windows, windows excluded, windows drawn)."""
+    windows, batch_windows, excluded, generated = counts
+    fit_all, batch_all, scipy_all = forms
+    ests, batch, fits = fit_all(), batch_all(), scipy_all()
+    t_fit, t_batch, t_scipy = time_case(
+        cfg.repeats, windows, batch_windows, fit_all, batch_all, scipy_all
+    )
+    diff = max(abs(e.rate - f.rate) / e.std_err for e, f in zip(ests, fits))
+    same = all(
+        batch.rate[i] == e.rate and batch.std_err[i] == e.std_err for i, e in enumerate(ests)
+    )
+    return Row(
+        case=case,
+        n=n,
+        h=h,
+        windows=windows,
+        batch_windows=batch_windows,
+        rf_fit_us=t_fit,
+        rf_batch_us=t_batch,
+        scipy_us=t_scipy,
+        max_diff_se=diff,
+        batch_equals_fit=same,
+        excluded=excluded,
+        generated=generated,
+        scipy_nit=statistics.median(f.nit for f in fits),
+        scipy_nfev=statistics.median(f.nfev for f in fits),
+        rf_iterations=statistics.median(e.iterations for e in ests),
+        rf_not_converged=sum(not e.converged for e in ests),
+        scipy_failed=failures(fits),
+        scipy_variant=variant,
+    )
+
+
 def gyro_case(
     cfg: Config,
     seed: int,
@@ -414,33 +461,14 @@ def gyro_case(
     def scipy_all() -> list[Fit]:
         return [scipy_fit_gyro(r, grouped_scipy) for r in rows]
 
-    ests, batch, fits = fit_all(), batch_all(), scipy_all()  # warm-up, and the answers
-    t_fit, t_batch, t_scipy = time_case(
-        cfg.repeats, windows, batch_windows, fit_all, batch_all, scipy_all
-    )
-    diff = max(abs(e.rate - f.rate) / e.std_err for e, f in zip(ests, fits))
-    same = all(
-        batch.rate[i] == e.rate and batch.std_err[i] == e.std_err for i, e in enumerate(ests)
-    )
-    return Row(
-        case="gyro quantised" if quantised else "gyro continuous",
-        n=n,
-        h=h,
-        windows=windows,
-        batch_windows=batch_windows,
-        rf_fit_us=t_fit,
-        rf_batch_us=t_batch,
-        scipy_us=t_scipy,
-        max_diff_se=diff,
-        batch_equals_fit=same,
-        excluded=int(np.count_nonzero(~solved)),
-        generated=generated,
-        scipy_nit=statistics.median(f.nit for f in fits),
-        scipy_nfev=statistics.median(f.nfev for f in fits),
-        rf_iterations=statistics.median(e.iterations for e in ests),
-        rf_not_converged=sum(not e.converged for e in ests),
-        scipy_failed=failures(fits),
-        scipy_variant="scipy on np.unique groups" if grouped_scipy else "",
+    return measure(
+        cfg,
+        "gyro quantised" if quantised else "gyro continuous",
+        n,
+        h,
+        (windows, batch_windows, int(np.count_nonzero(~solved)), generated),
+        (fit_all, batch_all, scipy_all),
+        variant="scipy on np.unique groups" if grouped_scipy else "",
     )
 
 
@@ -470,32 +498,13 @@ def encoder_case(cfg: Config, seed: int, n: int) -> Row:
     def scipy_all() -> list[Fit]:
         return [scipy_fit_encoder(ti, ci, mix) for ti, ci in rows]
 
-    ests, batch, fits = fit_all(), batch_all(), scipy_all()
-    t_fit, t_batch, t_scipy = time_case(
-        cfg.repeats, windows, batch_windows, fit_all, batch_all, scipy_all
-    )
-    diff = max(abs(e.rate - f.rate) / e.std_err for e, f in zip(ests, fits))
-    same = all(
-        batch.rate[i] == e.rate and batch.std_err[i] == e.std_err for i, e in enumerate(ests)
-    )
-    return Row(
-        case="encoder",
-        n=n,
-        h=None,
-        windows=windows,
-        batch_windows=batch_windows,
-        rf_fit_us=t_fit,
-        rf_batch_us=t_batch,
-        scipy_us=t_scipy,
-        max_diff_se=diff,
-        batch_equals_fit=same,
-        excluded=int(np.count_nonzero(~solved)),
-        generated=generated,
-        scipy_nit=statistics.median(f.nit for f in fits),
-        scipy_nfev=statistics.median(f.nfev for f in fits),
-        rf_iterations=statistics.median(e.iterations for e in ests),
-        rf_not_converged=sum(not e.converged for e in ests),
-        scipy_failed=failures(fits),
+    return measure(
+        cfg,
+        "encoder",
+        n,
+        None,
+        (windows, batch_windows, int(np.count_nonzero(~solved)), generated),
+        (fit_all, batch_all, scipy_all),
     )
 
 

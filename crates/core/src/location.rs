@@ -55,7 +55,7 @@ use crate::Real;
 use crate::error::{Error, positive};
 use crate::estimate::{Estimate, FitOptions, Flags, Method, NoiseScale, VarianceSource};
 use crate::solver::{Problem, Report, Solution, Termination, bfgs, newton};
-use crate::uniform_gauss::{LANES, UgDerivs, UniformGauss};
+use crate::uniform_gauss::{UgDerivs, UniformGauss};
 
 /// ML location of uniform(+-d) + Gaussian(sigma) samples with known `d`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -207,48 +207,17 @@ impl<T: Real> Scaled<'_, T> {
     }
 }
 
-/// Whether the passes go through the lane kernel: on 64-bit hosts (x86-64, AArch64).
-const LANE_PASS: bool = cfg!(any(target_arch = "x86_64", target_arch = "aarch64"));
-
 impl<T: Real> Scaled<'_, T> {
     /// Calls `f(derivs, weight)` for every sample (or distinct value) at location `m`, in
-    /// order, `LANES` at a time through [`UniformGauss::derivs_lanes`] where it applies and one
-    /// by one through `derivs` elsewhere; the lane kernel is bitwise equal to `derivs`, so the
-    /// sums do not depend on which path a chunk took.
-    ///
-    /// On targets without wide floating-point units (the Cortex-M4F: no SIMD, 32 single
-    /// registers) the lane kernel costs instructions and flash instead of saving time, and the
-    /// samples go through `derivs` one by one (`LANE_PASS`).
+    /// order, through [`UniformGauss::for_each_derivs`] (four at a time where it can).
     #[inline]
-    fn each_derivs(&self, m: T, sigma: T, mut f: impl FnMut(&UgDerivs<T>, T)) {
-        if !LANE_PASS {
-            self.each(|y, c| f(&self.law.derivs(self.x(y) - m, sigma), c));
-            return;
-        }
-        let mut es = [T::zero(); LANES];
-        let mut ws = [T::zero(); LANES];
-        let mut k = 0;
-        self.each(|y, c| {
-            if let (Some(e), Some(w)) = (es.get_mut(k), ws.get_mut(k)) {
-                *e = self.x(y) - m;
-                *w = c;
-            }
-            k += 1;
-            if k == LANES {
-                k = 0;
-                if let Some(ds) = self.law.derivs_lanes(&es, sigma) {
-                    for (d, &w) in ds.iter().zip(&ws) {
-                        f(d, w);
-                    }
-                } else {
-                    for (&e, &w) in es.iter().zip(&ws) {
-                        f(&self.law.derivs(e, sigma), w);
-                    }
-                }
-            }
-        });
-        for (&e, &w) in es.iter().zip(&ws).take(k) {
-            f(&self.law.derivs(e, sigma), w);
+    fn each_derivs(&self, m: T, sigma: T, f: impl FnMut(&UgDerivs<T>, T)) {
+        if let Some(g) = self.groups {
+            let items = g.values.iter().zip(&g.counts).take(g.len);
+            self.law.for_each_derivs(items.map(|(&v, &c)| (self.x(v) - m, c)), sigma, f);
+        } else {
+            let items = self.y.iter().map(|&y| (self.x(y) - m, T::one()));
+            self.law.for_each_derivs(items, sigma, f);
         }
     }
 }

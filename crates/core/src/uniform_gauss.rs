@@ -161,16 +161,7 @@ impl<T: Real> UniformGauss<T> {
             let ln_f = -self.ln_2d - T::ln_2();
             return Some(UgDerivs { ln_f, d_e: z, d_s: z, d_ee: z, d_es: z, d_ss: z });
         }
-        let sign = if e < T::zero() { -T::one() } else { T::one() };
-        let inf = T::INF;
-        Some(UgDerivs {
-            ln_f: -inf,
-            d_e: -sign * inf,
-            d_s: inf,
-            d_ee: -(sigma * sigma).recip(),
-            d_es: sign * inf,
-            d_ss: -inf,
-        })
+        Some(far_tail_limit(e, sigma))
     }
 
     /// `ln P = ln(Phi(z + h) - Phi(z - h))` for `ae = |e|`, the value alone.
@@ -244,24 +235,19 @@ impl<T: Real> UniformGauss<T> {
             return UgDerivs { ln_f: n, d_e: n, d_s: n, d_ee: n, d_es: n, d_ss: n };
         }
         if !e.finite() {
-            let sign = if e < T::zero() { -T::one() } else { T::one() };
-            let inf = T::INF;
-            return UgDerivs {
-                ln_f: -inf,
-                d_e: -sign * inf,
-                d_s: inf,
-                d_ee: -(sigma * sigma).recip(),
-                d_es: sign * inf,
-                d_ss: -inf,
-            };
+            return far_tail_limit(e, sigma);
         }
         let sc = Scale::new(sigma);
         if let Some(lim) = self.uniform_limit(e, sigma, &sc) {
             return lim;
         }
-        let m = self.moments(e.abs(), &sc);
+        self.assemble(&self.moments(e.abs(), &sc), e, sc.inv)
+    }
+
+    /// The derivatives from the moments of `w` at `|e|` (`inv_s = 1 / sigma`).
+    #[inline]
+    fn assemble(&self, m: &Moments<T>, e: T, inv_s: T) -> UgDerivs<T> {
         let sign = if e < T::zero() { -T::one() } else { T::one() };
-        let inv_s = sc.inv;
         UgDerivs {
             ln_f: m.ln_p - self.ln_2d,
             d_e: -sign * m.m1 * inv_s,
@@ -276,9 +262,11 @@ impl<T: Real> UniformGauss<T> {
     /// to it lane by lane, or `None` when some lane needs another branch (the caller then
     /// evaluates that chunk with `derivs`).
     ///
-    /// The central branch (`central_mass`, `stein_moments`) written as one straight-line body
-    /// per lane, with selects for its cases and the inline `exp`, `ln` and `erfcx` without
-    /// their range fallbacks, which the lane conditions make unnecessary: `h >= 0.1` (never
+    /// The mass and `rho` of `central_mass` written out as one straight-line body per lane,
+    /// with selects for its cases and the inline `exp`, `ln` and `erfcx` without their range
+    /// fallbacks, then the same `stein_moments` and `assemble` as `derivs`. (Calling
+    /// `central_mass` itself, with those fallbacks and its rare-case branch, measured 1.4x
+    /// slower per solve.) The lane conditions make the fallbacks unnecessary: `h >= 0.1` (never
     /// the narrow branch), `alpha <= 8`, both `erfcx` arguments below
     /// [`Real::ERFCX_ASYMPTOTIC`], both exponents within [`Real::EXP_INLINE_MAX`], and not the
     /// rare `P < 1/2` case of `central_mass`. The compiler can then keep several samples in
@@ -330,63 +318,75 @@ impl<T: Real> UniformGauss<T> {
             let num = if neg { ga * T::cst(FRAC_1_SQRT_2PI) } else { T::cst(SQRT_2_OVER_PI) };
             let ln_p = offset + fastmath::ln_normal(y);
             let rho = num / y;
-            // stein_moments
-            let q = rho * big_e;
-            let m1 = rho * em;
-            let m2 = T::one() + rho * (alpha - big_e * beta);
-            let four = T::cst(4.0);
-            let centre = (big_e >= half) & (beta <= T::cst(40.0));
-            let b2c = rho * (beta * beta * em - four * uh);
-            let b3c =
-                rho * (beta * beta * beta * em - T::cst(2.0) * h * (T::cst(3.0) * u * u + h * h));
-            let b2o = rho * alpha * alpha - q * beta * beta;
-            let b3o = rho * alpha * alpha * alpha - q * beta * beta * beta;
-            let b2 = if centre { b2c } else { b2o };
-            let b3 = if centre { b3c } else { b3o };
-            let m3 = T::cst(2.0) * m1 + b2;
-            let m4 = T::cst(3.0) * m2 + b3;
-            let var_w = (m2 - m1 * m1).max(T::zero()).min(T::one());
-            let cov_w_w2 = m3 - m1 * m2;
-            let var_w2 = (m4 - m2 * m2).max(T::zero());
-            // derivs
-            let sign = if e < T::zero() { -T::one() } else { T::one() };
-            *o = UgDerivs {
-                ln_f: ln_p - self.ln_2d,
-                d_e: -sign * m1 * inv_s,
-                d_s: m2 - T::one(),
-                d_ee: (var_w - T::one()) * inv_s * inv_s,
-                d_es: sign * (T::cst(2.0) * m1 - cov_w_w2) * inv_s,
-                d_ss: var_w2 - T::cst(2.0) * m2,
-            };
+            let m = stein_moments(ln_p, rho, big_e, em, alpha, beta, u, h);
+            *o = self.assemble(&m, e, inv_s);
         }
         if ok { Some(out) } else { None }
     }
 
     /// One likelihood pass: the sums over `e` of [`derivs`](Self::derivs) at one `sigma`,
-    /// equal to adding `derivs(e_i, sigma)` in order (bitwise), with the samples evaluated
-    /// four at a time through the straight-line central branch wherever it applies. The
-    /// location estimators' passes are this loop.
+    /// equal to adding `derivs(e_i, sigma)` in order (bitwise), through the same loop as the
+    /// location estimators' passes (`for_each_derivs`: four samples at a time through a
+    /// straight-line copy of the central branch wherever it applies).
     pub fn sum_derivs(&self, e: &[T], sigma: T) -> UgDerivs<T> {
         let mut acc = UgDerivs::default();
-        let mut add = |d: &UgDerivs<T>| {
+        self.for_each_derivs(e.iter().map(|&x| (x, T::one())), sigma, |d, _| {
             acc.ln_f += d.ln_f;
             acc.d_e += d.d_e;
             acc.d_s += d.d_s;
             acc.d_ee += d.d_ee;
             acc.d_es += d.d_es;
             acc.d_ss += d.d_ss;
-        };
-        let mut chunks = e.chunks_exact(LANES);
-        for ch in &mut chunks {
-            match <&[T; LANES]>::try_from(ch).ok().and_then(|a| self.derivs_lanes(a, sigma)) {
-                Some(ds) => ds.iter().for_each(&mut add),
-                None => ch.iter().for_each(|&x| add(&self.derivs(x, sigma))),
+        });
+        acc
+    }
+
+    /// Calls `f(derivs(e, sigma), w)` for every `(e, w)` of `items`, in order: `LANES` at a
+    /// time through [`derivs_lanes`](Self::derivs_lanes) where it applies, one by one through
+    /// `derivs` elsewhere. The lane kernel is bitwise equal to `derivs`, so nothing depends on
+    /// which path a chunk took.
+    ///
+    /// On targets without wide floating-point units (the Cortex-M4F: no SIMD, 32 single
+    /// registers) the lane kernel costs instructions and flash instead of saving time, and
+    /// every item goes through `derivs` (`LANE_PASS`).
+    #[inline]
+    pub(crate) fn for_each_derivs(
+        &self,
+        items: impl Iterator<Item = (T, T)>,
+        sigma: T,
+        mut f: impl FnMut(&UgDerivs<T>, T),
+    ) {
+        if !LANE_PASS {
+            for (e, w) in items {
+                f(&self.derivs(e, sigma), w);
+            }
+            return;
+        }
+        let mut es = [T::zero(); LANES];
+        let mut ws = [T::zero(); LANES];
+        let mut k = 0;
+        for (e, w) in items {
+            if let (Some(es_k), Some(ws_k)) = (es.get_mut(k), ws.get_mut(k)) {
+                *es_k = e;
+                *ws_k = w;
+            }
+            k += 1;
+            if k == LANES {
+                k = 0;
+                if let Some(ds) = self.derivs_lanes(&es, sigma) {
+                    for (d, &w) in ds.iter().zip(&ws) {
+                        f(d, w);
+                    }
+                } else {
+                    for (&e, &w) in es.iter().zip(&ws) {
+                        f(&self.derivs(e, sigma), w);
+                    }
+                }
             }
         }
-        for &x in chunks.remainder() {
-            add(&self.derivs(x, sigma));
+        for (&e, &w) in es.iter().zip(&ws).take(k) {
+            f(&self.derivs(e, sigma), w);
         }
-        acc
     }
 
     /// Fisher information per sample for the location, `J(d/sigma) / sigma^2`
@@ -396,11 +396,28 @@ impl<T: Real> UniformGauss<T> {
     }
 }
 
+/// The limits as `|e| / sigma` grows past the step (the Gaussian tail's): `ln f = -inf`,
+/// `d_e = -sign(e) inf`, `d_s = +inf`, `d_ee = -1 / sigma^2`, `d_es = sign(e) inf`,
+/// `d_ss = -inf`.
+fn far_tail_limit<T: Real>(e: T, sigma: T) -> UgDerivs<T> {
+    let sign = if e < T::zero() { -T::one() } else { T::one() };
+    let inf = T::INF;
+    UgDerivs {
+        ln_f: -inf,
+        d_e: -sign * inf,
+        d_s: inf,
+        d_ee: -(sigma * sigma).recip(),
+        d_es: sign * inf,
+        d_ss: -inf,
+    }
+}
+
 /// Moments of `w ~ N(0, 1)` truncated to `[alpha, beta] = [u - h, u + h]` from `ln P` and
 /// `rho = phi(alpha) / P`, for `alpha <= TAIL_ALPHA`. Raw moments by
 /// `E[w^k] = (k-1) E[w^(k-2)] + rho alpha^(k-1) - q beta^(k-1)`, with `q = phi(beta)/P = rho E`,
 /// `E = exp(-2 u h)`: every term is O(alpha^k) here.
-#[inline]
+#[inline(always)]
+#[allow(clippy::inline_always)]
 fn stein_moments<T: Real>(
     ln_p: T,
     rho: T,
@@ -419,18 +436,14 @@ fn stein_moments<T: Real>(
     // alpha^k - beta^k E: near E = 1 (centre of the law, u h small) through the exact
     // alpha^k - beta^k and 1 - E = em, so that nothing cancels but em's own rounding;
     // elsewhere directly, multiplied out from rho and q so that beta^k never overflows.
-    let (b2, b3) = if big_e >= half && beta <= T::cst(40.0) {
-        let four = T::cst(4.0);
-        (
-            rho * (beta * beta * em - four * uh),
-            rho * (beta * beta * beta * em - T::cst(2.0) * h * (T::cst(3.0) * u * u + h * h)),
-        )
-    } else {
-        (
-            rho * alpha * alpha - q * beta * beta,
-            rho * alpha * alpha * alpha - q * beta * beta * beta,
-        )
-    };
+    // Both forms are computed and one selected, without a branch (the lane kernel runs this
+    // for four samples at once); the form not selected may overflow, and is discarded.
+    let centre = big_e >= half && beta <= T::cst(40.0);
+    let b2c = rho * (beta * beta * em - T::cst(4.0) * uh);
+    let b3c = rho * (beta * beta * beta * em - T::cst(2.0) * h * (T::cst(3.0) * u * u + h * h));
+    let b2o = rho * alpha * alpha - q * beta * beta;
+    let b3o = rho * alpha * alpha * alpha - q * beta * beta * beta;
+    let (b2, b3) = if centre { (b2c, b3c) } else { (b2o, b3o) };
     let m3 = T::cst(2.0) * m1 + b2;
     let m4 = T::cst(3.0) * m2 + b3;
     let var_w = (m2 - m1 * m1).max(T::zero()).min(T::one());
@@ -441,6 +454,9 @@ fn stein_moments<T: Real>(
 
 /// Samples evaluated together by [`UniformGauss::derivs_lanes`].
 pub(crate) const LANES: usize = 4;
+
+/// Whether the passes go through the lane kernel: on 64-bit hosts (x86-64, AArch64).
+const LANE_PASS: bool = cfg!(any(target_arch = "x86_64", target_arch = "aarch64"));
 
 /// Up to this `alpha = |z| - h` (and off the narrow branch, so `h >= 0.1`) the mass and `rho`
 /// come from [`central_mass`]; above it the far tail's scaled moments take over.

@@ -267,6 +267,24 @@ fn skipped_lines(bytes: &[u8]) -> u64 {
 }
 
 impl Recording {
+    /// Bit-for-bit equality: every field, the floats compared by their bits (a NaN equals the
+    /// same NaN, `-0.0` differs from `0.0`). This is what a CSV round trip preserves
+    /// (RECORDING.md, "Exactness").
+    pub fn same_bits(&self, other: &Self) -> bool {
+        fn same<T: Copy>(a: &Samples<T>, b: &Samples<T>, bits: impl Fn(T) -> u64) -> bool {
+            let key = |(t, v): (f64, T)| (t.to_bits(), bits(v));
+            a.iter().map(key).eq(b.iter().map(key))
+        }
+        self.profile == other.profile
+            && self.counts_per_revolution == other.counts_per_revolution
+            && self.radius.to_bits() == other.radius.to_bits()
+            && self.metadata == other.metadata
+            && same(&self.encoder, &other.encoder, |c| c as u64)
+            && same(&self.gyro, &other.gyro, f64::to_bits)
+            && same(&self.centripetal, &other.centripetal, f64::to_bits)
+            && same(&self.tangential, &other.tangential, f64::to_bits)
+    }
+
     /// An empty recording with its metadata.
     pub fn new(profile: impl Into<String>, counts_per_revolution: u64, radius: f64) -> Self {
         Self {

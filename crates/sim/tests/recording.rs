@@ -4,25 +4,14 @@
 use std::fs;
 use std::io::Cursor;
 
-use ratefuse_sim::{Motion, Recording, Samples, Scenario, StandProfile, simulate};
+use ratefuse_sim::{Motion, Recording, Scenario, StandProfile, simulate};
 
 fn read_str(text: &str) -> Result<Recording, ratefuse_sim::recording::RecordingError> {
     Recording::from_csv_reader(Cursor::new(text.as_bytes()), "log.csv")
 }
 
-fn bits(s: &Samples<f64>) -> Vec<(u64, u64)> {
-    s.iter().map(|(t, v)| (t.to_bits(), v.to_bits())).collect()
-}
-
 fn assert_bit_exact(a: &Recording, b: &Recording) {
-    assert_eq!(a.profile, b.profile);
-    assert_eq!(a.counts_per_revolution, b.counts_per_revolution);
-    assert_eq!(a.radius.to_bits(), b.radius.to_bits());
-    assert_eq!(a.metadata, b.metadata);
-    assert_eq!(a.encoder, b.encoder);
-    assert_eq!(bits(&a.gyro), bits(&b.gyro));
-    assert_eq!(bits(&a.centripetal), bits(&b.centripetal));
-    assert_eq!(bits(&a.tangential), bits(&b.tangential));
+    assert!(a.same_bits(b), "not bit-exact:\n{a:?}\nvs\n{b:?}");
 }
 
 #[test]
@@ -61,6 +50,20 @@ fn awkward_values_round_trip_bit_exact() {
     recording.to_csv_writer(&mut bytes, "mem").unwrap();
     let back = Recording::from_csv_reader(Cursor::new(&bytes), "mem").unwrap();
     assert_bit_exact(&recording, &back);
+    // and the comparison sees one bit: -0.0 against 0.0, a count, the radius
+    let mut zero = recording.clone();
+    zero.gyro = ratefuse_sim::Samples::from_parts(
+        zero.gyro.iter().map(|(t, _)| t).collect(),
+        zero.gyro.iter().map(|(_, v)| if v == 0.0 { 0.0 } else { v }).collect(),
+    )
+    .unwrap();
+    assert!(!recording.same_bits(&zero));
+    let mut count = recording.clone();
+    count.encoder.push(1.0, 7);
+    assert!(!recording.same_bits(&count));
+    let mut radius = recording.clone();
+    radius.radius = f64::from_bits(radius.radius.to_bits() ^ 1);
+    assert!(!recording.same_bits(&radius));
 }
 
 #[test]
