@@ -32,9 +32,9 @@ pub(crate) fn exp<T: Real>(x: T) -> T {
 /// the value wrong): no branch, for loops the compiler vectorises.
 #[inline]
 pub(crate) fn exp_in_range<T: Real>(x: T) -> T {
-    let kf = (x * T::cst(core::f64::consts::LOG2_E) + T::ROUND_MAGIC) - T::ROUND_MAGIC;
+    // k = round(x / ln 2) as a value and an integer (|k| <= 1010 < 2^22)
+    let (kf, k) = (x * T::cst(core::f64::consts::LOG2_E)).round_small();
     let r = (x - kf * T::LN2_HI) - kf * T::LN2_LO;
-    let k = kf.to_f64() as i32;
     let r2 = r * r;
     let r4 = r2 * r2;
     let c = |v: f64| T::cst(v);

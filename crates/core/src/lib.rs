@@ -1,6 +1,8 @@
 #![doc = include_str!("../README.md")]
 #![no_std]
-#![forbid(unsafe_code)]
+// One `unsafe` block: the call of the pass loop's AVX2 copy after the run-time check
+// (`UniformGauss::for_each_derivs`, `std` feature on x86-64); nothing else may use it.
+#![deny(unsafe_code)]
 #![deny(missing_docs)]
 // No panic path in the core's own code (issue #9): no unwrap, expect, panic, unreachable, todo
 // or unchecked indexing outside tests; the firmware's link-time check (`panic-check`) covers

@@ -80,47 +80,84 @@ struct Groups<T> {
     len: usize,
 }
 
-/// Groups `y` by its position on the grid `min + k step` (`step = 2d`, the output step of a
-/// digital sensor), if every sample lies on it (to 1e-6 of a step, or to the readings' own
-/// rounding, `8 eps |y| / step` steps, where that is coarser: `f32`) within `GROUPS` steps.
-/// Each group keeps the exact value of its last sample, so the grouped likelihood is the
-/// per-sample one with the terms of equal values added first.
-fn group<T: Real>(y: &[T], min: T, step: T) -> Option<Groups<T>> {
+/// Bins of the grouping pass: `GROUPS - 1` steps of the grid either side of the first sample
+/// (and one spare, so that an index masked to `BINS - 1` is always in range).
+const BINS: usize = 2 * GROUPS;
+
+/// Samples the grouping pass takes between its tests of the grid (continuous data fail the
+/// first block, at a cost of at most this many samples).
+const GRID_BLOCK: usize = 16;
+
+/// One pass over a window that may be quantised: [`scan`]'s range and distinct values, and the
+/// samples grouped by their position on the grid `first + k step` (`step = 2d`, the output step
+/// of a digital sensor), if every sample lies on it (to 1e-6 of a step, or to the readings' own
+/// rounding, `8 eps |y| / step` steps, where that is coarser: `f32`) within `GROUPS`
+/// consecutive steps. `None` otherwise (and for a non-finite sample: [`scan`] reports it).
+///
+/// Each group keeps the exact value of its last sample and the groups are in increasing
+/// order, so the grouped likelihood is the per-sample one with the terms of equal values
+/// added first. The grid is anchored at the first sample, so that the range, the check and
+/// the counts need one pass, not two; the test of each sample is accumulated without a
+/// branch and checked once per `GRID_BLOCK` samples.
+fn scan_grouped<T: Real>(y: &[T], step: T) -> Option<(Scan<T>, Groups<T>)> {
+    let &first = y.first()?;
     let inv = step.recip();
-    if !inv.finite() {
+    if !first.finite() || !inv.finite() {
         return None;
     }
-    let mut values = [T::zero(); GROUPS];
-    let mut counts = [T::zero(); GROUPS];
     // on the grid to 1e-6 of a step, or to the rounding of the readings themselves (in f32 an
     // output near 0.1 on a step of 1e-4 is only representable to about 1e-4 of a step)
-    let scale = min.abs().max((min + step * T::count(GROUPS)).abs());
+    let reach = step * T::count(GROUPS);
+    let scale = (first - reach).abs().max((first + reach).abs());
     let tol = T::cst(1e-6).max(T::cst(8.0) * T::EPS * scale * inv);
-    for &v in y {
-        let k = (v - min) * inv;
-        // round to nearest by the magic-number trick (no libm call): exact for |k| < 2^(p-1);
-        // beyond that kr is off by at most 1, and the range test below refuses it anyway
-        let kr = (k + T::ROUND_MAGIC) - T::ROUND_MAGIC;
-        if (k - kr).abs() > tol || !(kr >= T::zero()) || kr >= T::count(GROUPS) {
+    let limit = T::count(GROUPS);
+    let mut values = [T::zero(); BINS];
+    // integer counts: an increment of the same bin by consecutive samples waits on the store
+    // before it, and an integer add is a quarter of a floating-point one's latency
+    let mut counts = [0_u32; BINS];
+    let (mut min, mut max) = (first, first);
+    for block in y.chunks(GRID_BLOCK) {
+        let mut off_grid = false;
+        for &v in block {
+            let k = (v - first) * inv;
+            // round to nearest by the magic-number trick (no libm call, no float-to-integer
+            // conversion): exact for |k| < 2^22, and the range test refuses anything beyond.
+            // A NaN or infinite sample fails the test.
+            let (kr, ki) = k.round_small();
+            off_grid |= !((k - kr).abs() <= tol && kr.abs() < limit);
+            // in 0..BINS for every sample that passes; masked for those that do not
+            let i = (ki + GROUPS as i32 - 1) as usize & (BINS - 1);
+            if let (Some(vs), Some(cs)) = (values.get_mut(i), counts.get_mut(i)) {
+                *vs = v;
+                *cs += 1;
+            }
+            // selects, not `min`/`max` (whose NaN handling costs four instructions each);
+            // a NaN sample has failed the test above
+            min = if v < min { v } else { min };
+            max = if v > max { v } else { max };
+        }
+        if off_grid {
             return None;
         }
-        let i = kr.to_f64() as usize;
-        *values.get_mut(i)? = v;
-        *counts.get_mut(i)? += T::one();
     }
-    // compact the occupied bins to the front
-    let mut len = 0;
-    for i in 0..GROUPS {
-        let (Some(&c), Some(&v)) = (counts.get(i), values.get(i)) else { break };
-        if c > T::zero() {
-            if let (Some(cs), Some(vs)) = (counts.get_mut(len), values.get_mut(len)) {
-                *cs = c;
-                *vs = v;
+    // the occupied bins, compacted to the front in increasing order, within GROUPS steps
+    let mut g = Groups { values: [T::zero(); GROUPS], counts: [T::zero(); GROUPS], len: 0 };
+    let mut lo = None;
+    for (i, (&c, &v)) in counts.iter().zip(&values).enumerate() {
+        if c > 0 {
+            let lo = *lo.get_or_insert(i);
+            if i - lo >= GROUPS {
+                return None;
             }
-            len += 1;
+            *g.counts.get_mut(g.len)? = T::count(c as usize);
+            *g.values.get_mut(g.len)? = v;
+            g.len += 1;
         }
     }
-    Some(Groups { values, counts, len })
+    // three groups hold three distinct values; with fewer, count them exactly as `scan` does
+    // (two readings one rounding apart share a group but not a value)
+    let sc = if g.len >= 3 { Scan { min, max, distinct: 3 } } else { scan(y).ok()? };
+    Some((sc, g))
 }
 
 /// A starting point: location and (if known) the noise scale, in the data's units.
@@ -251,7 +288,8 @@ impl<T: Real> Problem<T, 2> for Joint<'_, T> {
         if !(l >= self.l_min && l <= self.l_max && m.finite()) {
             return T::INF;
         }
-        let sigma = l.exp();
+        // l is within [l_min, l_max] (a few units): the inline exponential
+        let sigma = crate::fastmath::exp(l);
         let mut f = self.penalty(l).0;
         self.w.each(|y, c| f -= c * self.w.law.ln_pdf(self.w.x(y) - m, sigma));
         f
@@ -267,7 +305,8 @@ impl<T: Real> Problem<T, 2> for Joint<'_, T> {
         if !(l >= self.l_min && l <= self.l_max && m.finite()) {
             return T::INF;
         }
-        let sigma = l.exp();
+        // l is within [l_min, l_max] (a few units): the inline exponential
+        let sigma = crate::fastmath::exp(l);
         let (pf, pg, ph) = self.penalty(l);
         let (mut f, mut gm, mut gl) = (pf, T::zero(), pg);
         let (mut hmm, mut hml, mut hll) = (T::zero(), T::zero(), ph);
@@ -435,7 +474,12 @@ impl<T: Real> UniformGaussLocation<T> {
     }
 
     fn fit_unchecked(&self, y: &[T], start: Option<Start<T>>) -> Result<Estimate<T>, Error> {
-        let sc = scan(y)?;
+        // one pass for a quantised window (range, grid and counts), else the plain scan
+        let grouped = if self.options.grouping { scan_grouped(y, self.d + self.d) } else { None };
+        let (sc, table) = match grouped {
+            Some((sc, g)) => (sc, Some(g)),
+            None => (scan(y)?, None),
+        };
         let n = y.len();
         let half = T::cst(0.5);
         let c = half * sc.min + half * sc.max;
@@ -445,7 +489,6 @@ impl<T: Real> UniformGaussLocation<T> {
         // d relative to the window's scale; negligible d is kept positive for the kernel
         let d_rel = (self.d * inv_s).max(T::EPS * T::EPS).min(T::one());
         let law = UniformGauss::new(d_rel)?;
-        let table = if self.options.grouping { group(y, sc.min, self.d + self.d) } else { None };
         let w = Scaled { y, c, s, inv_s, d: d_rel, law, groups: table.as_ref() };
         // pilot moments in scaled units (once per distinct value when grouped)
         let mut sum = T::zero();

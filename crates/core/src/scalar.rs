@@ -41,6 +41,11 @@ pub trait Real: RealField + Copy + Default + core::fmt::Debug + core::fmt::Displ
     fn pow2i(k: i32) -> Self;
     /// `(m, k)` with `self = m 2^k`, `m` in `[1, 2)`, for a positive normal `self`.
     fn split_exponent(self) -> (Self, i32);
+    /// `self` rounded to the nearest integer (ties to even), as a value and as an `i32`, by
+    /// [`ROUND_MAGIC`](Self::ROUND_MAGIC): the integer is read from the bits of `self + M`
+    /// without a float-to-integer conversion. Exact for `|self| < 2^22`; beyond that (and for
+    /// NaN or infinities) both are unspecified, so the caller tests the value's range first.
+    fn round_small(self) -> (Self, i32);
     /// Converts a literal or an `f64` value (rounding to nearest for `f32`).
     fn cst(x: f64) -> Self;
     /// Converts to `f64` (exact for both implementations).
@@ -89,6 +94,12 @@ impl Real for f64 {
         f64::from_bits(((k + 1023).clamp(1, 2046) as u64) << 52)
     }
     #[inline]
+    fn round_small(self) -> (Self, i32) {
+        let t = self + Self::ROUND_MAGIC;
+        // t = 2^52 + 2^51 + k has M's exponent, so their bits differ by k
+        let k = t.to_bits().wrapping_sub(Self::ROUND_MAGIC.to_bits()) as i64 as i32;
+        (t - Self::ROUND_MAGIC, k)
+    }
     fn split_exponent(self) -> (Self, i32) {
         let bits = self.to_bits();
         let k = ((bits >> 52) & 0x7ff) as i32 - 1023;
@@ -147,6 +158,12 @@ impl Real for f32 {
         f32::from_bits(((k + 127).clamp(1, 254) as u32) << 23)
     }
     #[inline]
+    fn round_small(self) -> (Self, i32) {
+        let t = self + Self::ROUND_MAGIC;
+        // t = 2^23 + 2^22 + k has M's exponent, so their bits differ by k
+        let k = t.to_bits().wrapping_sub(Self::ROUND_MAGIC.to_bits()) as i32;
+        (t - Self::ROUND_MAGIC, k)
+    }
     fn split_exponent(self) -> (Self, i32) {
         let bits = self.to_bits();
         let k = ((bits >> 23) & 0xff) as i32 - 127;
@@ -211,6 +228,23 @@ mod tests {
         for x in [1e-300, 7.0, 1e300, 1e-310] {
             let p = x.pow2_floor();
             assert!(p <= x && x < 2.0 * p, "{x:e}");
+        }
+    }
+
+    #[test]
+    fn round_small_is_round_ties_even_with_its_integer() {
+        let limit = f64::from(1 << 22);
+        let mut xs = std::vec![0.0, -0.0, 0.5, 1.5, 2.5, -0.5, -1.5, -2.5, 0.49999999999999994];
+        xs.extend([limit - 1.0, limit - 0.5, 1.0 - limit, 0.5 - limit, 31.4999, -31.5000001]);
+        xs.extend((0..2000).map(|i| f64::from(i - 1000) * 0.3173 + 1e-9 * f64::from(i)));
+        for x in xs {
+            let (r, k) = x.round_small();
+            assert_eq!(r, x.round_ties_even(), "{x}");
+            assert_eq!(f64::from(k), r, "{x}");
+            let x32 = x as f32;
+            let (r32, k32) = x32.round_small();
+            assert_eq!(r32, x32.round_ties_even(), "{x32}");
+            assert_eq!(k32 as f32, r32, "{x32}");
         }
     }
 }

@@ -349,8 +349,46 @@ impl<T: Real> UniformGauss<T> {
     /// On targets without wide floating-point units (the Cortex-M4F: no SIMD, 32 single
     /// registers) the lane kernel costs instructions and flash instead of saving time, and
     /// every item goes through `derivs` (`LANE_PASS`).
+    ///
+    /// With the `std` feature on x86-64, a CPU with AVX2 (detected at run time) runs a copy
+    /// of the loop compiled for it, where the four lanes go through 256-bit registers. No
+    /// multiply-add is fused (Rust never contracts `a * b + c`), so both copies compute the
+    /// same IEEE operations and give the same bits (test `wide_pass_is_bitwise_the_pass`).
     #[inline]
     pub(crate) fn for_each_derivs(
+        &self,
+        items: impl Iterator<Item = (T, T)>,
+        sigma: T,
+        f: impl FnMut(&UgDerivs<T>, T),
+    ) {
+        #[cfg(all(any(test, feature = "std"), target_arch = "x86_64"))]
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: `for_each_derivs_avx2` needs AVX2 and nothing else; the CPU has it.
+            #[allow(unsafe_code)]
+            unsafe {
+                self.for_each_derivs_avx2(items, sigma, f);
+            }
+            return;
+        }
+        self.for_each_derivs_baseline(items, sigma, f);
+    }
+
+    /// [`for_each_derivs`](Self::for_each_derivs) compiled for AVX2.
+    #[cfg(all(any(test, feature = "std"), target_arch = "x86_64"))]
+    #[target_feature(enable = "avx2")]
+    fn for_each_derivs_avx2(
+        &self,
+        items: impl Iterator<Item = (T, T)>,
+        sigma: T,
+        f: impl FnMut(&UgDerivs<T>, T),
+    ) {
+        self.for_each_derivs_baseline(items, sigma, f);
+    }
+
+    /// The pass loop for the target's baseline instruction set (inlined into the AVX2 copy).
+    #[inline(always)]
+    #[allow(clippy::inline_always)]
+    fn for_each_derivs_baseline(
         &self,
         items: impl Iterator<Item = (T, T)>,
         sigma: T,
@@ -670,6 +708,51 @@ mod tests {
         assert!(ug.derivs_lanes(&[0.0, 0.1, 0.2, 0.3], 20.0).is_none()); // narrow, h = 0.05
         assert!(ug.derivs_lanes(&[0.0, 0.1, 0.2, 0.3], 0.0).is_none());
         assert!(ug.derivs_lanes(&[0.0, 0.1, 0.2, 1e3], 1.0).is_none()); // far tail
+    }
+
+    /// Every item's six derivatives through the pass loop's baseline copy and its AVX2 copy.
+    #[cfg(target_arch = "x86_64")]
+    fn wide_matches<T: Real>(d: T, sigmas: &[T], zs: &[f64]) -> usize {
+        let ug = UniformGauss::new(d).unwrap();
+        let bits = |x: &UgDerivs<T>| {
+            [x.ln_f, x.d_e, x.d_s, x.d_ee, x.d_es, x.d_ss].map(|v| v.to_f64().to_bits())
+        };
+        let mut compared = 0;
+        for &sigma in sigmas {
+            let items = || zs.iter().map(|&z| (T::cst(z) * sigma, T::one()));
+            let mut base = std::vec::Vec::new();
+            ug.for_each_derivs_baseline(items(), sigma, |x, _| base.push(bits(x)));
+            let mut wide = std::vec::Vec::new();
+            // SAFETY: only called where the CPU has AVX2 (checked by the caller)
+            #[allow(unsafe_code)]
+            unsafe {
+                ug.for_each_derivs_avx2(items(), sigma, |x, _| wide.push(bits(x)));
+            }
+            assert_eq!(base.len(), zs.len());
+            for (i, (b, w)) in base.iter().zip(&wide).enumerate() {
+                assert_eq!(b, w, "sigma = {sigma:?}, z = {}", zs[i]);
+            }
+            compared += base.len();
+        }
+        compared
+    }
+
+    #[test]
+    #[cfg(target_arch = "x86_64")]
+    fn wide_pass_is_bitwise_the_pass() {
+        if !std::is_x86_feature_detected!("avx2") {
+            std::eprintln!("no AVX2 on this CPU: the wide copy cannot run here, nothing compared");
+            return;
+        }
+        // the same spread as `lane_kernel_is_bitwise_derivs` (lanes taken and declined,
+        // remainders: 4001 items), and non-finite samples
+        let mut zs: std::vec::Vec<f64> =
+            (0..4000).map(|i| f64::from((i * 7919) % 4000) / 100.0 - 20.0 + 1e-3).collect();
+        zs.extend([f64::NAN, f64::INFINITY, -f64::INFINITY, 0.0, -0.0]);
+        let sigmas = [20.0, 10.0, 2.0, 1.0, 0.5, 0.1, 0.01, 1.0 / 300.0];
+        assert_eq!(wide_matches(1.0_f64, &sigmas, &zs), sigmas.len() * zs.len());
+        let s32: std::vec::Vec<f32> = sigmas.iter().map(|&s| s as f32).collect();
+        assert_eq!(wide_matches(1.0_f32, &s32, &zs), sigmas.len() * zs.len());
     }
 
     #[test]

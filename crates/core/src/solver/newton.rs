@@ -69,8 +69,8 @@ pub(crate) fn newton_direction<T: Real, const P: usize>(
     if !all_finite(h) || !all_finite(g) {
         return None;
     }
-    if let Some(ch) = h.cholesky() {
-        let d = -ch.solve(g);
+    if let Some(d) = cholesky_solve(h, g) {
+        let d = -d;
         if all_finite(&d) {
             return Some((d, false));
         }
@@ -84,7 +84,7 @@ pub(crate) fn newton_direction<T: Real, const P: usize>(
     let floor = T::cst(1e-8) * scale;
     let solve = |mu: T| {
         let shifted = h + SMatrix::<T, P, P>::identity() * mu;
-        shifted.cholesky().map(|ch| -ch.solve(g)).filter(all_finite)
+        cholesky_solve(&shifted, g).map(|d| -d).filter(all_finite)
     };
     // Bracket: the first mu = floor 10^k that works, then bisect (geometrically) towards the
     // smallest working shift, so that the weakly curved directions are not over-damped.
@@ -117,6 +117,56 @@ pub(crate) fn newton_direction<T: Real, const P: usize>(
         }
     }
     Some((d, true))
+}
+
+/// `H^{-1} g` through the Cholesky factor `H = L L^T` of a symmetric `H` (its lower triangle
+/// is read), or `None` unless `H` is positive definite (a pivot not above zero, or NaN).
+/// Written out for the solvers' sizes (`P <= 3`): nalgebra's general factorisation and solve
+/// cost more than the rest of a grouped solve's Newton step.
+pub(crate) fn cholesky_solve<T: Real, const P: usize>(
+    h: &SMatrix<T, P, P>,
+    g: &SVector<T, P>,
+) -> Option<SVector<T, P>> {
+    let mut l = SMatrix::<T, P, P>::zeros();
+    let mut inv_diag = SVector::<T, P>::zeros();
+    for j in 0..P {
+        let mut pivot = *h.get((j, j))?;
+        for k in 0..j {
+            let v = *l.get((j, k))?;
+            pivot -= v * v;
+        }
+        if !(pivot > T::zero()) {
+            return None;
+        }
+        let ljj = pivot.sqrt();
+        *l.get_mut((j, j))? = ljj;
+        let inv = ljj.recip();
+        *inv_diag.get_mut(j)? = inv;
+        for i in j + 1..P {
+            let mut v = *h.get((i, j))?;
+            for k in 0..j {
+                v -= *l.get((i, k))? * *l.get((j, k))?;
+            }
+            *l.get_mut((i, j))? = v * inv;
+        }
+    }
+    // L y = g, then L^T x = y
+    let mut x = *g;
+    for i in 0..P {
+        let mut v = *x.get(i)?;
+        for k in 0..i {
+            v -= *l.get((i, k))? * *x.get(k)?;
+        }
+        *x.get_mut(i)? = v * *inv_diag.get(i)?;
+    }
+    for i in (0..P).rev() {
+        let mut v = *x.get(i)?;
+        for k in i + 1..P {
+            v -= *l.get((k, i))? * *x.get(k)?;
+        }
+        *x.get_mut(i)? = v * *inv_diag.get(i)?;
+    }
+    Some(x)
 }
 
 /// Minimises `problem` from `x0` by damped Newton (see the module doc).
