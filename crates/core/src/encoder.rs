@@ -37,7 +37,7 @@ use crate::error::{Error, positive};
 use crate::estimate::{Estimate, FitOptions, Flags, NoiseScale, VarianceSource};
 use crate::location::solve;
 use crate::mixture::GaussMixture;
-use crate::solver::{Problem, Report, Solution, Termination};
+use crate::solver::{Problem, Report, Solution, Termination, newton_from};
 
 /// One encoder reading: a timestamp and an absolute count.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -81,7 +81,7 @@ pub struct EncoderEstimate<T> {
 }
 
 /// The window after validation: relative, centred and scaled.
-#[derive(Clone, Copy)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 struct Frame<T> {
     n: usize,
     tbar: T,
@@ -119,6 +119,20 @@ struct Sums<T> {
     hll: T,
 }
 
+impl<T: Real> Sums<T> {
+    fn gradient(&self) -> SVector<T, 3> {
+        SVector::<T, 3>::new(self.ga, self.gb, self.gl)
+    }
+
+    fn hessian(&self) -> SMatrix<T, 3, 3> {
+        SMatrix::<T, 3, 3>::new(
+            self.haa, self.hab, self.hal, //
+            self.hab, self.hbb, self.hbl, //
+            self.hal, self.hbl, self.hll,
+        )
+    }
+}
+
 impl<T: Real, const R: usize, I, F> Line<'_, T, R, F>
 where
     I: Iterator<Item = (T, T)>,
@@ -144,12 +158,17 @@ where
     }
 
     fn sums(&self, a: T, b: T, l: T) -> Option<Sums<T>> {
+        self.sums_over((self.data)(), a, b, l)
+    }
+
+    /// The sums over `items` (relative `(t, c)` pairs, in this problem's frame).
+    fn sums_over(&self, items: impl Iterator<Item = (T, T)>, a: T, b: T, l: T) -> Option<Sums<T>> {
         if !(l >= self.l_min && l <= self.l_max && a.finite() && b.finite()) {
             return None;
         }
         let lam = l.exp();
         let mut s = Sums::default();
-        for (t, c) in (self.data)() {
+        for (t, c) in items {
             let (tau, r) = self.residual(t, c);
             let d = self.mix.derivs(r - a - b * tau, lam);
             s.f -= d.ln_f;
@@ -185,12 +204,8 @@ where
         let Some(s) = self.sums(p.x, p.y, p.z) else {
             return T::INF;
         };
-        *g = SVector::<T, 3>::new(s.ga, s.gb, s.gl);
-        *h = SMatrix::<T, 3, 3>::new(
-            s.haa, s.hab, s.hal, //
-            s.hab, s.hbb, s.hbl, //
-            s.hal, s.hbl, s.hll,
-        );
+        *g = s.gradient();
+        *h = s.hessian();
         s.f
     }
 }
@@ -217,6 +232,146 @@ where
         *h = SMatrix::<T, 2, 2>::new(s.haa, s.hab, s.hab, s.hbb);
         s.f
     }
+}
+
+/// The joint solution with its covariance `H^{-1}`, whether `l'` sits at its floor, and
+/// whether it is usable (finite, converged or stopped close, positive definite, off the floor).
+#[allow(clippy::type_complexity)]
+fn joint_solution<T: Real, const R: usize, I, F>(
+    problem: &Line<'_, T, R, F>,
+    sol: Result<Solution<T, 3>, Error>,
+) -> Option<(Solution<T, 3>, SMatrix<T, 3, 3>, bool, bool)>
+where
+    I: Iterator<Item = (T, T)>,
+    F: Fn() -> I,
+{
+    let sol = sol.ok()?;
+    let h = sol.hessian?;
+    h.cholesky()?;
+    let cov = h.try_inverse()?;
+    let at_floor = sol.x.z < problem.l_min + T::ln_2();
+    let usable = matches!(
+        sol.report.termination,
+        Termination::Converged | Termination::LineSearchFailed | Termination::MaxIterations
+    ) && sol.report.decrement < T::one();
+    let fine = crate::solver::all_finite(&sol.x) && !at_floor && usable;
+    Some((sol, cov, at_floor, fine))
+}
+
+/// A joint solve's frame and the likelihood's value, gradient and Hessian at the last point
+/// it evaluated: what the next window of a slide updates instead of evaluating afresh.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Solved<T> {
+    frame: Frame<T>,
+    x: SVector<T, 3>,
+    f: T,
+    g: SVector<T, 3>,
+    h: SMatrix<T, 3, 3>,
+}
+
+/// What [`Encoder::slide_ticks`] keeps from one window for the next: the estimate, and (when
+/// the joint ML fit made it) the frame of the solve and the likelihood's value, gradient and
+/// Hessian at the last point evaluated, with what identifies the window (its first and last
+/// samples, its length, and the sums of its ticks and counts).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EncoderSlide<T> {
+    /// The window's estimate.
+    pub estimate: EncoderEstimate<T>,
+    solved: Option<Solved<T>>,
+    /// The tick and count the frame's relative times and counts are taken from.
+    origin: (i64, i64),
+    /// Samples the window has moved since the frame was set.
+    moved: usize,
+    id: WindowId<T>,
+}
+
+/// What identifies a window of ticks and counts for the next slide.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct WindowId<T> {
+    period: T,
+    /// The first and last `(tick, count)`.
+    first: (i64, i64),
+    last: (i64, i64),
+    n: usize,
+    /// Wrapping sums of the ticks and of the counts.
+    sums: (i64, i64),
+}
+
+impl<T: Real> EncoderSlide<T> {
+    /// Whether the next window can be solved from this one's derivatives (the joint ML fit
+    /// made this estimate); otherwise the next slide is a warm-started solve of its own.
+    pub fn updatable(&self) -> bool {
+        self.solved.is_some()
+    }
+}
+
+/// `(t, c)` relative to `origin = (tick, count)`: `((k - tick) period, c - count)`, the
+/// differences in integer arithmetic (the caller has checked that they do not overflow).
+fn relative<'a, T: Real>(
+    ticks: &'a [i64],
+    counts: &'a [i64],
+    period: T,
+    origin: (i64, i64),
+) -> impl Iterator<Item = (T, T)> + 'a {
+    ticks.iter().zip(counts).map(move |(&k, &c)| {
+        (
+            count_to_real::<T>(k.wrapping_sub(origin.0)) * period,
+            count_to_real::<T>(c.wrapping_sub(origin.1)),
+        )
+    })
+}
+
+/// How many of `ticks` entered after `prev`'s window, if the window is `prev`'s without the
+/// `left` samples and with new ones after its last; else `InvalidParameter { name: "left" }`.
+fn continues<T>(
+    prev: &WindowId<T>,
+    left_ticks: &[i64],
+    left_counts: &[i64],
+    ticks: &[i64],
+    counts: &[i64],
+    sums: (i64, i64),
+) -> Result<usize, Error> {
+    let bad = Error::invalid("left", crate::error::Reason::OutOfRange);
+    let first_left = left_ticks.first().zip(left_counts.first()).map(|(&k, &c)| (k, c));
+    if first_left.is_some_and(|f| f != prev.first) {
+        return Err(bad);
+    }
+    // the samples up to the previous window's last tick are the ones the windows share
+    let common = ticks.iter().take_while(|&&k| k <= prev.last.0).count();
+    if common + left_ticks.len() != prev.n {
+        return Err(bad);
+    }
+    if let Some(i) = common.checked_sub(1) {
+        let shared_last = ticks.get(i).zip(counts.get(i)).map(|(&k, &c)| (k, c));
+        let after_left = left_ticks.last().zip(ticks.first()).is_none_or(|(l, f)| l < f);
+        let first_kept = if left_ticks.is_empty() {
+            ticks.first().zip(counts.first()).map(|(&k, &c)| (k, c)) == Some(prev.first)
+        } else {
+            true
+        };
+        if shared_last != Some(prev.last) || !after_left || !first_kept {
+            return Err(bad);
+        }
+    }
+    let (lt, lc) = window_sums(left_ticks, left_counts);
+    let (et, ec) =
+        window_sums(ticks.get(common..).unwrap_or(&[]), counts.get(common..).unwrap_or(&[]));
+    let expect = (
+        prev.sums.0.wrapping_sub(lt).wrapping_add(et),
+        prev.sums.1.wrapping_sub(lc).wrapping_add(ec),
+    );
+    if expect != sums {
+        return Err(bad);
+    }
+    Ok(ticks.len() - common)
+}
+
+/// Wrapping sums of the ticks and of the counts: with the first and last samples and the
+/// length, what tells a window from the previous one advanced.
+fn window_sums(ticks: &[i64], counts: &[i64]) -> (i64, i64) {
+    let st = ticks.iter().fold(0_i64, |a, &k| a.wrapping_add(k));
+    let sc = counts.iter().fold(0_i64, |a, &c| a.wrapping_add(c));
+    (st, sc)
 }
 
 /// Validated relative window: `(t_i - t_0, c_i - c_0)` pairs, converted.
@@ -418,6 +573,19 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         counts: &[i64],
         warm: Option<&EncoderEstimate<T>>,
     ) -> Result<EncoderEstimate<T>, Error> {
+        let (period, k0, c0) = self.check_ticks(ticks, tick_period, counts)?;
+        let data = || relative(ticks, counts, period, (k0, c0));
+        self.fit(&data, ticks.len(), c0, warm)
+    }
+
+    /// `(tick_period, first tick, first count)` of a valid window of ticks and counts (the
+    /// checks of [`estimate_ticks`](Self::estimate_ticks)).
+    fn check_ticks(
+        &self,
+        ticks: &[i64],
+        tick_period: T,
+        counts: &[i64],
+    ) -> Result<(T, i64, i64), Error> {
         let period = positive("tick_period", tick_period)?;
         if ticks.len() != counts.len() {
             return Err(Error::LengthMismatch { expected: ticks.len(), got: counts.len() });
@@ -437,15 +605,175 @@ impl<T: Real, const R: usize> Encoder<T, R> {
             rel_count(c, c0).map(|cr| (tr, cr))
         });
         validate(n, self.needed(), pairs)?;
-        let data = || {
-            ticks.iter().zip(counts).map(move |(&k, &c)| {
-                (
-                    count_to_real::<T>(k.wrapping_sub(k0)) * period,
-                    count_to_real::<T>(c.wrapping_sub(c0)),
-                )
-            })
+        Ok((period, k0, c0))
+    }
+
+    /// The rate of a sliding window of integer timestamps and counts (as
+    /// [`estimate_ticks`](Self::estimate_ticks)), from the previous window's state: `prev` is
+    /// `None` for the first window, then `(previous, left_ticks, left_counts)`, the samples of
+    /// the previous window that are not in this one (its first ones; none for a window that
+    /// only grew). The window is then the previous one without them and with any number of new
+    /// samples after its last.
+    ///
+    /// Where the previous window was fitted jointly (its [`EncoderSlide::updatable`]), this
+    /// window's likelihood at the previous solve's last evaluated point is that one's value,
+    /// gradient and Hessian minus the terms of the samples that left plus those of the samples
+    /// that entered: `k` sample terms instead of a pass over all `N`, in the previous solve's
+    /// frame (its time origin, centring and least-squares pilot), so the first Newton
+    /// direction costs no pass and `report.evaluations` counts only the full passes made
+    /// after it (1 when the first step lands within the tolerance). The frame is renewed (a
+    /// warm-started solve of the window's own, as [`estimate_ticks`](Self::estimate_ticks) with
+    /// `warm`) once the window has moved by more than half its length since it was set, when
+    /// the tick period changes, for a known `lambda` (a 2-parameter fit), with BFGS, and
+    /// whenever the updated solve is not usable; the estimate is always reported in the
+    /// window's own frame (its angle at its own mean time).
+    ///
+    /// # Errors
+    /// As [`estimate_ticks`](Self::estimate_ticks); `LengthMismatch` when `left_ticks` and
+    /// `left_counts` differ in length; `InvalidParameter { name: "left" }` (`OutOfRange`) when
+    /// the window is not the previous one advanced by the samples given as left (checked on
+    /// the first and last samples, the length, and the sums of the ticks and of the counts).
+    /// On an error nothing is lost: `prev` still describes the previous window.
+    pub fn slide_ticks(
+        &self,
+        ticks: &[i64],
+        tick_period: T,
+        counts: &[i64],
+        prev: Option<(&EncoderSlide<T>, &[i64], &[i64])>,
+    ) -> Result<EncoderSlide<T>, Error> {
+        let (period, k0, c0) = self.check_ticks(ticks, tick_period, counts)?;
+        let (Some(&kl), Some(&cl)) = (ticks.last(), counts.last()) else {
+            return Err(Error::TooFewSamples { needed: self.needed(), got: 0 });
         };
-        self.fit(&data, n, c0, warm)
+        let id = WindowId {
+            period,
+            first: (k0, c0),
+            last: (kl, cl),
+            n: ticks.len(),
+            sums: window_sums(ticks, counts),
+        };
+        if let Some((p, lt, lc)) = prev {
+            if lt.len() != lc.len() {
+                return Err(Error::LengthMismatch { expected: lt.len(), got: lc.len() });
+            }
+            let entered = continues(&p.id, lt, lc, ticks, counts, id.sums)?;
+            if let Some(next) = self.slide_update(id, p, (lt, lc), (ticks, counts), entered) {
+                return Ok(next);
+            }
+        }
+        let data = || relative(ticks, counts, period, (k0, c0));
+        let warm = prev.map(|p| &p.0.estimate);
+        let (estimate, solved) = self.fit_state(&data, id.n, c0, warm)?;
+        Ok(EncoderSlide { estimate, solved, origin: (k0, c0), moved: 0, id })
+    }
+
+    /// The window `id` (`window`: its ticks and counts) solved from `prev`'s derivatives
+    /// updated by the `left` samples and the last `entered` of the window, or `None` where
+    /// that does not apply (see [`slide_ticks`](Self::slide_ticks)).
+    fn slide_update(
+        &self,
+        id: WindowId<T>,
+        prev: &EncoderSlide<T>,
+        left: (&[i64], &[i64]),
+        window: (&[i64], &[i64]),
+        entered: usize,
+    ) -> Option<EncoderSlide<T>> {
+        let solved = prev.solved?;
+        let ((left_ticks, left_counts), (ticks, counts)) = (left, window);
+        let n = id.n;
+        let common = n.checked_sub(entered)?;
+        let moved = prev.moved + left_ticks.len();
+        let fresh_frame = common == 0 || moved > n / 2 || prev.id.period != id.period;
+        let newton = self.options.method == crate::estimate::Method::Newton;
+        if fresh_frame || matches!(self.noise, NoiseScale::Known(_)) || !newton {
+            return None;
+        }
+        // every sample relative to the frame's origin in i64 (the ticks increase from an
+        // earlier window's first, so the last bounds them all)
+        let (tk0, tc0) = prev.origin;
+        ticks.last()?.checked_sub(tk0)?;
+        for &c in counts.iter().chain(left_counts) {
+            c.checked_sub(tc0)?;
+        }
+        let period = id.period;
+        let data = || relative(ticks, counts, period, prev.origin);
+        let ratio = self.options.max_scale_ratio;
+        let problem = Line {
+            data: &data,
+            mix: &self.mixture,
+            fr: solved.frame,
+            fixed_l: T::zero(),
+            l_min: -ratio.ln(),
+            l_max: ratio.ln(),
+        };
+        let x = solved.x;
+        let out = problem.sums_over(
+            relative(left_ticks, left_counts, period, prev.origin),
+            x.x,
+            x.y,
+            x.z,
+        )?;
+        let new_ticks = ticks.get(common..)?;
+        let new_counts = counts.get(common..)?;
+        let inn = problem.sums_over(
+            relative(new_ticks, new_counts, period, prev.origin),
+            x.x,
+            x.y,
+            x.z,
+        )?;
+        let f0 = solved.f - out.f + inn.f;
+        let g0 = solved.g - out.gradient() + inn.gradient();
+        let h0 = solved.h - out.hessian() + inn.hessian();
+        let sol = newton_from(&problem, &x, f0, &g0, &h0, &self.options.solver);
+        let Some((sol, cov, _, true)) = joint_solution(&problem, sol) else {
+            return None;
+        };
+        // the line in the solve's frame: counts from the origin's at times from its tick
+        let fo = solved.frame;
+        let own = self.frame(&|| relative(ticks, counts, period, id.first), n).ok()?;
+        let l0 = fo.lambda0;
+        let slope = (fo.b_ls + l0 * sol.x.y) * fo.inv_th;
+        let dt = count_to_real::<T>(id.first.0.wrapping_sub(tk0)) * period;
+        let dc = count_to_real::<T>(id.first.1.wrapping_sub(tc0));
+        // from the frame's mean time to this window's, and the angle there from its first count
+        let delta = own.tbar + dt - fo.tbar;
+        let theta = fo.a_ls + l0 * sol.x.x + slope * delta - dc;
+        let c_aa = cov.m11 * l0 * l0;
+        let c_ab = cov.m12 * l0 * l0 * fo.inv_th;
+        let c_bb = cov.m22 * l0 * l0 * fo.inv_th * fo.inv_th;
+        let var_theta = c_aa + T::cst(2.0) * delta * c_ab + delta * delta * c_bb;
+        // in this window's frame
+        let a = (theta - own.a_ls) * own.inv_l0;
+        let b = (slope * own.t_half - own.b_ls) * own.inv_l0;
+        let var_b = c_bb * own.t_half * own.t_half;
+        let lambda = l0 * sol.x.z.exp();
+        let flags = Flags { warm_start: true, ..Flags::default() };
+        let mut est =
+            self.assemble(&own, a, b, var_theta, var_b, lambda, sol.report, flags, id.first.1);
+        // the likelihood in the solve's units
+        est.rate.log_likelihood = -sol.report.value - T::count(n) * l0.ln();
+        if let (Some(lc), true) = (self.noise.value(), n < self.options.small_window) {
+            let e = self.expected_slope_variance(&own, lc);
+            if e.finite() && e > est.rate.variance {
+                est.rate.variance = e;
+                est.rate.variance_source = VarianceSource::Expected;
+            }
+        }
+        let estimate = Self::checked(est).ok()?;
+        let h = sol.hessian?;
+        Some(EncoderSlide {
+            estimate,
+            solved: Some(Solved {
+                frame: fo,
+                x: sol.evaluated,
+                f: sol.report.value,
+                g: sol.gradient,
+                h,
+            }),
+            origin: prev.origin,
+            moved,
+            id,
+        })
     }
 
     /// Least squares on the centred, scaled times: the frame of the ML fit.
@@ -517,6 +845,22 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         I: Iterator<Item = (T, T)>,
         F: Fn() -> I,
     {
+        self.fit_state(data, n, first_count, warm).map(|(e, _)| e)
+    }
+
+    /// [`fit`](Self::fit), and, when the joint ML fit gave the estimate, its frame and the
+    /// likelihood's value and derivatives at the last point evaluated.
+    fn fit_state<I, F>(
+        &self,
+        data: &F,
+        n: usize,
+        first_count: i64,
+        warm: Option<&EncoderEstimate<T>>,
+    ) -> Result<(EncoderEstimate<T>, Option<Solved<T>>), Error>
+    where
+        I: Iterator<Item = (T, T)>,
+        F: Fn() -> I,
+    {
         let fr = self.frame(data, n)?;
         let ratio = self.options.max_scale_ratio;
         let problem = Line {
@@ -544,23 +888,40 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         let flags = Flags { warm_start: warm_start.is_some(), ..Flags::default() };
         let (a0, b0, l0) = warm_start.unwrap_or((-self.mixture_mean, T::zero(), T::zero()));
         if let NoiseScale::Known(_) = self.noise {
-            return self.fit_fixed(&problem, warm_start.map(|w| (w.0, w.1)), flags, first_count);
+            return self
+                .fit_fixed(&problem, warm_start.map(|w| (w.0, w.1)), flags, first_count)
+                .map(|e| (e, None));
         }
         let sol = solve(&problem, &SVector::<T, 3>::new(a0, b0, l0), &self.options);
-        let fit = sol.ok().and_then(|sol: Solution<T, 3>| {
-            let h = sol.hessian?;
-            h.cholesky()?;
-            let cov = h.try_inverse()?;
-            let at_floor = sol.x.z < problem.l_min + T::ln_2();
-            let usable = matches!(
-                sol.report.termination,
-                Termination::Converged | Termination::LineSearchFailed | Termination::MaxIterations
-            ) && sol.report.decrement < T::one();
-            let fine = crate::solver::all_finite(&sol.x) && !at_floor && usable;
-            Some((sol, cov, at_floor, fine))
-        });
-        match fit {
+        self.conclude(&fr, &problem, sol, flags, first_count, warm_start)
+    }
+
+    /// The estimate from the joint solve `sol` in the frame `fr` (the window's own, or an
+    /// earlier window's when sliding), or the fallbacks when it is not usable.
+    fn conclude<I, F>(
+        &self,
+        fr: &Frame<T>,
+        problem: &Line<'_, T, R, F>,
+        sol: Result<Solution<T, 3>, Error>,
+        flags: Flags,
+        first_count: i64,
+        warm_start: Option<(T, T, T)>,
+    ) -> Result<(EncoderEstimate<T>, Option<Solved<T>>), Error>
+    where
+        I: Iterator<Item = (T, T)>,
+        F: Fn() -> I,
+    {
+        let fr = *fr;
+        let n = fr.n;
+        match joint_solution(problem, sol) {
             Some((sol, cov, _, true)) => {
+                let solved = sol.hessian.map(|h| Solved {
+                    frame: problem.fr,
+                    x: sol.evaluated,
+                    f: sol.report.value,
+                    g: sol.gradient,
+                    h,
+                });
                 let l0 = fr.lambda0;
                 let lambda = l0 * sol.x.z.exp();
                 let (va, vb) = (cov.m11 * l0 * l0, cov.m22 * l0 * l0);
@@ -582,17 +943,18 @@ impl<T: Real, const R: usize> Encoder<T, R> {
                         est.rate.variance_source = VarianceSource::Expected;
                     }
                 }
-                Self::checked(est)
+                Self::checked(est).map(|e| (e, solved))
             }
             other => {
                 let at_floor = other.as_ref().is_some_and(|f| f.2);
                 let flags =
                     Flags { scale_collapsed: at_floor, not_identifiable: !at_floor, ..flags };
-                if self.noise.value().is_some() {
-                    self.fit_fixed(&problem, warm_start.map(|w| (w.0, w.1)), flags, first_count)
+                let est = if self.noise.value().is_some() {
+                    self.fit_fixed(problem, warm_start.map(|w| (w.0, w.1)), flags, first_count)
                 } else {
                     Self::checked(self.least_squares(&fr, flags, first_count))
-                }
+                };
+                est.map(|e| (e, None))
             }
         }
     }

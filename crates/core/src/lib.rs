@@ -58,7 +58,7 @@ pub mod tangential;
 pub mod window;
 
 pub use centripetal::{Centripetal, CentripetalEstimate};
-pub use encoder::{Encoder, EncoderEstimate, EncoderSample};
+pub use encoder::{Encoder, EncoderEstimate, EncoderSample, EncoderSlide};
 pub use estimate::{Estimate, FitOptions, Flags, Method, NoiseScale, RateEstimate, VarianceSource};
 pub use gyro::Gyro;
 pub use location::{Start, UniformGaussLocation};

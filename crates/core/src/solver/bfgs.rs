@@ -259,7 +259,7 @@ pub fn bfgs<T: Real, const P: usize, Q: Problem<T, P> + ?Sized>(
     report.evaluations = evaluations;
     report.value = f;
     report.gradient_norm = inf_norm(&g);
-    Ok(Solution { x, gradient: g, hessian: None, report })
+    Ok(Solution { x, evaluated: x, gradient: g, hessian: None, report })
 }
 
 #[cfg(test)]

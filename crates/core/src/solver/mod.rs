@@ -29,7 +29,7 @@ pub mod bfgs;
 pub mod newton;
 
 pub use bfgs::bfgs;
-pub use newton::newton;
+pub use newton::{newton, newton_from};
 
 /// An objective to minimise, with its derivatives written into caller-owned buffers.
 ///
@@ -121,6 +121,9 @@ impl<T: Real> Report<T> {
 pub struct Solution<T: Real, const P: usize> {
     /// The minimiser found (for Newton, including the final correction, see [`Report`]).
     pub x: SVector<T, P>,
+    /// The last point evaluated: where `gradient`, `hessian` and `report.value` were taken
+    /// (Newton's final correction moves `x` on from it without a pass).
+    pub evaluated: SVector<T, P>,
     /// The gradient at the last evaluated point.
     pub gradient: SVector<T, P>,
     /// The Hessian at the last evaluated point (Newton); `None` from BFGS, which never forms it.

@@ -180,14 +180,50 @@ pub fn newton<T: Real, const P: usize, Q: Problem<T, P> + ?Sized>(
     options: &Options<T>,
 ) -> Result<Solution<T, P>, Error> {
     check_start(x0)?;
-    let mut x = *x0;
     let mut g = SVector::<T, P>::zeros();
     let mut h = SMatrix::<T, P, P>::zeros();
-    let mut f = problem.value_gradient_hessian(&x, &mut g, &mut h);
-    let mut evaluations = 1;
+    let f = problem.value_gradient_hessian(x0, &mut g, &mut h);
+    newton_steps(problem, *x0, f, g, h, 1, options)
+}
+
+/// [`newton`] from `x0` where the objective's value `f0`, gradient `g0` and Hessian `h0` are
+/// already known (for instance updated from a previous window's by the samples that left and
+/// entered it): the first direction costs no pass, and `report.evaluations` counts only the
+/// passes made here.
+///
+/// # Errors
+/// `Degenerate` when `x0`, `f0`, `g0` or `h0` is not finite.
+pub fn newton_from<T: Real, const P: usize, Q: Problem<T, P> + ?Sized>(
+    problem: &Q,
+    x0: &SVector<T, P>,
+    f0: T,
+    g0: &SVector<T, P>,
+    h0: &SMatrix<T, P, P>,
+    options: &Options<T>,
+) -> Result<Solution<T, P>, Error> {
+    check_start(x0)?;
+    if !all_finite(g0) || !all_finite(h0) {
+        return Err(NON_FINITE_START);
+    }
+    newton_steps(problem, *x0, f0, *g0, *h0, 0, options)
+}
+
+/// The iterations of [`newton`] from a point whose value and derivatives are known, after
+/// `evaluations` passes.
+fn newton_steps<T: Real, const P: usize, Q: Problem<T, P> + ?Sized>(
+    problem: &Q,
+    x0: SVector<T, P>,
+    f0: T,
+    g0: SVector<T, P>,
+    h0: SMatrix<T, P, P>,
+    mut evaluations: usize,
+    options: &Options<T>,
+) -> Result<Solution<T, P>, Error> {
+    let (mut x, mut f, mut g, mut h) = (x0, f0, g0, h0);
     if !f.finite() {
         return Err(NON_FINITE_START);
     }
+    let mut evaluated = x;
     let mut report = Report {
         termination: Termination::MaxIterations,
         iterations: 0,
@@ -258,6 +294,7 @@ pub fn newton<T: Real, const P: usize, Q: Problem<T, P> + ?Sized>(
             if f_new.finite() && f_new <= f + c1 * t * slope + slack {
                 stalled = f - f_new <= precision_floor(f);
                 x = trial;
+                evaluated = trial;
                 f = f_new;
                 g = g_new;
                 h = h_new;
@@ -289,7 +326,7 @@ pub fn newton<T: Real, const P: usize, Q: Problem<T, P> + ?Sized>(
     report.iterations = iterations;
     report.value = f;
     report.gradient_norm = inf_norm(&g);
-    Ok(Solution { x, gradient: g, hessian: Some(h), report })
+    Ok(Solution { x, evaluated, gradient: g, hessian: Some(h), report })
 }
 
 #[cfg(test)]
