@@ -15,8 +15,10 @@
 //!
 //! 1. gyro: `omega_g` by [`Gyro::estimate`] over the last `N` samples, warm from the previous
 //!    tick's estimate;
-//! 2. encoder: `omega_e` by [`Encoder::estimate_ticks`] over the last `N` (timestamp, count)
-//!    pairs, warm from the previous tick;
+//! 2. encoder: `omega_e` by [`Encoder::slide_ticks`] over the last `N` (timestamp, count)
+//!    pairs, from the previous tick's solve updated by the samples that left and entered the
+//!    window (up to `LEFT` = 8 departures between ticks; with more, or after a failed solve,
+//!    a solve of its own);
 //! 3. pilot: `omega_p` = the fusion (below) of gyro and encoder alone;
 //! 4. centripetal: `omega_c = sign(omega_p) sqrt(max(a_n, 0) / R)` by [`Centripetal::estimate`]
 //!    at the pilot rate, `Var(omega_c) = S^2 / (4 R^2 omega_p^2 + 2.5 R S)`; it is offered to
@@ -90,13 +92,17 @@
 
 use crate::Real;
 use crate::centripetal::{Centripetal, CentripetalEstimate};
-use crate::encoder::{Encoder, EncoderEstimate};
+use crate::encoder::{Encoder, EncoderEstimate, EncoderSlide};
 use crate::error::{Error, Reason, finite, positive};
 use crate::estimate::Estimate;
 use crate::fusion::{Candidate, Systematic, fuse};
 use crate::gyro::Gyro;
 use crate::tangential::{RateIntegrator, Tangential};
 use crate::window::Window;
+
+/// Encoder samples that may leave the window between two encoder solves and still let the
+/// next solve update the previous one's derivatives.
+const LEFT: usize = 8;
 
 /// Number of sensors (gyro, encoder, centripetal, tangential): the length of the weight and
 /// flag arrays, in that order.
@@ -362,6 +368,12 @@ pub struct StreamingFusion<T: Real, const N: usize, const R: usize> {
     gyro: Window<T, N>,
     enc_ticks: Window<i64, N>,
     enc_counts: Window<i64, N>,
+    /// The last encoder solve's state, and the samples that left the window since (up to
+    /// `LEFT`; more, and the next solve is one of its own).
+    enc_slide: Option<EncoderSlide<T>>,
+    enc_left_ticks: Window<i64, LEFT>,
+    enc_left_counts: Window<i64, LEFT>,
+    enc_left_lost: bool,
     centripetal: Window<T, N>,
     tangential: Window<T, N>,
     fresh: Fresh,
@@ -382,6 +394,10 @@ impl<T: Real, const N: usize, const R: usize> StreamingFusion<T, N, R> {
             gyro: Window::new(),
             enc_ticks: Window::new(),
             enc_counts: Window::new(),
+            enc_slide: None,
+            enc_left_ticks: Window::new(),
+            enc_left_counts: Window::new(),
+            enc_left_lost: false,
             centripetal: Window::new(),
             tangential: Window::new(),
             fresh: Fresh::default(),
@@ -437,8 +453,13 @@ impl<T: Real, const N: usize, const R: usize> StreamingFusion<T, N, R> {
         {
             return Err(Error::NonIncreasingTime { index: self.enc_ticks.len() });
         }
-        self.enc_ticks.push_sliding(tick);
-        self.enc_counts.push_sliding(count);
+        let left = self.enc_ticks.push_sliding(tick).zip(self.enc_counts.push_sliding(count));
+        if let Some((k, c)) = left {
+            // a departure kept for the next slide; past LEFT of them, the next solve is one of
+            // its own
+            let kept = self.enc_left_ticks.push(k).is_ok() && self.enc_left_counts.push(c).is_ok();
+            self.enc_left_lost |= !kept;
+        }
         self.fresh.encoder = true;
         Ok(())
     }
@@ -630,17 +651,29 @@ impl<T: Real, const N: usize, const R: usize> StreamingFusion<T, N, R> {
         if !self.fresh.encoder {
             return;
         }
-        let warm = self.last.encoder;
         let ticks = self.enc_ticks.make_contiguous();
         let counts = self.enc_counts.make_contiguous();
         let period = self.cfg.encoder_tick_period;
-        match self.cfg.encoder.estimate_ticks(ticks, period, counts, warm.as_ref()) {
-            Ok(e) => self.last.encoder = Some(e),
+        let left_ticks = self.enc_left_ticks.make_contiguous();
+        let left_counts = self.enc_left_counts.make_contiguous();
+        let prev = match (&self.enc_slide, self.enc_left_lost) {
+            (Some(p), false) => Some((p, left_ticks, left_counts)),
+            _ => None,
+        };
+        match self.cfg.encoder.slide_ticks(ticks, period, counts, prev) {
+            Ok(next) => {
+                self.last.encoder = Some(next.estimate);
+                self.enc_slide = Some(next);
+            }
             Err(e) => {
                 self.last.encoder = None;
+                self.enc_slide = None;
                 *slot(&mut self.last.errors, ENCODER) = Some(e);
             }
         }
+        self.enc_left_ticks.clear();
+        self.enc_left_counts.clear();
+        self.enc_left_lost = false;
         *slot(&mut self.last.solved, ENCODER) = true;
         self.fresh.encoder = false;
     }
@@ -843,6 +876,7 @@ mod tests {
         let mut s = StreamingFusion::<f64, 64, 2>::new(cfg);
         let mut stand = Stand::new(2);
         let mut ticks = std::vec::Vec::new();
+        let mut encoder_passes = std::vec::Vec::new();
         for k in 0..200 {
             let x = stand.tick(k, -0.4, 0.0);
             ticks.push(x);
@@ -859,7 +893,14 @@ mod tests {
             let en = e.encoder.unwrap();
             let se = cold.rate.std_error();
             assert!((en.rate.value - cold.rate.value).abs() < 1e-2 * se, "{en:?} {cold:?}");
+            if e.solved[ENCODER] && ticks.len() > 64 {
+                encoder_passes.push(en.rate.report.evaluations as f64);
+            }
         }
+        // one sample in and one out a tick: the encoder's solve starts from the previous
+        // one's derivatives updated by those two (Encoder::slide_ticks)
+        let mean = encoder_passes.iter().sum::<f64>() / encoder_passes.len() as f64;
+        assert!(encoder_passes.len() > 100 && mean <= 2.0, "{mean} passes");
     }
 
     #[test]
