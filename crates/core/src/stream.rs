@@ -104,6 +104,36 @@ use crate::window::Window;
 /// next solve update the previous one's derivatives.
 const LEFT: usize = 8;
 
+/// The encoder samples that left the window since its last solve (up to `LEFT`; past that,
+/// `lost`, and the next solve is one of its own).
+#[derive(Clone, Copy, Debug, Default)]
+struct Departed {
+    ticks: [i64; LEFT],
+    counts: [i64; LEFT],
+    len: usize,
+    lost: bool,
+}
+
+impl Departed {
+    fn push(&mut self, tick: i64, count: i64) {
+        if let (Some(k), Some(c)) = (self.ticks.get_mut(self.len), self.counts.get_mut(self.len)) {
+            *k = tick;
+            *c = count;
+            self.len += 1;
+        } else {
+            self.lost = true;
+        }
+    }
+
+    /// The departures' ticks and counts, unless some were lost.
+    fn slices(&self) -> Option<(&[i64], &[i64])> {
+        if self.lost {
+            return None;
+        }
+        Some((self.ticks.get(..self.len)?, self.counts.get(..self.len)?))
+    }
+}
+
 /// Number of sensors (gyro, encoder, centripetal, tangential): the length of the weight and
 /// flag arrays, in that order.
 pub const SENSORS: usize = 4;
@@ -371,9 +401,7 @@ pub struct StreamingFusion<T: Real, const N: usize, const R: usize> {
     /// The last encoder solve's state, and the samples that left the window since (up to
     /// `LEFT`; more, and the next solve is one of its own).
     enc_slide: Option<EncoderSlide<T>>,
-    enc_left_ticks: Window<i64, LEFT>,
-    enc_left_counts: Window<i64, LEFT>,
-    enc_left_lost: bool,
+    enc_left: Departed,
     centripetal: Window<T, N>,
     tangential: Window<T, N>,
     fresh: Fresh,
@@ -395,9 +423,7 @@ impl<T: Real, const N: usize, const R: usize> StreamingFusion<T, N, R> {
             enc_ticks: Window::new(),
             enc_counts: Window::new(),
             enc_slide: None,
-            enc_left_ticks: Window::new(),
-            enc_left_counts: Window::new(),
-            enc_left_lost: false,
+            enc_left: Departed::default(),
             centripetal: Window::new(),
             tangential: Window::new(),
             fresh: Fresh::default(),
@@ -455,10 +481,7 @@ impl<T: Real, const N: usize, const R: usize> StreamingFusion<T, N, R> {
         }
         let left = self.enc_ticks.push_sliding(tick).zip(self.enc_counts.push_sliding(count));
         if let Some((k, c)) = left {
-            // a departure kept for the next slide; past LEFT of them, the next solve is one of
-            // its own
-            let kept = self.enc_left_ticks.push(k).is_ok() && self.enc_left_counts.push(c).is_ok();
-            self.enc_left_lost |= !kept;
+            self.enc_left.push(k, c);
         }
         self.fresh.encoder = true;
         Ok(())
@@ -654,10 +677,8 @@ impl<T: Real, const N: usize, const R: usize> StreamingFusion<T, N, R> {
         let ticks = self.enc_ticks.make_contiguous();
         let counts = self.enc_counts.make_contiguous();
         let period = self.cfg.encoder_tick_period;
-        let left_ticks = self.enc_left_ticks.make_contiguous();
-        let left_counts = self.enc_left_counts.make_contiguous();
-        let prev = match (&self.enc_slide, self.enc_left_lost) {
-            (Some(p), false) => Some((p, left_ticks, left_counts)),
+        let prev = match (&self.enc_slide, self.enc_left.slices()) {
+            (Some(p), Some((lt, lc))) => Some((p, lt, lc)),
             _ => None,
         };
         match self.cfg.encoder.slide_ticks(ticks, period, counts, prev) {
@@ -671,9 +692,7 @@ impl<T: Real, const N: usize, const R: usize> StreamingFusion<T, N, R> {
                 *slot(&mut self.last.errors, ENCODER) = Some(e);
             }
         }
-        self.enc_left_ticks.clear();
-        self.enc_left_counts.clear();
-        self.enc_left_lost = false;
+        self.enc_left = Departed::default();
         *slot(&mut self.last.solved, ENCODER) = true;
         self.fresh.encoder = false;
     }
