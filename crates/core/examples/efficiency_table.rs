@@ -203,9 +203,19 @@ fn warm_by_hop(sensor: &str, n: usize, h: f64, hop: usize, reps: usize, seed: u6
             let enc = Encoder::new(mix, K).unwrap();
             let count0 = (1i64 << 31) - 1_000_000;
             let w = encoder(&mut r, &mix, n + hop, 0, STEP, 0, PERIOD, count0, OMEGA * K, 1.0);
-            let e = enc.estimate_ticks(&w.ticks[..n], PERIOD, &w.counts[..n], None).unwrap();
+            let (t1, c1) = (&w.ticks[..n], &w.counts[..n]);
             let (t2, c2) = (&w.ticks[hop..], &w.counts[hop..]);
-            enc.estimate_ticks(t2, PERIOD, c2, Some(&e)).unwrap().rate.report
+            if sensor == "encoder" {
+                let e = enc.estimate_ticks(t1, PERIOD, c1, None).unwrap();
+                enc.estimate_ticks(t2, PERIOD, c2, Some(&e)).unwrap().rate.report
+            } else {
+                // the sliding solve: the previous solve's derivatives updated by the hop's
+                // departures and arrivals (2 hop sample terms, not counted as passes)
+                let s = enc.slide_ticks(t1, PERIOD, c1, None).unwrap();
+                let left = (&w.ticks[..hop], &w.counts[..hop]);
+                let next = enc.slide_ticks(t2, PERIOD, c2, Some((&s, left.0, left.1)));
+                next.unwrap().estimate.rate.report
+            }
         };
         it += report.iterations as f64;
         ev += report.evaluations as f64;
@@ -275,7 +285,11 @@ fitted with `lambda` fixed.
 encoder (N = 10); near-Gaussian windows need none (the pilot's moments are the ML). From a warm \
 start (5 % hop) the gyro needs at most 1.9 in every cell and the encoder 2.0 at N = 1000, but \
 2.2 at N = 100 and 3.9 at N = 10: its likelihood is far from quadratic and a slope moves by \
-0.3 standard errors even for a one-sample hop. The second table shows the dependence on the hop.
+0.3 standard errors even for a one-sample hop. The second table shows the dependence on the hop. \
+The encoder's sliding solve (`Encoder::slide_ticks`), which updates the previous solve's \
+derivatives by the samples that left and entered instead of a pass at the start, takes 1.88 \
+passes a window at N = 100 and 1.07 at N = 1000 for a one-sample hop (the usual warm start: \
+2.93 and 2.05), and 2.19 and 1.97 for a 5 % hop.
 ";
 
 fn main() {
@@ -320,13 +334,15 @@ fn main() {
         );
         cells.push(c);
     }
-    let hop_rows: [(&str, usize, f64); 6] = [
+    let hop_rows: [(&str, usize, f64); 8] = [
         ("gyro", 100, 10.0),
         ("gyro", 1000, 10.0),
         ("gyro", 100, 100.0),
         ("gyro", 1000, 100.0),
         ("encoder", 100, 0.0),
         ("encoder", 1000, 0.0),
+        ("encoder, slide_ticks", 100, 0.0),
+        ("encoder, slide_ticks", 1000, 0.0),
     ];
     let hop_reps = (reps / 4).max(50);
     let mut hop_table = Vec::new();
@@ -420,13 +436,18 @@ fn main() {
          window advanced by the hop, {hop_reps} replicates per cell (gyro windows whose first \
          fit fell back are skipped). Newton's count is set by the distance of the start from \
          the new optimum in standard errors, which grows like the square root of the hop; \
-         disjoint windows (hop = N) are no better than the pilot.\n"
+         disjoint windows (hop = N) are no better than the pilot. The `slide_ticks` rows solve \
+         the encoder's window from the previous solve's value, gradient and Hessian updated by \
+         the samples that left and entered (`2 hop` sample terms, not counted as passes), so \
+         the first Newton step costs no pass; a disjoint window renews the frame (so do windows \
+         past half a window from the frame's, or whose updated solve is not usable) and is the \
+         warm start above.\n"
     )
     .unwrap();
     writeln!(md, "| sensor | N | 1 sample | 1 % | 5 % | 10 % | 25 % | disjoint |").unwrap();
     writeln!(md, "|---|---:|---:|---:|---:|---:|---:|---:|").unwrap();
     for (sensor, n, h, row) in &hop_table {
-        let label = if *sensor == "gyro" { format!("gyro h = {h}") } else { "encoder".to_string() };
+        let label = if *sensor == "gyro" { format!("gyro h = {h}") } else { (*sensor).to_string() };
         let entries: Vec<String> = row.iter().map(|(i, e)| format!("{i:.2} ({e:.2})")).collect();
         writeln!(md, "| {label} | {n} | {} |", entries.join(" | ")).unwrap();
     }
