@@ -19,7 +19,9 @@
 //!   backend), BFGS on `Vec<f64>` (that backend lacks the outer product BFGS needs).
 //! - `encoder/N`: the encoder's `(theta0, omega, ln lambda)` line through counts near `2^31`
 //!   with a 3-component mixture, 10 kHz timestamps; ours as above (Newton/BFGS, cold/warm,
-//!   f64/f32), argmin's BFGS and Newton on the same mixture kernel (`GaussMixture::derivs`).
+//!   f64/f32) and `newton_slide` (`Encoder::slide_ticks` from the previous window's solve,
+//!   updated by the sample that left and the one that entered), argmin's BFGS and Newton on
+//!   the same mixture kernel (`GaussMixture::derivs`).
 //! - `pass/N`: one value + gradient + Hessian pass, the loop every solver iteration runs
 //!   (uniform + Gaussian and mixture kernels, f64 and f32); criterion reports the time per
 //!   sample (throughput in elements).
@@ -435,6 +437,16 @@ fn encoder(c: &mut Criterion) {
         });
         g.bench_function(label("newton_warm"), |b| {
             b.iter(|| enc.estimate_ticks(black_box(t_now), p, black_box(c_now), Some(&prev)));
+        });
+        // the sliding solve: the previous window's solve updated by the sample that left
+        // (w[0]) and the one that entered (w[n])
+        let slide = enc.slide_ticks(t_before, p, c_before, None).unwrap();
+        let left = (&w.ticks[..1], &w.counts[..1]);
+        g.bench_function(label("newton_slide"), |b| {
+            b.iter(|| {
+                let prev = Some((&slide, left.0, left.1));
+                enc.slide_ticks(black_box(t_now), p, black_box(c_now), prev)
+            });
         });
         g.bench_function(label("bfgs_cold"), |b| {
             b.iter(|| bfgs.estimate_ticks(black_box(t_now), p, black_box(c_now), None));

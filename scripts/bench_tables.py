@@ -46,6 +46,7 @@ def load() -> dict[tuple[str, str, str], float]:
 SOLVER_COLUMNS = [
     "newton_cold",
     "newton_warm",
+    "newton_slide",
     "bfgs_cold",
     "bfgs_warm",
     "newton_cold_f32",
