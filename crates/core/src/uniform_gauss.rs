@@ -313,7 +313,7 @@ impl<T: Real> UniformGauss<T> {
             let x = if neg { a + b } else { a - b };
             let c = half * ga * x;
             let y = if neg { T::one() - c } else { x };
-            ok &= !(neg & (c > half)) & (y >= T::TINY);
+            ok &= !(neg & (c > T::cst(COMPLEMENT_MAX))) & (y >= T::TINY);
             let offset = if neg { T::zero() } else { -half * alpha * alpha - T::ln_2() };
             let num = if neg { ga * T::cst(FRAC_1_SQRT_2PI) } else { T::cst(SQRT_2_OVER_PI) };
             let ln_p = offset + fastmath::ln_normal(y);
@@ -513,9 +513,10 @@ const CENTRAL_ALPHA: f64 = TAIL_ALPHA;
 ///   `ln P`.
 /// - `alpha < 0`: `1 - P = Q(-alpha) + Q(beta) = exp(-alpha^2/2) [erfcx(-alpha/sqrt2)
 ///   + E erfcx(beta/sqrt2)] / 2`, a sum of positive terms, and `ln P = ln(1 - (1 - P))` while
-///   `1 - P <= 1/2` (so `P` loses at most a factor 2, and `ln P` is good to a few `eps`
-///   absolutely, which is what a sum of log-likelihood terms needs); below that (possible only
-///   for `h < 0.68`) `P = [erf(-alpha/sqrt2) + erf(beta/sqrt2)] / 2`, a sum of positive terms.
+///   `1 - P <= 7/8` ([`COMPLEMENT_MAX`]: the subtraction costs `P` at most a factor 8 in
+///   relative precision, so `ln P` and `rho` are good to about `10 eps`, absolutely for
+///   `ln P`, which is what a sum of log-likelihood terms needs); below that (possible only for
+///   `h < 0.16`) `P = [erf(-alpha/sqrt2) + erf(beta/sqrt2)] / 2`, a sum of positive terms.
 ///
 /// Both cases are computed by one straight-line sequence with selects (the sign of `alpha` is
 /// a coin flip from sample to sample near the step's edge, so a branch would mispredict): one
@@ -534,8 +535,8 @@ fn central_mass<T: Real>(alpha: T, beta: T, big_e: T) -> (T, T) {
     // alpha < 0: 1 - P = ga (a + b) / 2; alpha >= 0: P = exp(-alpha^2 / 2) (a - b) / 2
     let x = if neg { a + b } else { a - b };
     let c = half * ga * x;
-    if neg && c > half {
-        // P < 1/2 (possible only for a step narrower than about 1.4 sigma): 1 - c would
+    if neg && c > T::cst(COMPLEMENT_MAX) {
+        // P < 1/8 (possible only for a step narrower than about 0.32 sigma): 1 - c would
         // cancel, so the sum of two erf values instead
         let p = half * ((-alpha * r).erf() + (beta * r).erf());
         return (p.ln(), ga * T::cst(FRAC_1_SQRT_2PI) / p);
@@ -545,6 +546,12 @@ fn central_mass<T: Real>(alpha: T, beta: T, big_e: T) -> (T, T) {
     let num = if neg { ga * T::cst(FRAC_1_SQRT_2PI) } else { T::cst(SQRT_2_OVER_PI) };
     (offset + fastmath::ln(y), num / y)
 }
+
+/// Up to this `1 - P` the central mass takes `P` as `1 - (1 - P)` (see [`central_mass`]);
+/// above it, two `erf` calls. At 1/2 (before) the erf path declined one lane chunk in eight
+/// of a continuous `d/sigma = 1` window (the solver's trial `sigma` makes the step narrower),
+/// and the chunk's four samples went through the per-sample kernel.
+const COMPLEMENT_MAX: f64 = 0.875;
 
 /// `E = exp(-x)` and `1 - E` for `x >= 0`. `1 - E` is formed as the difference, so near
 /// `x = 0` it is exact only absolutely (to `eps`), which is all the moments need: it enters
