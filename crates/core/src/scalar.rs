@@ -36,6 +36,8 @@ pub trait Real: RealField + Copy + Default + core::fmt::Debug + core::fmt::Displ
     const ROUND_MAGIC: Self;
     /// Below this `|x|` the inline `exp` builds `2^k` from its bits (`k` a normal exponent).
     const EXP_INLINE_MAX: Self;
+    /// Above this `x`, `exp(-x)` is exactly 0 (below half the smallest subnormal).
+    const EXP_NEG_ZERO: Self;
 
     /// `2^k` for a normal exponent `k` (clamped into the normal range otherwise).
     fn pow2i(k: i32) -> Self;
@@ -88,6 +90,7 @@ impl Real for f64 {
     const LN2_LO: Self = 1.90821492927058770002e-10;
     const ROUND_MAGIC: Self = 6_755_399_441_055_744.0;
     const EXP_INLINE_MAX: Self = 700.0;
+    const EXP_NEG_ZERO: Self = 746.0;
 
     #[inline]
     fn pow2i(k: i32) -> Self {
@@ -152,6 +155,7 @@ impl Real for f32 {
     const LN2_LO: Self = 9.058_000_614_5e-06;
     const ROUND_MAGIC: Self = 12_582_912.0;
     const EXP_INLINE_MAX: Self = 87.0;
+    const EXP_NEG_ZERO: Self = 104.0;
 
     #[inline]
     fn pow2i(k: i32) -> Self {
@@ -246,5 +250,21 @@ mod tests {
             assert_eq!(r32, x32.round_ties_even(), "{x32}");
             assert_eq!(k32 as f32, r32, "{x32}");
         }
+    }
+
+    #[test]
+    fn exp_of_minus_exp_neg_zero_is_zero() {
+        // the lane kernel relies on the kernel's exp(-x) (fastmath::exp, which hands |x| above
+        // EXP_INLINE_MAX to libm) being exactly 0 from here on; the smallest subnormal is
+        // exp(-744.44) in f64, exp(-103.28) in f32, so not much below either
+        use crate::fastmath::exp;
+        for x in [f64::EXP_NEG_ZERO, f64::EXP_NEG_ZERO + 0.5, 1e4, f64::INFINITY] {
+            assert_eq!(exp(-x), 0.0, "{x}");
+        }
+        assert!(exp(-744.0_f64) > 0.0);
+        for x in [f32::EXP_NEG_ZERO, f32::EXP_NEG_ZERO + 0.5, 1e4, f32::INFINITY] {
+            assert_eq!(exp(-x), 0.0, "{x}");
+        }
+        assert!(exp(-103.0_f32) > 0.0);
     }
 }

@@ -268,8 +268,9 @@ impl<T: Real> UniformGauss<T> {
     /// `central_mass` itself, with those fallbacks and its rare-case branch, measured 1.4x
     /// slower per solve.) The lane conditions make the fallbacks unnecessary: `h >= 0.1` (never
     /// the narrow branch), `alpha <= 8`, both `erfcx` arguments below
-    /// [`Real::ERFCX_ASYMPTOTIC`], both exponents within [`Real::EXP_INLINE_MAX`], and not the
-    /// rare `P < 1/2` case of `central_mass`. The compiler can then keep several samples in
+    /// [`Real::ERFCX_ASYMPTOTIC`], both exponents within [`Real::EXP_INLINE_MAX`] (or past
+    /// [`Real::EXP_NEG_ZERO`], where the exponential and its product are exactly 0), and not
+    /// the rare `P < 1/8` case of `central_mass`. The compiler can then keep several samples in
     /// flight (and vectorise what it can) where the branchy general path runs one at a time.
     // inlined into the pass loop: a call per chunk copies the 24 results through memory
     #[inline(always)]
@@ -285,6 +286,7 @@ impl<T: Real> UniformGauss<T> {
         let r = T::cst(FRAC_1_SQRT_2);
         let lim_x = T::ERFCX_ASYMPTOTIC;
         let lim_e = T::EXP_INLINE_MAX;
+        let zero_e = T::EXP_NEG_ZERO;
         let mut out = [UgDerivs::default(); LANES];
         let mut ok = true;
         for (o, &e) in out.iter_mut().zip(e) {
@@ -296,20 +298,31 @@ impl<T: Real> UniformGauss<T> {
             let two_uh = uh + uh;
             let am = alpha.min(T::zero());
             let x_ga = half * am * am;
+            // where an exponent is past EXP_NEG_ZERO the exponential is exactly 0 in `derivs`
+            // too (libm), and so is its product with the erfcx it multiplies, whatever that
+            // erfcx's (clamped) argument: a step many sigma wide evaluated at a small trial
+            // sigma (E = 0 for samples far from the centre, exp(-alpha^2/2) = 0 near it)
+            let e_zero = two_uh > zero_e;
+            let g_zero = x_ga > zero_e;
             ok &= e.finite()
                 & (alpha <= T::cst(CENTRAL_ALPHA))
-                & (alpha.abs() * r < lim_x)
-                & (beta * r < lim_x)
-                & (two_uh <= lim_e)
-                & (x_ga <= lim_e);
+                & ((alpha.abs() * r < lim_x) | g_zero)
+                & ((two_uh <= lim_e) | e_zero)
+                & ((x_ga <= lim_e) | g_zero);
             // exp_and_complement
-            let big_e = fastmath::exp_in_range(-two_uh);
+            let big_e = if e_zero { T::zero() } else { fastmath::exp_in_range(-two_uh.min(lim_e)) };
             let em = T::one() - big_e;
             // central_mass
             let neg = alpha < T::zero();
-            let a = crate::special::erfcx_piecewise(alpha.abs() * r);
-            let b = big_e * crate::special::erfcx_piecewise(beta * r);
-            let ga = fastmath::exp_in_range(-x_ga);
+            let a = crate::special::erfcx_piecewise((alpha.abs() * r).min(lim_x));
+            let b = big_e * crate::special::erfcx_piecewise((beta * r).min(lim_x));
+            // past the table (beta / sqrt 2 >= ERFCX_ASYMPTOTIC) `derivs` takes erfcx from its
+            // asymptotic series; b enters only through a + b or a - b, and erfcx decreases, so
+            // where b at the table's end is below a eps / 4 (under half an ulp of a, and of the
+            // ulp below a) both round to a and the exact b does not matter
+            let tiny_b = b < a * T::EPS * T::cst(0.25);
+            ok &= (beta * r < lim_x) | e_zero | tiny_b;
+            let ga = if g_zero { T::zero() } else { fastmath::exp_in_range(-x_ga.min(lim_e)) };
             let x = if neg { a + b } else { a - b };
             let c = half * ga * x;
             let y = if neg { T::one() - c } else { x };
@@ -715,6 +728,14 @@ mod tests {
         assert!(ug.derivs_lanes(&[0.0, 0.1, 0.2, 0.3], 20.0).is_none()); // narrow, h = 0.05
         assert!(ug.derivs_lanes(&[0.0, 0.1, 0.2, 0.3], 0.0).is_none());
         assert!(ug.derivs_lanes(&[0.0, 0.1, 0.2, 1e3], 1.0).is_none()); // far tail
+        // and taken where an exponential is exactly 0 (E and exp(-alpha^2/2): h = 300) or b
+        // is below half an ulp of a past the erfcx table (h = 50, |e| from 0.1 to 0.4)
+        for (es, sigma) in [([0.5, -0.5, 0.7, 0.9], 1.0 / 300.0), ([0.1, -0.2, 0.3, -0.4], 0.02)] {
+            let lanes = ug.derivs_lanes(&es, sigma).expect("taken");
+            for (l, &e) in lanes.iter().zip(&es) {
+                assert_eq!(*l, ug.derivs(e, sigma), "e = {e}, sigma = {sigma}");
+            }
+        }
     }
 
     /// Every item's six derivatives through the pass loop's baseline copy and its AVX2 copy.
