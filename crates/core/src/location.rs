@@ -99,7 +99,7 @@ const GRID_BLOCK: usize = 16;
 /// added first. The grid is anchored at the first sample, so that the range, the check and
 /// the counts need one pass, not two; the test of each sample is accumulated without a
 /// branch and checked once per `GRID_BLOCK` samples.
-fn scan_grouped<T: Real>(y: &[T], step: T) -> Option<(Scan<T>, Groups<T>)> {
+fn scan_grouped<T: Real>(y: &[T], step: T, g: &mut Groups<T>) -> Option<Scan<T>> {
     let &first = y.first()?;
     let inv = step.recip();
     if !first.finite() || !inv.finite() {
@@ -112,38 +112,59 @@ fn scan_grouped<T: Real>(y: &[T], step: T) -> Option<(Scan<T>, Groups<T>)> {
     let tol = T::cst(1e-6).max(T::cst(8.0) * T::EPS * scale * inv);
     let limit = T::count(GROUPS);
     let mut values = [T::zero(); BINS];
-    // integer counts: an increment of the same bin by consecutive samples waits on the store
-    // before it, and an integer add is a quarter of a floating-point one's latency
-    let mut counts = [0_u32; BINS];
-    let (mut min, mut max) = (first, first);
+    // integer counts (an increment of the same bin by consecutive samples waits on the store
+    // before it, and an integer add is a quarter of a floating-point one's latency), and two
+    // sets of counts and of extremes, for even and odd samples, so that each sample waits on
+    // the one two before it, not on its neighbour
+    let mut counts = [[0_u32; BINS]; 2];
+    let (mut min, mut max) = ([first; 2], [first; 2]);
+    let mut take = |lane: usize, v: T, off_grid: &mut bool| {
+        let k = (v - first) * inv;
+        // round to nearest by the magic-number trick (no libm call, no float-to-integer
+        // conversion): exact for |k| < 2^22, and the range test refuses anything beyond. A
+        // NaN or infinite sample fails the test.
+        let (kr, ki) = k.round_small();
+        *off_grid |= !((k - kr).abs() <= tol && kr.abs() < limit);
+        // in 0..BINS for every sample that passes; masked for those that do not
+        let i = (ki + GROUPS as i32 - 1) as usize & (BINS - 1);
+        let cs = counts.get_mut(lane & 1).and_then(|c| c.get_mut(i));
+        if let (Some(vs), Some(cs)) = (values.get_mut(i), cs) {
+            *vs = v;
+            *cs += 1;
+        }
+        // selects, not `min`/`max` (whose NaN handling costs four instructions each); a NaN
+        // sample has failed the test above
+        if let (Some(lo), Some(hi)) = (min.get_mut(lane & 1), max.get_mut(lane & 1)) {
+            *lo = if v < *lo { v } else { *lo };
+            *hi = if v > *hi { v } else { *hi };
+        }
+    };
     for block in y.chunks(GRID_BLOCK) {
         let mut off_grid = false;
-        for &v in block {
-            let k = (v - first) * inv;
-            // round to nearest by the magic-number trick (no libm call, no float-to-integer
-            // conversion): exact for |k| < 2^22, and the range test refuses anything beyond.
-            // A NaN or infinite sample fails the test.
-            let (kr, ki) = k.round_small();
-            off_grid |= !((k - kr).abs() <= tol && kr.abs() < limit);
-            // in 0..BINS for every sample that passes; masked for those that do not
-            let i = (ki + GROUPS as i32 - 1) as usize & (BINS - 1);
-            if let (Some(vs), Some(cs)) = (values.get_mut(i), counts.get_mut(i)) {
-                *vs = v;
-                *cs += 1;
+        let mut pairs = block.chunks_exact(2);
+        for pair in &mut pairs {
+            for (lane, &v) in pair.iter().enumerate() {
+                take(lane, v, &mut off_grid);
             }
-            // selects, not `min`/`max` (whose NaN handling costs four instructions each);
-            // a NaN sample has failed the test above
-            min = if v < min { v } else { min };
-            max = if v > max { v } else { max };
+        }
+        for &v in pairs.remainder() {
+            take(0, v, &mut off_grid);
         }
         if off_grid {
             return None;
         }
     }
-    // the occupied bins, compacted to the front in increasing order, within GROUPS steps
-    let mut g = Groups { values: [T::zero(); GROUPS], counts: [T::zero(); GROUPS], len: 0 };
+    let [min_even, min_odd] = min;
+    let [max_even, max_odd] = max;
+    let min = if min_odd < min_even { min_odd } else { min_even };
+    let max = if max_odd > max_even { max_odd } else { max_even };
+    // the occupied bins, compacted to the front of `g` in increasing order, within GROUPS
+    // steps (built in place: the table is 2 x GROUPS values)
+    g.len = 0;
     let mut lo = None;
-    for (i, (&c, &v)) in counts.iter().zip(&values).enumerate() {
+    let [even, odd] = &counts;
+    for (i, ((&ce, &co), &v)) in even.iter().zip(odd).zip(&values).enumerate() {
+        let c = ce + co;
         if c > 0 {
             let lo = *lo.get_or_insert(i);
             if i - lo >= GROUPS {
@@ -156,8 +177,7 @@ fn scan_grouped<T: Real>(y: &[T], step: T) -> Option<(Scan<T>, Groups<T>)> {
     }
     // three groups hold three distinct values; with fewer, count them exactly as `scan` does
     // (two readings one rounding apart share a group but not a value)
-    let sc = if g.len >= 3 { Scan { min, max, distinct: 3 } } else { scan(y).ok()? };
-    Some((sc, g))
+    if g.len >= 3 { Some(Scan { min, max, distinct: 3 }) } else { scan(y).ok() }
 }
 
 /// A starting point: location and (if known) the noise scale, in the data's units.
@@ -475,9 +495,12 @@ impl<T: Real> UniformGaussLocation<T> {
 
     fn fit_unchecked(&self, y: &[T], start: Option<Start<T>>) -> Result<Estimate<T>, Error> {
         // one pass for a quantised window (range, grid and counts), else the plain scan
-        let grouped = if self.options.grouping { scan_grouped(y, self.d + self.d) } else { None };
+        let mut groups =
+            Groups { values: [T::zero(); GROUPS], counts: [T::zero(); GROUPS], len: 0 };
+        let step = self.d + self.d;
+        let grouped = if self.options.grouping { scan_grouped(y, step, &mut groups) } else { None };
         let (sc, table) = match grouped {
-            Some((sc, g)) => (sc, Some(g)),
+            Some(sc) => (sc, Some(&groups)),
             None => (scan(y)?, None),
         };
         let n = y.len();
@@ -489,7 +512,7 @@ impl<T: Real> UniformGaussLocation<T> {
         // d relative to the window's scale; negligible d is kept positive for the kernel
         let d_rel = (self.d * inv_s).max(T::EPS * T::EPS).min(T::one());
         let law = UniformGauss::new(d_rel)?;
-        let w = Scaled { y, c, s, inv_s, d: d_rel, law, groups: table.as_ref() };
+        let w = Scaled { y, c, s, inv_s, d: d_rel, law, groups: table };
         // pilot moments in scaled units (once per distinct value when grouped)
         let mut sum = T::zero();
         w.each(|v, c| sum += c * w.x(v));
