@@ -670,6 +670,9 @@ impl<T: Real, const R: usize> Encoder<T, R> {
     /// The window `id` (`window`: its ticks and counts) solved from `prev`'s derivatives
     /// updated by the `left` samples and the last `entered` of the window, or `None` where
     /// that does not apply (see [`slide_ticks`](Self::slide_ticks)).
+    // not inlined into `slide_ticks`: its frame would add to the fallback solve's (on the
+    // Cortex-M4F the update's stack grew by 584 B with both in one frame)
+    #[inline(never)]
     fn slide_update(
         &self,
         id: WindowId<T>,

@@ -69,8 +69,10 @@ pub struct UniformGaussLocation<T> {
 }
 
 /// Capacity of the grouped (quantised) form: windows whose samples fall on at most this many
-/// consecutive steps of the output grid are summed once per distinct value.
+/// consecutive steps of the output grid are summed once per distinct value (a power of two:
+/// the grouping pass bins a step by its index modulo `GROUPS`).
 pub const GROUPS: usize = 32;
+const _: () = assert!(GROUPS.is_power_of_two());
 
 /// Distinct values of a quantised window and their counts.
 #[derive(Clone, Copy)]
@@ -79,10 +81,6 @@ struct Groups<T> {
     counts: [T; GROUPS],
     len: usize,
 }
-
-/// Bins of the grouping pass: `GROUPS - 1` steps of the grid either side of the first sample
-/// (and one spare, so that an index masked to `BINS - 1` is always in range).
-const BINS: usize = 2 * GROUPS;
 
 /// Samples the grouping pass takes between its tests of the grid (continuous data fail the
 /// first block, at a cost of at most this many samples).
@@ -99,6 +97,9 @@ const GRID_BLOCK: usize = 16;
 /// added first. The grid is anchored at the first sample, so that the range, the check and
 /// the counts need one pass, not two; the test of each sample is accumulated without a
 /// branch and checked once per `GRID_BLOCK` samples.
+// its bins in a frame of their own, gone before the solver's frames (on the Cortex-M4F,
+// inlined, they added 384 B to the update's stack)
+#[inline(never)]
 fn scan_grouped<T: Real>(y: &[T], step: T, g: &mut Groups<T>) -> Option<Scan<T>> {
     let &first = y.first()?;
     let inv = step.recip();
@@ -111,12 +112,14 @@ fn scan_grouped<T: Real>(y: &[T], step: T, g: &mut Groups<T>) -> Option<Scan<T>>
     let scale = (first - reach).abs().max((first + reach).abs());
     let tol = T::cst(1e-6).max(T::cst(8.0) * T::EPS * scale * inv);
     let limit = T::count(GROUPS);
-    let mut values = [T::zero(); BINS];
+    // a sample k steps from the first goes to bin k mod GROUPS: over a window that spans fewer
+    // than GROUPS steps (the only kind kept) no two steps share a bin
+    let mut values = [T::zero(); GROUPS];
     // integer counts (an increment of the same bin by consecutive samples waits on the store
     // before it, and an integer add is a quarter of a floating-point one's latency), and two
     // sets of counts and of extremes, for even and odd samples, so that each sample waits on
     // the one two before it, not on its neighbour
-    let mut counts = [[0_u32; BINS]; 2];
+    let mut counts = [[0_u32; GROUPS]; 2];
     let (mut min, mut max) = ([first; 2], [first; 2]);
     let mut take = |lane: usize, v: T, off_grid: &mut bool| {
         let k = (v - first) * inv;
@@ -125,8 +128,7 @@ fn scan_grouped<T: Real>(y: &[T], step: T, g: &mut Groups<T>) -> Option<Scan<T>>
         // NaN or infinite sample fails the test.
         let (kr, ki) = k.round_small();
         *off_grid |= !((k - kr).abs() <= tol && kr.abs() < limit);
-        // in 0..BINS for every sample that passes; masked for those that do not
-        let i = (ki + GROUPS as i32 - 1) as usize & (BINS - 1);
+        let i = (ki & (GROUPS as i32 - 1)) as usize;
         let cs = counts.get_mut(lane & 1).and_then(|c| c.get_mut(i));
         if let (Some(vs), Some(cs)) = (values.get_mut(i), cs) {
             *vs = v;
@@ -158,20 +160,23 @@ fn scan_grouped<T: Real>(y: &[T], step: T, g: &mut Groups<T>) -> Option<Scan<T>>
     let [max_even, max_odd] = max;
     let min = if min_odd < min_even { min_odd } else { min_even };
     let max = if max_odd > max_even { max_odd } else { max_even };
-    // the occupied bins, compacted to the front of `g` in increasing order, within GROUPS
-    // steps (built in place: the table is 2 x GROUPS values)
+    // the steps of the extremes (samples themselves, so as in the loop): fewer than GROUPS
+    // apart, or the bins have wrapped
+    let (k_lo, k_hi) =
+        (((min - first) * inv).round_small().1, ((max - first) * inv).round_small().1);
+    if k_hi - k_lo >= GROUPS as i32 {
+        return None;
+    }
+    // the occupied bins, compacted to the front of `g` in increasing order (built in place:
+    // the table is 2 x GROUPS values)
     g.len = 0;
-    let mut lo = None;
     let [even, odd] = &counts;
-    for (i, ((&ce, &co), &v)) in even.iter().zip(odd).zip(&values).enumerate() {
-        let c = ce + co;
+    for k in k_lo..=k_hi {
+        let i = (k & (GROUPS as i32 - 1)) as usize;
+        let c = even.get(i)? + odd.get(i)?;
         if c > 0 {
-            let lo = *lo.get_or_insert(i);
-            if i - lo >= GROUPS {
-                return None;
-            }
             *g.counts.get_mut(g.len)? = T::count(c as usize);
-            *g.values.get_mut(g.len)? = v;
+            *g.values.get_mut(g.len)? = *values.get(i)?;
             g.len += 1;
         }
     }

@@ -17,7 +17,7 @@
 //!    tick's estimate;
 //! 2. encoder: `omega_e` by [`Encoder::slide_ticks`] over the last `N` (timestamp, count)
 //!    pairs, from the previous tick's solve updated by the samples that left and entered the
-//!    window (up to `LEFT` = 8 departures between ticks; with more, or after a failed solve,
+//!    window (up to `LEFT` = 4 departures between ticks; with more, or after a failed solve,
 //!    a solve of its own);
 //! 3. pilot: `omega_p` = the fusion (below) of gyro and encoder alone;
 //! 4. centripetal: `omega_c = sign(omega_p) sqrt(max(a_n, 0) / R)` by [`Centripetal::estimate`]
@@ -102,7 +102,7 @@ use crate::window::Window;
 
 /// Encoder samples that may leave the window between two encoder solves and still let the
 /// next solve update the previous one's derivatives.
-const LEFT: usize = 8;
+const LEFT: usize = 4;
 
 /// The encoder samples that left the window since its last solve (up to `LEFT`; past that,
 /// `lost`, and the next solve is one of its own).
@@ -452,7 +452,34 @@ impl<T: Real, const N: usize, const R: usize> StreamingFusion<T, N, R> {
     /// Empties every window and forgets the previous estimates (the next solves start cold);
     /// stops the tangential integration.
     pub fn reset(&mut self) {
-        *self = Self::new(self.cfg);
+        // field by field, as `new` leaves them (the destructuring names every field, so a new
+        // one cannot be forgotten): `*self = Self::new(..)` built a whole stream on the stack
+        // first (on the Cortex-M4F a 1.4 kB frame in the caller)
+        let Self {
+            cfg: _,
+            gyro,
+            enc_ticks,
+            enc_counts,
+            enc_slide,
+            enc_left,
+            centripetal,
+            tangential,
+            fresh,
+            integrator,
+            blocks,
+            last,
+        } = self;
+        gyro.clear();
+        enc_ticks.clear();
+        enc_counts.clear();
+        *enc_slide = None;
+        *enc_left = Departed::default();
+        centripetal.clear();
+        tangential.clear();
+        *fresh = Fresh::default();
+        *integrator = None;
+        *blocks = 0;
+        *last = StreamEstimate::empty();
     }
 
     /// Appends a gyro sample (output units).
