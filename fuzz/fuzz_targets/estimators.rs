@@ -367,6 +367,20 @@ fn encoder<T: FuzzReal>(
     let samples: Vec<EncoderSample<T>> =
         times.iter().zip(counts).map(|(&time, &count)| EncoderSample { time, count }).collect();
     check_encoder("encoder (samples)", chain, |k, w| enc.estimate_samples(&samples[k..], w));
+
+    // the sliding solve: the window less its newest sample, then advanced by one with the
+    // oldest as the departure (consistent), or the newest (inconsistent: refused, not a panic)
+    if chain && n >= 2 {
+        let p = period.get::<T>();
+        if let Ok(s) = enc.slide_ticks(&ticks[..n - 1], p, &counts[..n - 1], None) {
+            assert_ok_estimate("encoder (slide)", &s.estimate.rate);
+            for (lt, lc) in [(&ticks[..1], &counts[..1]), (&ticks[n - 1..], &counts[n - 1..])] {
+                if let Ok(s2) = enc.slide_ticks(&ticks[1..], p, &counts[1..], Some((&s, lt, lc))) {
+                    assert_ok_estimate("encoder (slide)", &s2.estimate.rate);
+                }
+            }
+        }
+    }
 }
 
 /// `fit(k, warm)` fits the window without its `k` oldest samples: cold on all of it, then

@@ -11,7 +11,10 @@
 //!
 //! Warm start: every estimator takes the previous window's estimate as its starting point
 //! (`warm: Some(&previous)`); on a sliding window, where consecutive windows share most of their
-//! samples, Newton then needs one or two steps instead of three or four.
+//! samples, Newton then needs one or two steps instead of three or four. The encoder goes
+//! further: [`Encoder::slide_ticks`](crate::Encoder::slide_ticks) takes the samples
+//! [`push_sliding`](Window::push_sliding) evicted and updates the previous solve's derivatives
+//! by them and by the new samples, instead of a pass at the start.
 //!
 //! ```
 //! use ratefuse_core::{Gyro, Window};
