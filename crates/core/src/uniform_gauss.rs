@@ -298,19 +298,19 @@ impl<T: Real> UniformGauss<T> {
             let two_uh = uh + uh;
             let am = alpha.min(T::zero());
             let x_ga = half * am * am;
-            // where an exponent is past EXP_NEG_ZERO the exponential is exactly 0 in `derivs`
-            // too (libm), and so is its product with the erfcx it multiplies, whatever that
-            // erfcx's (clamped) argument: a step many sigma wide evaluated at a small trial
-            // sigma (E = 0 for samples far from the centre, exp(-alpha^2/2) = 0 near it)
-            let e_zero = two_uh > zero_e;
+            // E is 0 past EXP_INLINE_MAX (`exp_and_complement`), and exp(-alpha^2/2) past
+            // EXP_NEG_ZERO (libm's exponential in `central_mass`), and so is each one's product
+            // with the erfcx it multiplies, whatever that erfcx's (clamped) argument: a step
+            // many sigma wide at a small trial sigma (E = 0 for samples far from the centre,
+            // exp(-alpha^2/2) = 0 near it)
+            let e_zero = two_uh > lim_e;
             let g_zero = x_ga > zero_e;
             ok &= e.finite()
                 & (alpha <= T::cst(CENTRAL_ALPHA))
                 & ((alpha.abs() * r < lim_x) | g_zero)
-                & ((two_uh <= lim_e) | e_zero)
                 & ((x_ga <= lim_e) | g_zero);
             // exp_and_complement
-            let big_e = if e_zero { T::zero() } else { fastmath::exp_in_range(-two_uh.min(lim_e)) };
+            let big_e = if e_zero { T::zero() } else { fastmath::exp_in_range(-two_uh) };
             let em = T::one() - big_e;
             // central_mass
             let neg = alpha < T::zero();
@@ -569,9 +569,15 @@ const COMPLEMENT_MAX: f64 = 0.875;
 /// `E = exp(-x)` and `1 - E` for `x >= 0`. `1 - E` is formed as the difference, so near
 /// `x = 0` it is exact only absolutely (to `eps`), which is all the moments need: it enters
 /// them multiplied by `rho <= 1` and the kernel is held to absolute accuracy there.
+///
+/// Past [`Real::EXP_INLINE_MAX`] (`E < 1e-304` in f64, `1.6e-38` in f32) `E` is taken as 0:
+/// everything it enters is a sum with a term at least `1e300` times larger (`erfcx(alpha)`
+/// beside `E erfcx(beta)`, `rho alpha^k` beside `rho E beta^k`, `1` beside `E`), so the
+/// moments move by less than `1e-300` absolutely, and the lane kernel needs no subnormal
+/// exponential (a step many sigma wide at a small trial sigma puts many samples there).
 #[inline]
 fn exp_and_complement<T: Real>(x: T) -> (T, T) {
-    let e = fastmath::exp(-x);
+    let e = if x > T::EXP_INLINE_MAX { T::zero() } else { fastmath::exp_in_range(-x) };
     (e, T::one() - e)
 }
 
