@@ -269,6 +269,14 @@ struct Solved<T> {
     h: SMatrix<T, 3, 3>,
 }
 
+impl<T: Real> Solved<T> {
+    /// The state of the solve `sol` in the frame `frame` (`None` from BFGS: no Hessian).
+    fn of(frame: Frame<T>, sol: &Solution<T, 3>) -> Option<Self> {
+        let h = sol.hessian?;
+        Some(Self { frame, x: sol.evaluated, f: sol.report.value, g: sol.gradient, h })
+    }
+}
+
 /// What [`Encoder::slide_ticks`] keeps from one window for the next: the estimate, and (when
 /// the joint ML fit made it) the frame of the solve and the likelihood's value, gradient and
 /// Hessian at the last point evaluated, with what identifies the window (its first and last
@@ -282,6 +290,8 @@ pub struct EncoderSlide<T> {
     origin: (i64, i64),
     /// Samples the window has moved since the frame was set.
     moved: usize,
+    /// Whether the estimate came from the previous solve's updated derivatives.
+    updated: bool,
     id: WindowId<T>,
 }
 
@@ -292,8 +302,7 @@ struct WindowId<T> {
     /// The first and last `(tick, count)`.
     first: (i64, i64),
     last: (i64, i64),
-    n: usize,
-    /// Wrapping sums of the ticks and of the counts.
+    /// Wrapping sums of the ticks and of the counts (the length is the estimate's `samples`).
     sums: (i64, i64),
 }
 
@@ -302,6 +311,12 @@ impl<T: Real> EncoderSlide<T> {
     /// made this estimate); otherwise the next slide is a warm-started solve of its own.
     pub fn updatable(&self) -> bool {
         self.solved.is_some()
+    }
+
+    /// Whether this estimate was solved from the previous window's updated derivatives (not
+    /// a solve of its own: the first window, a renewed frame, a fallback).
+    pub fn from_update(&self) -> bool {
+        self.updated
     }
 }
 
@@ -324,7 +339,7 @@ fn relative<'a, T: Real>(
 /// How many of `ticks` entered after `prev`'s window, if the window is `prev`'s without the
 /// `left` samples and with new ones after its last; else `InvalidParameter { name: "left" }`.
 fn continues<T>(
-    prev: &WindowId<T>,
+    prev: &EncoderSlide<T>,
     left_ticks: &[i64],
     left_counts: &[i64],
     ticks: &[i64],
@@ -333,23 +348,23 @@ fn continues<T>(
 ) -> Result<usize, Error> {
     let bad = Error::invalid("left", crate::error::Reason::OutOfRange);
     let first_left = left_ticks.first().zip(left_counts.first()).map(|(&k, &c)| (k, c));
-    if first_left.is_some_and(|f| f != prev.first) {
+    if first_left.is_some_and(|f| f != prev.id.first) {
         return Err(bad);
     }
     // the samples up to the previous window's last tick are the ones the windows share
-    let common = ticks.iter().take_while(|&&k| k <= prev.last.0).count();
-    if common + left_ticks.len() != prev.n {
+    let common = ticks.iter().take_while(|&&k| k <= prev.id.last.0).count();
+    if common + left_ticks.len() != prev.estimate.rate.samples {
         return Err(bad);
     }
     if let Some(i) = common.checked_sub(1) {
         let shared_last = ticks.get(i).zip(counts.get(i)).map(|(&k, &c)| (k, c));
         let after_left = left_ticks.last().zip(ticks.first()).is_none_or(|(l, f)| l < f);
         let first_kept = if left_ticks.is_empty() {
-            ticks.first().zip(counts.first()).map(|(&k, &c)| (k, c)) == Some(prev.first)
+            ticks.first().zip(counts.first()).map(|(&k, &c)| (k, c)) == Some(prev.id.first)
         } else {
             true
         };
-        if shared_last != Some(prev.last) || !after_left || !first_kept {
+        if shared_last != Some(prev.id.last) || !after_left || !first_kept {
             return Err(bad);
         }
     }
@@ -357,8 +372,8 @@ fn continues<T>(
     let (et, ec) =
         window_sums(ticks.get(common..).unwrap_or(&[]), counts.get(common..).unwrap_or(&[]));
     let expect = (
-        prev.sums.0.wrapping_sub(lt).wrapping_add(et),
-        prev.sums.1.wrapping_sub(lc).wrapping_add(ec),
+        prev.id.sums.0.wrapping_sub(lt).wrapping_add(et),
+        prev.id.sums.1.wrapping_sub(lc).wrapping_add(ec),
     );
     if expect != sums {
         return Err(bad);
@@ -645,26 +660,21 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         let (Some(&kl), Some(&cl)) = (ticks.last(), counts.last()) else {
             return Err(Error::TooFewSamples { needed: self.needed(), got: 0 });
         };
-        let id = WindowId {
-            period,
-            first: (k0, c0),
-            last: (kl, cl),
-            n: ticks.len(),
-            sums: window_sums(ticks, counts),
-        };
+        let id =
+            WindowId { period, first: (k0, c0), last: (kl, cl), sums: window_sums(ticks, counts) };
         if let Some((p, lt, lc)) = prev {
             if lt.len() != lc.len() {
                 return Err(Error::LengthMismatch { expected: lt.len(), got: lc.len() });
             }
-            let entered = continues(&p.id, lt, lc, ticks, counts, id.sums)?;
+            let entered = continues(p, lt, lc, ticks, counts, id.sums)?;
             if let Some(next) = self.slide_update(id, p, (lt, lc), (ticks, counts), entered) {
                 return Ok(next);
             }
         }
         let data = || relative(ticks, counts, period, (k0, c0));
         let warm = prev.map(|p| &p.0.estimate);
-        let (estimate, solved) = self.fit_state(&data, id.n, c0, warm)?;
-        Ok(EncoderSlide { estimate, solved, origin: (k0, c0), moved: 0, id })
+        let (estimate, solved) = self.fit_state(&data, ticks.len(), c0, warm)?;
+        Ok(EncoderSlide { estimate, solved, origin: (k0, c0), moved: 0, updated: false, id })
     }
 
     /// The window `id` (`window`: its ticks and counts) solved from `prev`'s derivatives
@@ -683,7 +693,7 @@ impl<T: Real, const R: usize> Encoder<T, R> {
     ) -> Option<EncoderSlide<T>> {
         let solved = prev.solved?;
         let ((left_ticks, left_counts), (ticks, counts)) = (left, window);
-        let n = id.n;
+        let n = ticks.len();
         let common = n.checked_sub(entered)?;
         let moved = prev.moved + left_ticks.len();
         let fresh_frame = common == 0 || moved > n / 2 || prev.id.period != id.period;
@@ -700,15 +710,7 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         }
         let period = id.period;
         let data = || relative(ticks, counts, period, prev.origin);
-        let ratio = self.options.max_scale_ratio;
-        let problem = Line {
-            data: &data,
-            mix: &self.mixture,
-            fr: solved.frame,
-            fixed_l: T::zero(),
-            l_min: -ratio.ln(),
-            l_max: ratio.ln(),
-        };
+        let problem = self.joint_line(&data, solved.frame);
         let x = solved.x;
         let out = problem.sums_over(
             relative(left_ticks, left_counts, period, prev.origin),
@@ -755,26 +757,13 @@ impl<T: Real, const R: usize> Encoder<T, R> {
             self.assemble(&own, a, b, var_theta, var_b, lambda, sol.report, flags, id.first.1);
         // the likelihood in the solve's units
         est.rate.log_likelihood = -sol.report.value - T::count(n) * l0.ln();
-        if let (Some(lc), true) = (self.noise.value(), n < self.options.small_window) {
-            let e = self.expected_slope_variance(&own, lc);
-            if e.finite() && e > est.rate.variance {
-                est.rate.variance = e;
-                est.rate.variance_source = VarianceSource::Expected;
-            }
-        }
-        let estimate = Self::checked(est).ok()?;
-        let h = sol.hessian?;
+        self.floor_small_window(&mut est, &own, self.noise.value());
         Some(EncoderSlide {
-            estimate,
-            solved: Some(Solved {
-                frame: fo,
-                x: sol.evaluated,
-                f: sol.report.value,
-                g: sol.gradient,
-                h,
-            }),
+            estimate: Self::checked(est).ok()?,
+            solved: Some(Solved::of(fo, &sol)?),
             origin: prev.origin,
             moved,
+            updated: true,
             id,
         })
     }
@@ -865,15 +854,7 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         F: Fn() -> I,
     {
         let fr = self.frame(data, n)?;
-        let ratio = self.options.max_scale_ratio;
-        let problem = Line {
-            data,
-            mix: &self.mixture,
-            fr,
-            fixed_l: T::zero(),
-            l_min: -ratio.ln(),
-            l_max: ratio.ln(),
-        };
+        let problem = self.joint_line(data, fr);
         let k = self.counts_per_rad;
         // Warm start: the previous slope and scale; the angle from this window's LS pilot plus
         // the previous window's ML - LS angle correction (consecutive windows share most
@@ -896,35 +877,9 @@ impl<T: Real, const R: usize> Encoder<T, R> {
                 .map(|e| (e, None));
         }
         let sol = solve(&problem, &SVector::<T, 3>::new(a0, b0, l0), &self.options);
-        self.conclude(&fr, &problem, sol, flags, first_count, warm_start)
-    }
-
-    /// The estimate from the joint solve `sol` in the frame `fr` (the window's own, or an
-    /// earlier window's when sliding), or the fallbacks when it is not usable.
-    fn conclude<I, F>(
-        &self,
-        fr: &Frame<T>,
-        problem: &Line<'_, T, R, F>,
-        sol: Result<Solution<T, 3>, Error>,
-        flags: Flags,
-        first_count: i64,
-        warm_start: Option<(T, T, T)>,
-    ) -> Result<(EncoderEstimate<T>, Option<Solved<T>>), Error>
-    where
-        I: Iterator<Item = (T, T)>,
-        F: Fn() -> I,
-    {
-        let fr = *fr;
-        let n = fr.n;
-        match joint_solution(problem, sol) {
+        match joint_solution(&problem, sol) {
             Some((sol, cov, _, true)) => {
-                let solved = sol.hessian.map(|h| Solved {
-                    frame: problem.fr,
-                    x: sol.evaluated,
-                    f: sol.report.value,
-                    g: sol.gradient,
-                    h,
-                });
+                let solved = Solved::of(fr, &sol);
                 let l0 = fr.lambda0;
                 let lambda = l0 * sol.x.z.exp();
                 let (va, vb) = (cov.m11 * l0 * l0, cov.m22 * l0 * l0);
@@ -939,13 +894,7 @@ impl<T: Real, const R: usize> Encoder<T, R> {
                     flags,
                     first_count,
                 );
-                if let (Some(lc), true) = (self.noise.value(), n < self.options.small_window) {
-                    let e = self.expected_slope_variance(&fr, lc);
-                    if e.finite() && e > est.rate.variance {
-                        est.rate.variance = e;
-                        est.rate.variance_source = VarianceSource::Expected;
-                    }
-                }
+                self.floor_small_window(&mut est, &fr, self.noise.value());
                 Self::checked(est).map(|e| (e, solved))
             }
             other => {
@@ -953,13 +902,37 @@ impl<T: Real, const R: usize> Encoder<T, R> {
                 let flags =
                     Flags { scale_collapsed: at_floor, not_identifiable: !at_floor, ..flags };
                 let est = if self.noise.value().is_some() {
-                    self.fit_fixed(problem, warm_start.map(|w| (w.0, w.1)), flags, first_count)
+                    self.fit_fixed(&problem, warm_start.map(|w| (w.0, w.1)), flags, first_count)
                 } else {
                     Self::checked(self.least_squares(&fr, flags, first_count))
                 };
                 est.map(|e| (e, None))
             }
         }
+    }
+
+    /// Below the small-window size, with `lambda` calibrated or known: the larger of the
+    /// estimate's variance and the expected one (the observed information understates it).
+    #[inline]
+    fn floor_small_window(&self, est: &mut EncoderEstimate<T>, fr: &Frame<T>, lambda: Option<T>) {
+        if let (Some(lc), true) = (lambda, fr.n < self.options.small_window) {
+            let e = self.expected_slope_variance(fr, lc);
+            if e.finite() && e > est.rate.variance {
+                est.rate.variance = e;
+                est.rate.variance_source = VarianceSource::Expected;
+            }
+        }
+    }
+
+    /// The joint problem in `(a', b', l')` over `data` in the frame `fr`.
+    #[inline]
+    fn joint_line<'a, I, F>(&'a self, data: &'a F, fr: Frame<T>) -> Line<'a, T, R, F>
+    where
+        I: Iterator<Item = (T, T)>,
+        F: Fn() -> I,
+    {
+        let l_max = self.options.max_scale_ratio.ln();
+        Line { data, mix: &self.mixture, fr, fixed_l: T::zero(), l_min: -l_max, l_max }
     }
 
     /// Variance (rad/s)^2 of the slope from the expected information at `lambda`.
@@ -1000,13 +973,7 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         let (va, vb) = (cov.m11 * l0 * l0, cov.m22 * l0 * l0);
         let mut est =
             self.assemble(&fr, sol.x.x, sol.x.y, va, vb, lambda, sol.report, flags, first_count);
-        if fr.n < self.options.small_window {
-            let e = self.expected_slope_variance(&fr, lambda);
-            if e.finite() && e > est.rate.variance {
-                est.rate.variance = e;
-                est.rate.variance_source = VarianceSource::Expected;
-            }
-        }
+        self.floor_small_window(&mut est, &fr, Some(lambda));
         Self::checked(est)
     }
 

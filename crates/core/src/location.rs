@@ -267,9 +267,7 @@ impl<T: Real> Scaled<'_, T> {
             }
         }
     }
-}
 
-impl<T: Real> Scaled<'_, T> {
     /// Calls `f(derivs, weight)` for every sample (or distinct value) at location `m`, in
     /// order, through [`UniformGauss::for_each_derivs`] (four at a time where it can).
     #[inline]

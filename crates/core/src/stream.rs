@@ -18,7 +18,7 @@
 //! 2. encoder: `omega_e` by [`Encoder::slide_ticks`] over the last `N` (timestamp, count)
 //!    pairs, from the previous tick's solve updated by the samples that left and entered the
 //!    window (up to `LEFT` = 4 departures between ticks; with more, or after a failed solve,
-//!    a solve of its own);
+//!    the next solve starts cold);
 //! 3. pilot: `omega_p` = the fusion (below) of gyro and encoder alone;
 //! 4. centripetal: `omega_c = sign(omega_p) sqrt(max(a_n, 0) / R)` by [`Centripetal::estimate`]
 //!    at the pilot rate, `Var(omega_c) = S^2 / (4 R^2 omega_p^2 + 2.5 R S)`; it is offered to

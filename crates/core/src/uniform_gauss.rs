@@ -679,6 +679,12 @@ mod tests {
     }
     use super::*;
 
+    /// The six derivatives' bits, for bitwise comparisons (`==` would take -0 for 0 and
+    /// refuse NaN for NaN).
+    fn bits<T: Real>(x: &UgDerivs<T>) -> [u64; 6] {
+        [x.ln_f, x.d_e, x.d_s, x.d_ee, x.d_es, x.d_ss].map(|v| v.to_f64().to_bits())
+    }
+
     /// The lane kernel is an exact re-expression of `derivs`' central branch: every lane it
     /// accepts is bitwise equal to `derivs`, and it declines chunks that need another branch.
     fn lanes_match<T: Real>(d: T, sigmas: &[T], zs: &[f64]) -> (usize, usize) {
@@ -695,14 +701,9 @@ mod tests {
                         taken += 1;
                         for (dl, &x) in ds.iter().zip(&e) {
                             let ds = ug.derivs(x, sigma);
-                            let same = |a: T, b: T| a.to_f64().to_bits() == b.to_f64().to_bits();
-                            assert!(
-                                same(dl.ln_f, ds.ln_f)
-                                    && same(dl.d_e, ds.d_e)
-                                    && same(dl.d_s, ds.d_s)
-                                    && same(dl.d_ee, ds.d_ee)
-                                    && same(dl.d_es, ds.d_es)
-                                    && same(dl.d_ss, ds.d_ss),
+                            assert_eq!(
+                                bits(dl),
+                                bits(&ds),
                                 "d={d:?} sigma={sigma:?} e={x:?}: {dl:?} vs {ds:?}"
                             );
                         }
@@ -739,7 +740,7 @@ mod tests {
         for (es, sigma) in [([0.5, -0.5, 0.7, 0.9], 1.0 / 300.0), ([0.1, -0.2, 0.3, -0.4], 0.02)] {
             let lanes = ug.derivs_lanes(&es, sigma).expect("taken");
             for (l, &e) in lanes.iter().zip(&es) {
-                assert_eq!(*l, ug.derivs(e, sigma), "e = {e}, sigma = {sigma}");
+                assert_eq!(bits(l), bits(&ug.derivs(e, sigma)), "e = {e}, sigma = {sigma}");
             }
         }
     }
@@ -748,9 +749,6 @@ mod tests {
     #[cfg(target_arch = "x86_64")]
     fn wide_matches<T: Real>(d: T, sigmas: &[T], zs: &[f64]) -> usize {
         let ug = UniformGauss::new(d).unwrap();
-        let bits = |x: &UgDerivs<T>| {
-            [x.ln_f, x.d_e, x.d_s, x.d_ee, x.d_es, x.d_ss].map(|v| v.to_f64().to_bits())
-        };
         let mut compared = 0;
         for &sigma in sigmas {
             let items = || zs.iter().map(|&z| (T::cst(z) * sigma, T::one()));
@@ -762,7 +760,7 @@ mod tests {
             unsafe {
                 ug.for_each_derivs_avx2(items(), sigma, |x, _| wide.push(bits(x)));
             }
-            assert_eq!(base.len(), zs.len());
+            assert_eq!((base.len(), wide.len()), (zs.len(), zs.len()));
             for (i, (b, w)) in base.iter().zip(&wide).enumerate() {
                 assert_eq!(b, w, "sigma = {sigma:?}, z = {}", zs[i]);
             }

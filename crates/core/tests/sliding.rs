@@ -23,7 +23,7 @@ fn record(n: usize, seed: u64) -> EncoderWindow {
 struct Slid {
     /// Mean full passes a window (the first, cold, window excluded).
     passes: f64,
-    /// Fraction of windows solved from the update in at most 2 passes.
+    /// Fraction of windows solved from the update (the rest renewed the frame or fell back).
     updated: f64,
     /// Largest |rate - cold rate| / SE and |angle - cold angle| / its SE.
     rate_err: f64,
@@ -46,7 +46,6 @@ fn slide(enc: &Encoder<f64, 3>, n: usize, hop: usize, windows: usize, seed: u64)
         let s = i * hop;
         let (t, c) = (&w.ticks[s..s + n], &w.counts[s..s + n]);
         let left = (&w.ticks[s - hop..s], &w.counts[s - hop..s]);
-        let was_updatable = state.updatable();
         let next = enc.slide_ticks(t, PERIOD, c, Some((&state, left.0, left.1))).unwrap();
         let cold = enc.estimate_ticks(t, PERIOD, c, None).unwrap();
         let (e, r) = (&next.estimate, &cold.rate);
@@ -61,8 +60,8 @@ fn slide(enc: &Encoder<f64, 3>, n: usize, hop: usize, windows: usize, seed: u64)
         assert_eq!(e.first_count, cold.first_count);
         assert_eq!(e.ls_rate, cold.ls_rate);
         assert!(e.rate.flags.warm_start);
-        // a solve from the update reports the passes it made after the update (often 1)
-        if was_updatable && e.rate.report.evaluations <= 2 && next.updatable() {
+        // a solve from the update reports only the passes made after it (often 1)
+        if next.from_update() {
             updated += 1;
         }
         passes.push(e.rate.report.evaluations as f64);
@@ -108,9 +107,9 @@ fn sliding_solves_match_cold_solves_in_at_most_two_passes() {
         assert!(s.rate_err <= 1e-3 && s.angle_err <= 1e-3, "N = {n}, hop {hop}");
         assert!(s.lambda_err <= 1e-3, "N = {n}, hop {hop}");
         assert!(s.var_err <= 0.05 && s.warm_var_err <= 0.05, "N = {n}, hop {hop}");
-        // the frame is renewed once the window has moved by half its length: every
-        // n / (2 hop) windows a solve of its own, the rest from the update (and most of
-        // those in at most 2 passes)
+        // the frame is renewed once the window has moved by more than half its length: one
+        // window in n / (2 hop) + 1 is a solve of its own, the rest come from the update
+        assert!(s.updated >= 0.85, "N = {n}, hop {hop}: {:.2} updated", s.updated);
         if hop == 1 {
             assert!(s.updated >= 0.9, "N = {n}: {:.2} updated", s.updated);
             assert!(s.passes <= 2.0, "N = {n}: {:.3} passes", s.passes);
@@ -203,15 +202,16 @@ fn slides_without_an_update_are_solves_of_their_own() {
         let (t, c) = (&w.ticks[1..=n], &w.counts[1..=n]);
         let next = enc.slide_ticks(t, PERIOD, c, Some((&state, &w.ticks[..1], &w.counts[..1])));
         let warm = enc.estimate_ticks(t, PERIOD, c, Some(&state.estimate)).unwrap();
-        assert_eq!(next.unwrap().estimate, warm);
+        let next = next.unwrap();
+        assert!(!next.from_update());
+        assert_eq!(next.estimate, warm);
     }
     let enc = Encoder::new(encoder_mixture(), K).unwrap();
     let state = enc.slide_ticks(&w.ticks[..20], PERIOD, &w.counts[..20], None).unwrap();
     assert!(state.updatable());
     let (t, c) = (&w.ticks[20..40], &w.counts[20..40]);
     let next = enc.slide_ticks(t, PERIOD, c, Some((&state, &w.ticks[..20], &w.counts[..20])));
-    assert_eq!(
-        next.unwrap().estimate,
-        enc.estimate_ticks(t, PERIOD, c, Some(&state.estimate)).unwrap()
-    );
+    let next = next.unwrap();
+    assert!(!state.from_update() && !next.from_update());
+    assert_eq!(next.estimate, enc.estimate_ticks(t, PERIOD, c, Some(&state.estimate)).unwrap());
 }
