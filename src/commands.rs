@@ -196,16 +196,16 @@ pub fn estimate_table(rec: &Recording, pipe: &Pipeline, window: f64) -> String {
         let one = |r: Option<RateVar>| cell(r).0;
         let (k, kse) = cell(r.checked);
         let (pf, conflict) =
-            r.check.map_or(([String::new(), String::new(), String::new()], String::new()), |c| {
+            r.check.map_or((std::array::from_fn(|_| String::new()), String::new()), |c| {
                 (c.failed.map(|p| format!("{p:.3e}")), u8::from(c.conflict).to_string())
             });
         let dropped = r.screen.dropped();
         let _ = writeln!(
             s,
             "{t0:.6},{t1:.6},{g},{gse},{e},{ese},{c},{cse},{f},{fse},{:.4},{:.4},{:.4},{},{},{},{},{k},{kse},{},{},{},{conflict},{dropped}",
-            r.ml_weights[0],
-            r.ml_weights[1],
-            r.ml_weights[2],
+            r.ml_weights.gyro,
+            r.ml_weights.encoder,
+            r.ml_weights.centripetal,
             one(r.switching),
             one(r.mean),
             one(r.ivw_classical),

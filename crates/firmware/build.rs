@@ -110,17 +110,10 @@ fn main() {
         means[i] = *m;
         sigmas[i] = *s;
     }
-    let mut periodic = [(0.0, 0.0); 4];
-    for (p, q) in periodic.iter_mut().zip(&cal.encoder.periodic) {
-        *p = (q[0], q[1]);
-    }
     let tan_period = {
         let t = rec.tangential.times();
         (t[t.len() - 1] - t[0]) / (t.len() - 1) as f64
     };
-    let gs = cal.gyro_systematic();
-    let cs = cal.centripetal_systematic();
-    let ts = cal.tangential_systematic(1.0);
     let constants = Constants {
         gyro: ug(&cal.gyro),
         centripetal: ug(&cal.centripetal),
@@ -133,10 +126,8 @@ fn main() {
         sigmas,
         encoder_tick_period: TIMER_PERIOD,
         tangential_period: tan_period,
-        gyro_budget: (gs.bias, gs.scale),
-        encoder_periodic: periodic,
-        centripetal_budget: (cs.scale, cs.inv_rate),
-        tangential_budget: (ts.bias, ts.scale),
+        encoder_count_information: cal.encoder_count_information(),
+        budgets: cal.budgets().expect("budgets"),
     };
 
     // the samples as the MCU receives them
@@ -279,14 +270,31 @@ fn main() {
             .collect::<Vec<_>>()
             .join(", ")
     };
+    let sys = |s: &ratefuse_core::Systematic<f64>| {
+        format!(
+            "Systematic {{ bias: {}, scale: {}, inv_rate: {} }}",
+            f64_lit(s.bias),
+            f64_lit(s.scale),
+            f64_lit(s.inv_rate)
+        )
+    };
+    let b = &c.budgets;
+    let budgets = format!(
+        "Budgets {{\n        gyro: {},\n        encoder: EncoderBudget {{ periodic: [{}] }},\n        \
+         centripetal: {},\n        tangential: TangentialBudget {{ alpha_bias: {}, scale: {} }},\n    }}",
+        sys(&b.gyro),
+        pairs(&b.encoder.periodic),
+        sys(&b.centripetal),
+        f64_lit(b.tangential.alpha_bias),
+        f64_lit(b.tangential.scale),
+    );
     let _ = writeln!(
         out,
         "/// The stand's calibrated constants.\npub static CONSTANTS: Constants = Constants {{\n    \
          gyro: {},\n    centripetal: {},\n    tangential: {},\n    radius: {},\n    \
          counts_per_rad: {},\n    mixture_len: {},\n    weights: [{}],\n    means: [{}],\n    \
          sigmas: [{}],\n    encoder_tick_period: {},\n    tangential_period: {},\n    \
-         gyro_budget: ({}, {}),\n    encoder_periodic: [{}],\n    centripetal_budget: ({}, {}),\n    \
-         tangential_budget: ({}, {}),\n}};",
+         encoder_count_information: {},\n    budgets: {budgets},\n}};",
         ugs(&c.gyro),
         ugs(&c.centripetal),
         ugs(&c.tangential),
@@ -298,13 +306,7 @@ fn main() {
         arr(&c.sigmas),
         f64_lit(c.encoder_tick_period),
         f64_lit(c.tangential_period),
-        f64_lit(c.gyro_budget.0),
-        f64_lit(c.gyro_budget.1),
-        pairs(&c.encoder_periodic),
-        f64_lit(c.centripetal_budget.0),
-        f64_lit(c.centripetal_budget.1),
-        f64_lit(c.tangential_budget.0),
-        f64_lit(c.tangential_budget.1),
+        f64_lit(c.encoder_count_information),
     );
     list(&mut out, "GYRO", "f32", &gyro, |x| format!("{x:?}"));
     list(&mut out, "GYRO_AT", "u16", &gyro_at, |x| x.to_string());

@@ -59,6 +59,8 @@ pub struct Encoder<T, const R: usize> {
     information: T,
     mixture_mean: T,
     mixture_sd: T,
+    /// Per-sample information of the integer counts about the line (0: no floor).
+    count_information: T,
 }
 
 /// The encoder's estimate: the rate, and the angle at the window's mean time.
@@ -440,6 +442,7 @@ impl<T: Real, const R: usize> Encoder<T, R> {
             information,
             mixture_mean: mixture.mean(),
             mixture_sd,
+            count_information: T::zero(),
         })
     }
 
@@ -471,6 +474,26 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         self
     }
 
+    /// Floors every rate variance at the count-quantisation bound `1 / (I sum (t - tbar)^2)
+    /// / K^2`, with `I` the per-sample information (counts^-2) of the integer counts about the
+    /// line: [`fisher::count_information`](crate::fisher::count_information) of the reading's
+    /// white noise in counts. The mixture, identified over many angles, treats the counting
+    /// error as an independent draw; when a window spans few counts it is not (the count
+    /// barely changes), and the mixture's variance is too small. 0 turns the floor off (the
+    /// default).
+    ///
+    /// # Errors
+    /// `InvalidParameter { name: "count_information" }` for a negative or non-finite value
+    /// (`+inf`, a noiseless reading, is refused too: it floors nothing, so pass 0).
+    pub fn with_count_information(mut self, information: T) -> Result<Self, Error> {
+        let i = crate::error::finite("count_information", information)?;
+        if i < T::zero() {
+            return Err(Error::invalid("count_information", crate::error::Reason::Negative));
+        }
+        self.count_information = i;
+        Ok(self)
+    }
+
     /// The mixture.
     pub fn mixture(&self) -> &GaussMixture<T, R> {
         &self.mixture
@@ -490,14 +513,8 @@ impl<T: Real, const R: usize> Encoder<T, R> {
     /// at scale `lambda`: `lambda^2 / (I sum (t_i - tbar)^2) / K^2` (the slope's information
     /// is orthogonal to the intercept's and the scale's once the times are centred).
     pub fn crlb(&self, lambda: T, times: &[T]) -> T {
-        let n = T::count(times.len());
-        let first = times.first().copied().unwrap_or(T::zero());
-        let mean = times.iter().fold(T::zero(), |s, &t| s + (t - first)) / n;
-        let ss = times.iter().fold(T::zero(), |s, &t| {
-            let d = t - first - mean;
-            s + d * d
-        });
-        lambda * lambda / (self.information * ss) / (self.counts_per_rad * self.counts_per_rad)
+        let k = self.counts_per_rad;
+        lambda * lambda * crate::fisher::line_slope_variance(self.information, times) / (k * k)
     }
 
     fn needed(&self) -> usize {
@@ -759,7 +776,7 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         est.rate.log_likelihood = -sol.report.value - T::count(n) * l0.ln();
         self.floor_small_window(&mut est, &own, self.noise.value());
         Some(EncoderSlide {
-            estimate: Self::checked(est).ok()?,
+            estimate: self.finish(est, &own).ok()?,
             solved: Some(Solved::of(fo, &sol)?),
             origin: prev.origin,
             moved,
@@ -895,7 +912,7 @@ impl<T: Real, const R: usize> Encoder<T, R> {
                     first_count,
                 );
                 self.floor_small_window(&mut est, &fr, self.noise.value());
-                Self::checked(est).map(|e| (e, solved))
+                self.finish(est, &fr).map(|e| (e, solved))
             }
             other => {
                 let at_floor = other.as_ref().is_some_and(|f| f.2);
@@ -904,7 +921,7 @@ impl<T: Real, const R: usize> Encoder<T, R> {
                 let est = if self.noise.value().is_some() {
                     self.fit_fixed(&problem, warm_start.map(|w| (w.0, w.1)), flags, first_count)
                 } else {
-                    Self::checked(self.least_squares(&fr, flags, first_count))
+                    self.finish(self.least_squares(&fr, flags, first_count), &fr)
                 };
                 est.map(|e| (e, None))
             }
@@ -958,23 +975,23 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         let l = (lambda * fr.inv_l0).ln();
         let flags = Flags { scale_fixed: true, ..flags };
         if !l.finite() {
-            return Self::checked(self.least_squares(&fr, flags, first_count));
+            return self.finish(self.least_squares(&fr, flags, first_count), &fr);
         }
         let fixed = Line { fixed_l: l, l_min: l - T::one(), l_max: l + T::one(), ..*problem };
         let (a0, b0) = start.unwrap_or((-l.exp() * self.mixture_mean, T::zero()));
         let Ok(sol) = solve(&fixed, &SVector::<T, 2>::new(a0, b0), &self.options) else {
-            return Self::checked(self.least_squares(&fr, flags, first_count));
+            return self.finish(self.least_squares(&fr, flags, first_count), &fr);
         };
         let l0 = fr.lambda0;
         let cov = sol.hessian.filter(|h| h.cholesky().is_some()).and_then(SMatrix::try_inverse);
         let Some(cov) = cov.filter(|c| crate::solver::all_finite(c)) else {
-            return Self::checked(self.least_squares(&fr, flags, first_count));
+            return self.finish(self.least_squares(&fr, flags, first_count), &fr);
         };
         let (va, vb) = (cov.m11 * l0 * l0, cov.m22 * l0 * l0);
         let mut est =
             self.assemble(&fr, sol.x.x, sol.x.y, va, vb, lambda, sol.report, flags, first_count);
         self.floor_small_window(&mut est, &fr, Some(lambda));
-        Self::checked(est)
+        self.finish(est, &fr)
     }
 
     /// The least-squares closed form.
@@ -1041,7 +1058,18 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         }
     }
 
-    fn checked(est: EncoderEstimate<T>) -> Result<EncoderEstimate<T>, Error> {
+    /// The estimate as returned: its rate variance floored at the count-quantisation bound
+    /// (with [`with_count_information`](Self::with_count_information)), then checked.
+    fn finish(&self, mut est: EncoderEstimate<T>, fr: &Frame<T>) -> Result<EncoderEstimate<T>, Error> {
+        if self.count_information > T::zero() {
+            let k = self.counts_per_rad;
+            let th2 = fr.t_half * fr.t_half;
+            let floor = (self.count_information * fr.sum_tau2 * th2).recip() / (k * k);
+            if floor.finite() && floor > est.rate.variance {
+                est.rate.variance = floor;
+                est.rate.variance_source = VarianceSource::Expected;
+            }
+        }
         let rate = est.rate.checked()?;
         Ok(EncoderEstimate { rate, ..est })
     }

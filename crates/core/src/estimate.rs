@@ -151,6 +151,11 @@ impl<T: Real> Estimate<T> {
     }
 }
 
+/// Windows shorter than this (with a calibrated noise scale) take the larger of the observed
+/// and the expected-information variance: the default of [`FitOptions::with_small_window`],
+/// on the MCU and on the host alike.
+pub const SMALL_WINDOW: usize = 32;
+
 /// Options shared by the estimators, set builder-style.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FitOptions<T> {
@@ -171,14 +176,15 @@ impl<T: Real> Default for FitOptions<T> {
 }
 
 impl<T: Real> FitOptions<T> {
-    /// Defaults: Newton with [`Options::new`], small windows below 30 samples, a scale floor of
+    /// Defaults: Newton with [`Options::new`], small windows below [`SMALL_WINDOW`] (32)
+    /// samples, a scale floor of
     /// `1e-4` of the reference scale (`d` for a gyro, the pilot `lambda` for an encoder), and
     /// non-identifiability declared at a correlation of 0.999 between location and log-scale.
     pub fn new() -> Self {
         Self {
             solver: Options::new(),
             method: Method::Newton,
-            small_window: 30,
+            small_window: SMALL_WINDOW,
             max_scale_ratio: T::cst(1e4),
             max_correlation: T::cst(0.999),
             grouping: true,

@@ -52,6 +52,33 @@ pub fn uniform_gauss_location<T: Real>(h: T) -> T {
     integral + integral
 }
 
+/// Per-sample information (counts^-2) of an integer count `round(x + n)` about `x`, averaged
+/// over the phase of `x` on the count grid, for white noise `n ~ N(0, s^2)` of `s` counts:
+/// `J(1 / (2 s)) / s^2` (the reading is the uniform(+-1/2) + Gaussian(s) law's). The encoder's
+/// count-quantisation floor ([`Encoder::with_count_information`](crate::Encoder)). 0 for a
+/// non-positive or non-finite `s` (no floor).
+pub fn count_information<T: Real>(s: T) -> T {
+    if !(s.finite() && s > T::zero()) {
+        return T::zero();
+    }
+    let i = uniform_gauss_location(T::cst(0.5) / s) / (s * s);
+    if i.finite() { i } else { T::zero() }
+}
+
+/// The variance of the slope of a line fitted to readings at `times` that each carry
+/// `information` about their mean: `1 / (information sum (t - tbar)^2)` (the slope's bound
+/// when the intercept is unknown). `+inf` for fewer than two distinct times.
+pub fn line_slope_variance<T: Real>(information: T, times: &[T]) -> T {
+    let n = T::count(times.len().max(1));
+    let first = times.first().copied().unwrap_or(T::zero());
+    let mean = times.iter().fold(T::zero(), |s, &t| s + (t - first)) / n;
+    let ss = times.iter().fold(T::zero(), |s, &t| {
+        let d = t - first - mean;
+        s + d * d
+    });
+    (information * ss).recip()
+}
+
 /// Half-width of each component's integration window, in its standard deviations.
 const MIX_WINDOW: f64 = 12.0;
 /// Panel width inside a window, in the component's standard deviations.

@@ -26,59 +26,8 @@
 //! (chi-square with `used - 1` degrees of freedom when the variances are right).
 
 use crate::Real;
+pub use crate::budget::Systematic;
 use crate::error::{Error, Reason, finite};
-
-/// A sensor's systematic error budget, in rate units.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Systematic<T> {
-    /// Standard deviation of the residual bias, rad/s.
-    pub bias: T,
-    /// Relative standard deviation of the scale factor (dimensionless).
-    pub scale: T,
-    /// Coefficient of a `1/omega` term, rad^2/s^2 (a centripetal sensor's residual bias
-    /// `b` at radius `R` gives `b / (2R)`).
-    pub inv_rate: T,
-}
-
-impl<T: Real> Systematic<T> {
-    /// No systematic error: fusion weighted by random noise alone.
-    pub fn none() -> Self {
-        Self { bias: T::zero(), scale: T::zero(), inv_rate: T::zero() }
-    }
-
-    /// A budget of a residual bias (rad/s) and a relative scale-factor uncertainty.
-    ///
-    /// # Errors
-    /// `InvalidParameter` for negative or non-finite values.
-    pub fn new(bias: T, scale: T) -> Result<Self, Error> {
-        Self::with_inv_rate(bias, scale, T::zero())
-    }
-
-    /// A budget with all three terms.
-    ///
-    /// # Errors
-    /// `InvalidParameter` for negative or non-finite values.
-    pub fn with_inv_rate(bias: T, scale: T, inv_rate: T) -> Result<Self, Error> {
-        for (name, v) in [("bias", bias), ("scale", scale), ("inv_rate", inv_rate)] {
-            finite(name, v)?;
-            if v < T::zero() {
-                return Err(Error::invalid(name, Reason::Negative));
-            }
-        }
-        Ok(Self { bias, scale, inv_rate })
-    }
-
-    /// The systematic variance at `rate` (`+inf` at rest when `inv_rate > 0`).
-    pub fn variance_at(&self, rate: T) -> T {
-        let s = self.scale * rate;
-        let mut v = self.bias * self.bias + s * s;
-        if self.inv_rate > T::zero() {
-            let r = self.inv_rate / rate.abs();
-            v += r * r;
-        }
-        v
-    }
-}
 
 /// One sensor's offer to the fusion.
 #[derive(Clone, Copy, Debug, PartialEq)]

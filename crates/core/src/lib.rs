@@ -39,12 +39,14 @@ pub use uniform_gauss::{UgDerivs, UniformGauss};
 
 pub mod allan;
 pub mod baselines;
+pub mod budget;
 pub mod calibration;
 pub mod em;
 pub mod fusion;
 pub mod kalman;
 
-pub use fusion::{Candidate, Checked, Consistency, Fused, Systematic, fuse, fuse_checked};
+pub use budget::{Budgets, EncoderBudget, Systematic, TangentialBudget};
+pub use fusion::{Candidate, Checked, Consistency, Fused, fuse, fuse_checked};
 pub use kalman::KalmanCv;
 
 pub mod centripetal;
@@ -52,6 +54,8 @@ pub mod encoder;
 pub mod estimate;
 pub mod gyro;
 pub mod location;
+pub mod per_sensor;
+pub mod policy;
 pub mod solver;
 pub mod stream;
 pub mod tangential;
@@ -62,6 +66,8 @@ pub use encoder::{Encoder, EncoderEstimate, EncoderSample, EncoderSlide};
 pub use estimate::{Estimate, FitOptions, Flags, Method, NoiseScale, RateEstimate, VarianceSource};
 pub use gyro::Gyro;
 pub use location::{Start, UniformGaussLocation};
+pub use per_sensor::{PerSensor, Sensor};
+pub use policy::{Offer, Offers, Policy};
 pub use solver::{Options, Problem, Report, Solution, Termination};
 pub use stream::{StreamConfig, StreamEstimate, StreamingFusion};
 pub use tangential::{RateIntegrator, Tangential};

@@ -19,11 +19,10 @@
 //!    pairs, from the previous tick's solve updated by the samples that left and entered the
 //!    window (up to `LEFT` = 4 departures between ticks; with more, or after a failed solve,
 //!    the next solve starts cold);
-//! 3. pilot: `omega_p` = the fusion (below) of gyro and encoder alone;
+//! 3. pilot: `omega_p` = [`Policy::pilot`], the fusion of gyro and encoder alone;
 //! 4. centripetal: `omega_c = sign(omega_p) sqrt(max(a_n, 0) / R)` by [`Centripetal::estimate`]
 //!    at the pilot rate, `Var(omega_c) = S^2 / (4 R^2 omega_p^2 + 2.5 R S)`; it is offered to
-//!    the fusion only when informative, as on the host:
-//!    `not flagged uninformative` and `Var(omega_c) + s_c(|omega_p|) < omega_p^2 / 9`;
+//!    the fusion only when informative ([`Policy::informative`]);
 //! 5. tangential: the accelerometer's samples fill a *block* window (consecutive blocks do not
 //!    overlap, so their errors are independent); each full block gives `alpha_j` by
 //!    [`Tangential::estimate`] and advances a [`RateIntegrator`] started at a known rate
@@ -32,20 +31,10 @@
 //!    Var(alpha_j) T_j^2`, with `T_j = N * tangential_period`. The integrated rate refers to the
 //!    end of the last complete block (up to `N * tangential_period` old: at constant rate that
 //!    does not matter; in a manoeuvre it lags);
-//! 6. fusion ([`fuse`], paper eq. 10 with systematic budgets): with `v_k` each estimate's
-//!    variance (observed Fisher information) and `s_k(omega)` its systematic budget,
-//!
-//! ```text
-//! p_k = 1 / (v_k + s_k(omega)),  omega = sum p_k omega_k / sum p_k,  Var(omega) = 1 / sum p_k
-//! s_gyro(omega)  = b^2 + (m omega)^2                              (Systematic)
-//! s_enc(omega)   = sum_i (omega A_i k_i / sqrt2)^2 / (1 + x_i^4 / 9),
-//!                  k_i = 2 pi / period_i,  x_i = k_i |omega| T_w / 2   (EncoderBudget)
-//! s_cen(omega)   = (m omega)^2 + (c / omega)^2                     (Systematic, inv_rate)
-//! s_tan(omega)   = (b_alpha t_int)^2 + (m omega)^2                 (TangentialBudget)
-//! ```
-//!
-//!    (`T_w` the encoder window's duration, `N` sample intervals; `t_int` the time integrated
-//!    since the known start).
+//! 6. fusion: [`Policy::candidates`] and [`Policy::fuse`], the policy the host's pipeline
+//!    runs too ([`crate::policy`]): inverse-variance weights with each sensor's systematic
+//!    budget ([`crate::budget`]; the encoder's over the encoder window's duration, `N` sample
+//!    intervals from its timestamps, [`window_duration`]).
 //!
 //! The weights, the consistency statistic `chi2 = sum p_k (omega_k - omega)^2`, the pilot and
 //! every per-sensor estimate come back in a [`StreamEstimate`].
@@ -93,10 +82,11 @@
 use crate::Real;
 use crate::centripetal::{Centripetal, CentripetalEstimate};
 use crate::encoder::{Encoder, EncoderEstimate, EncoderSlide};
-use crate::error::{Error, Reason, finite, positive};
+use crate::error::{Error, positive};
 use crate::estimate::Estimate;
-use crate::fusion::{Candidate, Systematic, fuse};
 use crate::gyro::Gyro;
+use crate::per_sensor::PerSensor;
+use crate::policy::{Offer, Offers, Policy, window_duration};
 use crate::tangential::{RateIntegrator, Tangential};
 use crate::window::Window;
 
@@ -134,113 +124,7 @@ impl Departed {
     }
 }
 
-/// Number of sensors (gyro, encoder, centripetal, tangential): the length of the weight and
-/// flag arrays, in that order.
-pub const SENSORS: usize = 4;
-/// Index of the gyro in [`StreamEstimate::weights`] and the other per-sensor arrays.
-pub const GYRO: usize = 0;
-/// Index of the encoder.
-pub const ENCODER: usize = 1;
-/// Index of the centripetal accelerometer.
-pub const CENTRIPETAL: usize = 2;
-/// Index of the tangential accelerometer (its integrated rate).
-pub const TANGENTIAL: usize = 3;
-
-/// Most periodic terms an [`EncoderBudget`] holds.
-pub const MAX_PERIODIC: usize = 4;
-
-/// The encoder's systematic budget: periodic angle errors (graduation harmonics, interpolation
-/// error) whose least-squares slope error over a window depends on the rate and the window
-/// (the formula of `ratefuse_sim::calibration::Calibration::encoder_systematic`).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct EncoderBudget<T> {
-    /// `(period, amplitude)` of each periodic error, rad; terms with a non-positive period or
-    /// amplitude are ignored.
-    pub periodic: [(T, T); MAX_PERIODIC],
-}
-
-impl<T: Real> EncoderBudget<T> {
-    /// No systematic encoder error.
-    pub fn none() -> Self {
-        Self { periodic: [(T::zero(), T::zero()); MAX_PERIODIC] }
-    }
-
-    /// A budget from up to [`MAX_PERIODIC`] `(period, amplitude)` terms (rad).
-    ///
-    /// # Errors
-    /// `InvalidParameter { name: "periodic" }` for more than [`MAX_PERIODIC`] terms, a term
-    /// that is not finite, or a negative one.
-    pub fn new(terms: &[(T, T)]) -> Result<Self, Error> {
-        if terms.len() > MAX_PERIODIC {
-            return Err(Error::invalid("periodic", Reason::TooMany));
-        }
-        let mut b = Self::none();
-        for (slot, &(p, a)) in b.periodic.iter_mut().zip(terms) {
-            finite("periodic", p)?;
-            finite("periodic", a)?;
-            if p < T::zero() || a < T::zero() {
-                return Err(Error::invalid("periodic", Reason::Negative));
-            }
-            *slot = (p, a);
-        }
-        Ok(b)
-    }
-
-    /// The budget at `rate` (rad/s) for a window of `window` seconds, as an equivalent bias.
-    pub fn systematic(&self, rate: T, window: T) -> Systematic<T> {
-        let w = rate.abs();
-        let span = w * window;
-        let mut var = T::zero();
-        for &(period, amp) in &self.periodic {
-            if !(period > T::zero() && amp > T::zero()) {
-                continue;
-            }
-            let k = T::two_pi() / period;
-            let x = T::cst(0.5) * k * span;
-            let x2 = x * x;
-            let atten = (T::one() + x2 * x2 / T::cst(9.0)).sqrt().recip();
-            let s = w * amp * k * atten * T::cst(core::f64::consts::FRAC_1_SQRT_2);
-            var += s * s;
-        }
-        let bias = var.sqrt();
-        Systematic { bias: if bias.finite() { bias } else { T::HUGE }, ..Systematic::none() }
-    }
-}
-
-/// The tangential accelerometer's systematic budget, for a rate integrated over `t` seconds:
-/// `s(omega) = (alpha_bias t)^2 + (scale omega)^2`.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct TangentialBudget<T> {
-    /// Residual bias of the angular acceleration, rad/s^2 (`b_res / (M R)`).
-    pub alpha_bias: T,
-    /// Relative scale-factor uncertainty.
-    pub scale: T,
-}
-
-/// The systematic budgets of the four sensors, in rate units.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Budgets<T> {
-    /// Gyro.
-    pub gyro: Systematic<T>,
-    /// Encoder.
-    pub encoder: EncoderBudget<T>,
-    /// Centripetal accelerometer (its `inv_rate` term carries the residual bias).
-    pub centripetal: Systematic<T>,
-    /// Tangential accelerometer.
-    pub tangential: TangentialBudget<T>,
-}
-
-impl<T: Real> Budgets<T> {
-    /// No systematic errors: fusion weighted by the random variances alone.
-    pub fn none() -> Self {
-        Self {
-            gyro: Systematic::none(),
-            encoder: EncoderBudget::none(),
-            centripetal: Systematic::none(),
-            tangential: TangentialBudget { alpha_bias: T::zero(), scale: T::zero() },
-        }
-    }
-}
+pub use crate::budget::{Budgets, EncoderBudget, MAX_PERIODIC, TangentialBudget};
 
 /// The estimators and constants of a stream.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -257,16 +141,16 @@ pub struct StreamConfig<T, const R: usize> {
     pub tangential: Tangential<T>,
     /// Seconds between tangential samples (a block of `N` samples lasts `N` periods).
     pub tangential_period: T,
-    /// Systematic budgets.
-    pub budgets: Budgets<T>,
+    /// The fusion policy (the systematic budgets it weighs the sensors with).
+    pub policy: Policy<T>,
     /// Whether the tangential integrated rate is offered to the fusion (default `true`; the
     /// pilot never includes it).
     pub fuse_tangential: bool,
 }
 
 impl<T: Real, const R: usize> StreamConfig<T, R> {
-    /// A configuration with no systematic budgets ([`Budgets::none`]); set
-    /// [`budgets`](Self::budgets) from the stand's calibration.
+    /// A configuration with no systematic budgets ([`Policy::random_only`]); set them from the
+    /// stand's calibration with [`with_budgets`](Self::with_budgets).
     pub fn new(
         gyro: Gyro<T>,
         encoder: Encoder<T, R>,
@@ -282,15 +166,15 @@ impl<T: Real, const R: usize> StreamConfig<T, R> {
             centripetal,
             tangential,
             tangential_period,
-            budgets: Budgets::none(),
+            policy: Policy::random_only(),
             fuse_tangential: true,
         }
     }
 
-    /// The same with these budgets.
+    /// The same with these budgets (the policy [`Policy::new`]`(budgets)`).
     #[must_use]
     pub fn with_budgets(mut self, budgets: Budgets<T>) -> Self {
-        self.budgets = budgets;
+        self.policy = Policy::new(budgets);
         self
     }
 }
@@ -317,8 +201,8 @@ pub struct StreamEstimate<T> {
     pub rate: T,
     /// Its variance `1 / sum p_k`, (rad/s)^2.
     pub variance: T,
-    /// Normalised weights (gyro, encoder, centripetal, tangential); 0 for a sensor not used.
-    pub weights: [T; SENSORS],
+    /// Normalised weights; 0 for a sensor not used.
+    pub weights: PerSensor<T>,
     /// Sensors used.
     pub used: usize,
     /// Consistency statistic `sum p_k (omega_k - omega)^2`.
@@ -335,9 +219,9 @@ pub struct StreamEstimate<T> {
     /// The tangential accelerometer's integrated rate, while integrating.
     pub tangential: Option<IntegratedRate<T>>,
     /// Which estimators ran a solve this tick (the others kept their previous estimate).
-    pub solved: [bool; SENSORS],
+    pub solved: PerSensor<bool>,
     /// The error of a per-sensor solve that failed this tick.
-    pub errors: [Option<Error>; SENSORS],
+    pub errors: PerSensor<Option<Error>>,
 }
 
 impl<T: Real> StreamEstimate<T> {
@@ -350,7 +234,7 @@ impl<T: Real> StreamEstimate<T> {
         Self {
             rate: T::NAN,
             variance: T::NAN,
-            weights: [T::zero(); SENSORS],
+            weights: PerSensor::splat(T::zero()),
             used: 0,
             chi2: T::zero(),
             pilot: None,
@@ -358,8 +242,8 @@ impl<T: Real> StreamEstimate<T> {
             encoder: None,
             centripetal: None,
             tangential: None,
-            solved: [false; SENSORS],
-            errors: [None; SENSORS],
+            solved: PerSensor::splat(false),
+            errors: PerSensor::splat(None),
         }
     }
 }
@@ -408,10 +292,6 @@ pub struct StreamingFusion<T: Real, const N: usize, const R: usize> {
     integrator: Option<RateIntegrator<T>>,
     blocks: u32,
     last: StreamEstimate<T>,
-}
-
-fn candidate<T: Real>(rate: T, variance: T, systematic: Systematic<T>) -> Option<Candidate<T>> {
-    Candidate::new(rate, variance, systematic).ok()
 }
 
 impl<T: Real, const N: usize, const R: usize> StreamingFusion<T, N, R> {
@@ -591,9 +471,9 @@ impl<T: Real, const N: usize, const R: usize> StreamingFusion<T, N, R> {
         mut probe: impl FnMut(Stage),
     ) -> Result<&StreamEstimate<T>, Error> {
         let out = &mut self.last;
-        out.solved = [false; SENSORS];
-        out.errors = [None; SENSORS];
-        out.weights = [T::zero(); SENSORS];
+        out.solved = PerSensor::splat(false);
+        out.errors = PerSensor::splat(None);
+        out.weights = PerSensor::splat(T::zero());
         out.used = 0;
         out.chi2 = T::zero();
         out.rate = T::NAN;
@@ -604,42 +484,31 @@ impl<T: Real, const N: usize, const R: usize> StreamingFusion<T, N, R> {
         self.encoder_stage();
         probe(Stage::Encoder);
 
-        let budgets = self.cfg.budgets;
-        let c_gyro = self.last.gyro.and_then(|e| candidate(e.value, e.variance, budgets.gyro));
-        let window_s = self.encoder_window_duration();
-        let c_enc = self.last.encoder.and_then(|e| {
-            let sys = budgets.encoder.systematic(e.rate.value, window_s);
-            candidate(e.rate.value, e.rate.variance, sys)
-        });
-        let pilot = fuse(&[c_gyro, c_enc]).ok().map(|f| f.rate).filter(|r| r.finite());
+        let policy = self.cfg.policy;
+        let window = self.encoder_window_duration();
+        let mut offers = Offers {
+            gyro: self.last.gyro.as_ref().map(Offer::of),
+            encoder: self.last.encoder.as_ref().map(|e| Offer::of(&e.rate)),
+            centripetal: None,
+            tangential: None,
+        };
+        let pilot = policy.pilot(&offers, window);
         self.last.pilot = pilot;
         probe(Stage::Pilot);
 
         self.centripetal_stage(pilot);
-        let c_cen = self.last.centripetal.and_then(|e| {
-            let p = pilot.unwrap_or(e.rate.value).abs();
-            let informative = !e.rate.flags.uninformative
-                && e.rate.variance + budgets.centripetal.variance_at(p) < p * p / T::cst(9.0);
-            if informative {
-                candidate(e.rate.value, e.rate.variance, budgets.centripetal)
-            } else {
-                None
-            }
-        });
+        offers.centripetal = self.last.centripetal.as_ref().map(|e| Offer::of(&e.rate));
         probe(Stage::Centripetal);
 
         self.tangential_stage();
-        let c_tan = self.last.tangential.filter(|_| self.cfg.fuse_tangential).and_then(|t| {
-            let sys = Systematic {
-                bias: budgets.tangential.alpha_bias * t.elapsed,
-                scale: budgets.tangential.scale,
-                inv_rate: T::zero(),
-            };
-            candidate(t.rate, t.variance, sys)
-        });
+        offers.tangential = self
+            .last
+            .tangential
+            .filter(|_| self.cfg.fuse_tangential)
+            .map(|t| Offer::integrated(t.rate, t.variance, t.elapsed));
         probe(Stage::Tangential);
 
-        let fused = fuse(&[c_gyro, c_enc, c_cen, c_tan]);
+        let fused = policy.fuse(&policy.candidates(&offers, pilot, window));
         probe(Stage::Fusion);
         let result = match fused {
             Ok(f) => {
@@ -664,12 +533,8 @@ impl<T: Real, const N: usize, const R: usize> StreamingFusion<T, N, R> {
         let (Some(&first), Some(&last)) = (self.enc_ticks.get(0), self.enc_ticks.newest()) else {
             return T::zero();
         };
-        let n = self.enc_ticks.len();
-        if n < 2 {
-            return T::zero();
-        }
         let span = T::cst(last.wrapping_sub(first) as f64) * self.cfg.encoder_tick_period;
-        span * T::count(n) / T::count(n - 1)
+        window_duration(span, self.enc_ticks.len())
     }
 
     fn gyro_stage(&mut self) {
@@ -686,10 +551,10 @@ impl<T: Real, const N: usize, const R: usize> StreamingFusion<T, N, R> {
             Ok(e) => self.last.gyro = Some(e),
             Err(e) => {
                 self.last.gyro = None;
-                *slot(&mut self.last.errors, GYRO) = Some(e);
+                self.last.errors.gyro = Some(e);
             }
         }
-        *slot(&mut self.last.solved, GYRO) = true;
+        self.last.solved.gyro = true;
         self.fresh.gyro = false;
     }
 
@@ -716,11 +581,11 @@ impl<T: Real, const N: usize, const R: usize> StreamingFusion<T, N, R> {
             Err(e) => {
                 self.last.encoder = None;
                 self.enc_slide = None;
-                *slot(&mut self.last.errors, ENCODER) = Some(e);
+                self.last.errors.encoder = Some(e);
             }
         }
         self.enc_left = Departed::default();
-        *slot(&mut self.last.solved, ENCODER) = true;
+        self.last.solved.encoder = true;
         self.fresh.encoder = false;
     }
 
@@ -738,10 +603,10 @@ impl<T: Real, const N: usize, const R: usize> StreamingFusion<T, N, R> {
             Ok(e) => self.last.centripetal = Some(e),
             Err(e) => {
                 self.last.centripetal = None;
-                *slot(&mut self.last.errors, CENTRIPETAL) = Some(e);
+                self.last.errors.centripetal = Some(e);
             }
         }
-        *slot(&mut self.last.solved, CENTRIPETAL) = true;
+        self.last.solved.centripetal = true;
         self.fresh.centripetal = false;
     }
 
@@ -761,7 +626,7 @@ impl<T: Real, const N: usize, const R: usize> StreamingFusion<T, N, R> {
                 .and_then(|a| positive("tangential_period", duration).map(|d| (a, d)))
                 .and_then(|(a, d)| integ.advance(&a, d).map(|()| a));
             self.tangential.clear();
-            *slot(&mut self.last.solved, TANGENTIAL) = true;
+            self.last.solved.tangential = true;
             match step {
                 Ok(alpha) => {
                     self.integrator = Some(integ);
@@ -778,7 +643,7 @@ impl<T: Real, const N: usize, const R: usize> StreamingFusion<T, N, R> {
                     // an increment is lost: the integrated rate is no longer known
                     self.integrator = None;
                     self.last.tangential = None;
-                    *slot(&mut self.last.errors, TANGENTIAL) = Some(e);
+                    self.last.errors.tangential = Some(e);
                 }
             }
         } else if self.last.tangential.is_none() {
@@ -790,18 +655,6 @@ impl<T: Real, const N: usize, const R: usize> StreamingFusion<T, N, R> {
                 last_alpha: None,
             });
         }
-    }
-}
-
-/// The `i`-th slot of a per-sensor array, or a scratch value when out of range (never, for
-/// the index constants above).
-fn slot<X>(a: &mut [X; SENSORS], i: usize) -> &mut X {
-    let [g, e, c, t] = a;
-    match i {
-        GYRO => g,
-        ENCODER => e,
-        CENTRIPETAL => c,
-        _ => t,
     }
 }
 
@@ -902,9 +755,9 @@ mod tests {
             }
             let e = r.unwrap();
             assert!(e.used >= 2, "{e:?}");
-            let sum: f64 = e.weights.iter().sum();
+            let sum: f64 = e.weights.into_array().iter().sum();
             assert!((sum - 1.0).abs() < 1e-12);
-            assert!(e.solved[GYRO] && e.solved[ENCODER]);
+            assert!(e.solved.gyro && e.solved.encoder);
             z_max = z_max.max((e.rate - omega).abs() / e.std_error());
             if k > 130 {
                 assert!(e.centripetal.is_some());
@@ -939,7 +792,7 @@ mod tests {
             let en = e.encoder.unwrap();
             let se = cold.rate.std_error();
             assert!((en.rate.value - cold.rate.value).abs() < 1e-2 * se, "{en:?} {cold:?}");
-            if e.solved[ENCODER] && ticks.len() > 64 {
+            if e.solved.encoder && ticks.len() > 64 {
                 encoder_passes.push(en.rate.report.evaluations as f64);
             }
         }
@@ -957,14 +810,14 @@ mod tests {
             push(&mut s, stand.tick(k, 0.3, 0.0));
         }
         let a = *s.update().unwrap();
-        assert!(a.solved[GYRO] && a.solved[ENCODER] && a.solved[CENTRIPETAL]);
+        assert!(a.solved.gyro && a.solved.encoder && a.solved.centripetal);
         let b = *s.update().unwrap();
-        assert_eq!(b.solved, [false; SENSORS]);
+        assert_eq!(b.solved, PerSensor::splat(false));
         assert_eq!(a.gyro, b.gyro);
         assert_eq!(a.rate, b.rate);
         s.push_gyro(a.gyro.unwrap().value).unwrap();
         let c = s.update().unwrap();
-        assert_eq!(c.solved, [true, false, false, false]);
+        assert_eq!(c.solved, PerSensor::from_array([true, false, false, false]));
     }
 
     #[test]
@@ -986,7 +839,7 @@ mod tests {
         assert!(s.start_integration(f32::NAN, 0.0).is_err());
         // the full block is consumed: the integrated rate is the only sensor
         let e = s.update().unwrap();
-        assert_eq!((e.used, e.weights[TANGENTIAL]), (1, 1.0));
+        assert_eq!((e.used, e.weights.tangential), (1, 1.0));
         assert!(s.push_tangential(0.0).is_ok());
         s.stop_integration();
         assert!(matches!(s.update(), Err(Error::TooFewSamples { needed: 8, got: 1 })));
@@ -1015,7 +868,7 @@ mod tests {
         assert_eq!(t.blocks, 10);
         let se = t.variance.sqrt();
         assert!((t.rate - 0.512).abs() < 5.0 * se, "{t:?}");
-        assert!(e.weights[TANGENTIAL] > 0.0 && e.used == 4, "{e:?}");
+        assert!(e.weights.tangential > 0.0 && e.used == 4, "{e:?}");
         let mut cfg = config::<f64>();
         cfg.fuse_tangential = false;
         let mut s2 = StreamingFusion::<f64, 32, 2>::new(cfg);
@@ -1026,7 +879,7 @@ mod tests {
             let _ = s2.update();
         }
         let e2 = s2.update().unwrap();
-        assert!(e2.tangential.is_some() && e2.weights[TANGENTIAL] == 0.0);
+        assert!(e2.tangential.is_some() && e2.weights.tangential == 0.0);
     }
 
     #[test]
@@ -1054,19 +907,5 @@ mod tests {
             }
         }
         assert!(worst < 0.05, "f32 off by {worst} se");
-    }
-
-    #[test]
-    fn encoder_budget_matches_the_host_formula() {
-        // one term of period 2 pi / 32768 and 0.05" at 0.5 rad/s over 0.128 s
-        let amp = 0.05 / 206_264.806;
-        let period = core::f64::consts::TAU / 32768.0;
-        let b = EncoderBudget::new(&[(period, amp)]).unwrap();
-        let s = b.systematic(0.5, 0.128);
-        let k = 32768.0;
-        let x: f64 = 0.5 * k * 0.5 * 0.128;
-        let expected = 0.5 * amp * k / (1.0 + x.powi(4) / 9.0).sqrt() / 2f64.sqrt();
-        assert!((s.bias - expected).abs() < 1e-15 + 1e-12 * expected);
-        assert_eq!(EncoderBudget::<f64>::none().systematic(1.0, 1.0).bias, 0.0);
     }
 }

@@ -10,10 +10,11 @@ pub mod setup;
 #[allow(clippy::all, clippy::pedantic, missing_docs)]
 pub mod data {
     use crate::setup::{Constants, Ug};
+    use ratefuse_core::{Budgets, EncoderBudget, Systematic, TangentialBudget};
     include!(concat!(env!("OUT_DIR"), "/data.rs"));
 }
 
-use ratefuse_core::stream::{CENTRIPETAL, ENCODER, GYRO, Stage, TANGENTIAL};
+use ratefuse_core::stream::Stage;
 use ratefuse_core::{Error, Estimate, Real, StreamEstimate};
 
 use setup::{Cursor, Data, N, REF_FIELDS, Stream, field};
@@ -238,11 +239,11 @@ fn account(
         }
         let mut prev = t1;
         let solved = [
-            e.solved[GYRO],
-            e.solved[ENCODER],
+            e.solved.gyro,
+            e.solved.encoder,
             steady,
-            e.solved[CENTRIPETAL],
-            e.solved[TANGENTIAL],
+            e.solved.centripetal,
+            e.solved.tangential,
             steady,
         ];
         let ests = [e.gyro, e.encoder.map(|x| x.rate), None, e.centripetal.map(|x| x.rate)];
@@ -263,11 +264,11 @@ fn account(
             }
         }
         let evals = [
-            (e.solved[GYRO], e.gyro.map(|g| g.report.evaluations)),
-            (e.solved[ENCODER], e.encoder.map(|g| g.rate.report.evaluations)),
-            (e.solved[CENTRIPETAL], e.centripetal.map(|g| g.rate.report.evaluations)),
+            (e.solved.gyro, e.gyro.map(|g| g.report.evaluations)),
+            (e.solved.encoder, e.encoder.map(|g| g.rate.report.evaluations)),
+            (e.solved.centripetal, e.centripetal.map(|g| g.rate.report.evaluations)),
             (
-                e.solved[TANGENTIAL],
+                e.solved.tangential,
                 e.tangential.and_then(|t| t.last_alpha).map(|a| a.report.evaluations),
             ),
         ];

@@ -3,21 +3,15 @@
 //! script includes this file too (`#[path]`), so the host reference runs exactly this code.
 
 use ratefuse_core::estimate::{FitOptions, NoiseScale};
-use ratefuse_core::fusion::Systematic;
-use ratefuse_core::stream::{
-    Budgets, EncoderBudget, StreamConfig, StreamingFusion, TangentialBudget,
-};
+use ratefuse_core::stream::{StreamConfig, StreamingFusion};
 use ratefuse_core::{
-    Centripetal, Encoder, Error, GaussMixture, Gyro, Options, Real, Reason, Tangential,
+    Budgets, Centripetal, Encoder, Error, GaussMixture, Gyro, Options, Real, Reason, Tangential,
 };
 
 /// Samples per window (every sensor).
 pub const N: usize = 128;
 /// Capacity of the encoder's error mixture.
 pub const R: usize = 5;
-/// Windows shorter than this take the calibrated (expected) information (as the host's
-/// pipeline does); N = 128 is above it.
-pub const SMALL_WINDOW: usize = 32;
 
 /// The stream the firmware runs.
 pub type Stream<T> = StreamingFusion<T, N, R>;
@@ -60,14 +54,11 @@ pub struct Constants {
     pub encoder_tick_period: f64,
     /// Seconds between tangential samples.
     pub tangential_period: f64,
-    /// Gyro budget: bias (rad/s), relative scale.
-    pub gyro_budget: (f64, f64),
-    /// Encoder periodic errors (period, amplitude), rad.
-    pub encoder_periodic: [(f64, f64); 4],
-    /// Centripetal budget: relative scale, inv_rate (rad^2/s^2).
-    pub centripetal_budget: (f64, f64),
-    /// Tangential budget: alpha bias (rad/s^2), relative scale.
-    pub tangential_budget: (f64, f64),
+    /// The encoder counts' information about the line per sample (counts^-2): its
+    /// count-quantisation variance floor.
+    pub encoder_count_information: f64,
+    /// The systematic budgets, in rate units (the calibration's `budgets()`).
+    pub budgets: Budgets<f64>,
 }
 
 fn cst<T: Real>(x: f64) -> T {
@@ -84,13 +75,13 @@ pub fn tol_decrement<T: Real>() -> f64 {
 }
 
 /// The stream's configuration in `T`, built the way the host's `Pipeline::new` builds its
-/// estimators (calibrated noise scales, the same fit options).
+/// estimators (calibrated noise scales, the core's default fit options, the encoder's count
+/// floor, the policy with the calibration's budgets).
 ///
 /// # Errors
 /// The core's error for an invalid constant.
 pub fn config<T: Real>(c: &Constants) -> Result<StreamConfig<T, R>, Error> {
     let opts = FitOptions::<T>::new()
-        .with_small_window(SMALL_WINDOW)
         .with_solver(Options::new().with_tol_decrement(cst(tol_decrement::<T>())));
     let ug = |u: &Ug| (cst::<T>(u.half_width), cst::<T>(u.scale_factor), cst::<T>(u.bias));
     let (d, m, b) = ug(&c.gyro);
@@ -118,7 +109,8 @@ pub fn config<T: Real>(c: &Constants) -> Result<StreamConfig<T, R>, Error> {
     )?;
     let encoder = Encoder::new(mixture, cst(c.counts_per_rad))?
         .with_noise(NoiseScale::Calibrated(T::one()))?
-        .with_options(opts);
+        .with_options(opts)
+        .with_count_information(cst(c.encoder_count_information))?;
     let r = cst::<T>(c.radius);
     let (d, m, b) = ug(&c.centripetal);
     let centripetal = Centripetal::new(d, m, b, r)?
@@ -128,23 +120,6 @@ pub fn config<T: Real>(c: &Constants) -> Result<StreamConfig<T, R>, Error> {
     let tangential = Tangential::new(d, m, b, r)?
         .with_noise(NoiseScale::Calibrated(cst(c.tangential.sigma)))?
         .with_options(opts);
-    let mut periodic = [(T::zero(), T::zero()); 4];
-    for (p, &(a, b)) in periodic.iter_mut().zip(&c.encoder_periodic) {
-        *p = (cst(a), cst(b));
-    }
-    let budgets = Budgets {
-        gyro: Systematic::new(cst(c.gyro_budget.0), cst(c.gyro_budget.1))?,
-        encoder: EncoderBudget::new(&periodic)?,
-        centripetal: Systematic::with_inv_rate(
-            T::zero(),
-            cst(c.centripetal_budget.0),
-            cst(c.centripetal_budget.1),
-        )?,
-        tangential: TangentialBudget {
-            alpha_bias: cst(c.tangential_budget.0),
-            scale: cst(c.tangential_budget.1),
-        },
-    };
     Ok(StreamConfig::new(
         gyro,
         encoder,
@@ -153,7 +128,7 @@ pub fn config<T: Real>(c: &Constants) -> Result<StreamConfig<T, R>, Error> {
         tangential,
         cst(c.tangential_period),
     )
-    .with_budgets(budgets))
+    .with_budgets(c.budgets.cast()))
 }
 
 /// A recording laid out for streaming: each sensor's samples with the control tick at which

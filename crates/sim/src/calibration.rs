@@ -30,7 +30,7 @@ use std::f64::consts::TAU;
 use std::path::Path;
 
 use ratefuse_core::em::{EmOptions, fit_mixture_bic};
-use ratefuse_core::fusion::Systematic;
+use ratefuse_core::budget::{Budgets, EncoderBudget, MAX_PERIODIC, Systematic, TangentialBudget};
 use ratefuse_core::{Error as CoreError, GaussMixture};
 use serde::{Deserialize, Serialize};
 
@@ -199,54 +199,41 @@ impl Calibration {
         self.encoder.counts_per_revolution as f64 / TAU
     }
 
-    /// The gyro's systematic budget in rate units (rad/s).
-    pub fn gyro_systematic(&self) -> Systematic<f64> {
-        let g = &self.gyro;
-        Systematic {
-            bias: g.bias_budget.hypot(g.bias_se) / g.scale_factor.abs(),
-            scale: g.scale_budget.hypot(g.scale_factor_se / g.scale_factor),
-            inv_rate: 0.0,
-        }
+    /// The systematic budgets in rate units, by the core's formulas
+    /// ([`ratefuse_core::budget`]): each sensor's residual bias and scale-factor budgets
+    /// combined with the standard errors of its calibrated bias and scale factor (root sum of
+    /// squares), and the encoder's periodic errors.
+    ///
+    /// # Errors
+    /// The core's error for a value it refuses (a calibration that [`validate`](Self::validate)
+    /// accepts has none).
+    pub fn budgets(&self) -> Result<Budgets<f64>, CoreError> {
+        // residual bias and relative scale-factor uncertainty, output units
+        let res = |s: &UgSensor| {
+            (s.bias_budget.hypot(s.bias_se), s.scale_budget.hypot(s.scale_factor_se / s.scale_factor))
+        };
+        let (gb, gs) = res(&self.gyro);
+        let (cb, cs) = res(&self.centripetal);
+        let (tb, ts) = res(&self.tangential);
+        let periodic: Vec<(f64, f64)> = self.encoder.periodic.iter().map(|p| (p[0], p[1])).collect();
+        Ok(Budgets {
+            gyro: Systematic::rate_sensor(gb, gs, self.gyro.scale_factor)?,
+            encoder: EncoderBudget::new(&periodic)?,
+            centripetal: Systematic::centripetal(
+                cb,
+                cs,
+                self.centripetal.scale_factor,
+                self.radius,
+            )?,
+            tangential: TangentialBudget::new(tb, ts, self.tangential.scale_factor, self.radius)?,
+        })
     }
 
-    /// The centripetal accelerometer's systematic budget in rate units.
-    pub fn centripetal_systematic(&self) -> Systematic<f64> {
-        let c = &self.centripetal;
-        let rel = c.scale_budget.hypot(c.scale_factor_se / c.scale_factor);
-        Systematic {
-            bias: 0.0,
-            scale: 0.5 * rel,
-            inv_rate: c.bias_budget.hypot(c.bias_se) / c.scale_factor.abs() / (2.0 * self.radius),
-        }
-    }
-
-    /// The tangential accelerometer's budget for a rate integrated over `duration` seconds.
-    pub fn tangential_systematic(&self, duration: f64) -> Systematic<f64> {
-        let t = &self.tangential;
-        Systematic {
-            bias: t.bias_budget.hypot(t.bias_se) / t.scale_factor.abs() / self.radius * duration,
-            scale: t.scale_budget.hypot(t.scale_factor_se / t.scale_factor),
-            inv_rate: 0.0,
-        }
-    }
-
-    /// The encoder's budget for a window of `window_s` seconds at `rate` (rad/s), returned as
-    /// an equivalent bias (rad/s) at that rate (see the module doc).
-    pub fn encoder_systematic(&self, rate: f64, window_s: f64) -> Systematic<f64> {
-        let w = rate.abs();
-        let span = w * window_s;
-        let mut var = 0.0;
-        for &[period, amp] in &self.encoder.periodic {
-            let k = TAU / period;
-            // least-squares slope of A sin(k theta + phi) over a span S: first order A k omega
-            // for k S << 1, falling like 12 / (k S)^2 beyond (exactly
-            // 3 (sin x - x cos x) / x^3 with x = k S / 2; its envelope is used)
-            let x = 0.5 * k * span;
-            let atten = 1.0 / (1.0 + x.powi(4) / 9.0).sqrt();
-            let s = w * amp * k * atten / 2f64.sqrt();
-            var += s * s;
-        }
-        Systematic { bias: var.sqrt(), scale: 0.0, inv_rate: 0.0 }
+    /// The per-sample information of the encoder's integer counts about the line (counts^-2),
+    /// from the reading's white noise ([`ratefuse_core::fisher::count_information`]; 0, no
+    /// floor, for a noiseless reading).
+    pub fn encoder_count_information(&self) -> f64 {
+        ratefuse_core::fisher::count_information(self.encoder.noise_rad * self.counts_per_rad())
     }
 
     /// Checks every field (finite, positive where it must be, a valid mixture).
@@ -289,6 +276,16 @@ impl Calibration {
             return Err(FieldError::new("encoder.counts_per_revolution", "must be positive"));
         }
         check::non_negative("encoder.noise_rad", self.encoder.noise_rad)?;
+        if self.encoder.periodic.len() > MAX_PERIODIC {
+            return Err(FieldError::new(
+                "encoder.periodic",
+                format!("at most {MAX_PERIODIC} periodic terms (this has {})", self.encoder.periodic.len()),
+            ));
+        }
+        for (i, [period, amp]) in self.encoder.periodic.iter().enumerate() {
+            check::non_negative(&format!("encoder.periodic[{i}] period"), *period)?;
+            check::non_negative(&format!("encoder.periodic[{i}] amplitude"), *amp)?;
+        }
         self.encoder_mixture()
             .map_err(|e| FieldError::new("encoder.weights/means/sigmas", e.to_string()))?;
         Ok(())
@@ -372,17 +369,20 @@ mod tests {
 
     #[test]
     fn random_only_has_no_systematic_budget() {
-        let c = cal(Scenario::RandomOnly);
-        assert_eq!(c.gyro_systematic().variance_at(10.0), 0.0);
-        assert_eq!(c.centripetal_systematic().variance_at(10.0), 0.0);
-        assert!(c.encoder.periodic.is_empty());
-        assert_eq!(c.encoder_systematic(1e-3, 1.0).variance_at(1e-3), 0.0);
-        let s = cal(Scenario::WithSystematic);
-        assert!(s.gyro_systematic().variance_at(10.0) > 0.0);
+        let c = cal(Scenario::RandomOnly).budgets().unwrap();
+        assert_eq!(c, Budgets::none());
+        let s = cal(Scenario::WithSystematic).budgets().unwrap();
+        assert!(s.gyro.variance_at(10.0) > 0.0);
+        assert!(s.centripetal.variance_at(10.0) > 0.0);
         // the encoder's periodic terms average out over many periods
-        let slow = s.encoder_systematic(1e-3, 1.0).bias;
-        let fast = s.encoder_systematic(10.0, 1.0).bias / 10.0;
+        let slow = s.encoder.systematic(1e-3, 1.0).bias;
+        let fast = s.encoder.systematic(10.0, 1.0).bias / 10.0;
         assert!(fast < slow / 1e-3, "{fast} {slow}");
+        // more periodic terms than a stream holds are refused at validation, naming the field
+        let mut many = cal(Scenario::WithSystematic);
+        many.encoder.periodic = vec![[1e-3, 1e-6]; MAX_PERIODIC + 1];
+        let e = many.validate().unwrap_err().to_string();
+        assert!(e.contains("encoder.periodic"), "{e}");
     }
 
     #[test]

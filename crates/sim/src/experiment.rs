@@ -212,12 +212,9 @@ fn phase_averaged_crlb(
     let e = &profile.encoder;
     let k = e.counts_per_revolution() as f64 / std::f64::consts::TAU;
     let noise = (e.noise_arcsec * crate::encoder::RAD_PER_ARCSEC).hypot(omega * e.jitter_s) * k;
-    let j = ratefuse_core::fisher::uniform_gauss_location(0.5 / noise) / (noise * noise);
-    let t = rec.encoder.times();
-    let n = t.len().max(1) as f64;
-    let tbar = t.iter().sum::<f64>() / n;
-    let stt: f64 = t.iter().map(|&x| (x - tbar) * (x - tbar)).sum();
-    [g, 1.0 / (j * stt) / (k * k), c]
+    let j = ratefuse_core::fisher::count_information(noise);
+    let v = ratefuse_core::fisher::line_slope_variance(j, rec.encoder.times());
+    [g, v / (k * k), c]
 }
 
 /// One trial's errors (rad/s) and reported variances.
@@ -264,7 +261,8 @@ pub fn run_study(
         let tangential = Tangential::new(t.half_width, t.scale_factor, t.bias, cal.radius)
             .and_then(|x| x.with_noise(NoiseScale::Calibrated(t.sigma)))
             .map_err(|e| format!("calibration: {e}"))?
-            .with_options(FitOptions::new().with_small_window(crate::pipeline::SMALL_WINDOW));
+            .with_options(FitOptions::new());
+        let budgets = cal.budgets().map_err(|e| format!("calibration: {e}"))?;
         let name = scenario_name(scenario);
         for (wi, &window) in cfg.windows_s.iter().enumerate() {
             for (ri, &rate_deg) in cfg.rates_deg_s.iter().enumerate() {
@@ -287,9 +285,9 @@ pub fn run_study(
                                 let crlb = phase_averaged_crlb(profile, &pipe, rec, omega);
                                 let s = if sys {
                                     [
-                                        cal.gyro_systematic().variance_at(omega),
-                                        cal.encoder_systematic(omega, window).variance_at(omega),
-                                        cal.centripetal_systematic().variance_at(omega),
+                                        budgets.gyro.variance_at(omega),
+                                        budgets.encoder.systematic(omega, window).variance_at(omega),
+                                        budgets.centripetal.variance_at(omega),
                                     ]
                                 } else {
                                     [0.0; 3]

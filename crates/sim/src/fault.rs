@@ -270,7 +270,7 @@ pub fn fault_study(
         let sim = Simulator::new(profile, &motion, scenario, splitmix64(seed ^ ri as u64))
             .map_err(|e| e.to_string())?;
         for (fi, case) in cases.iter().enumerate() {
-            let outs: Vec<(f64, f64, f64, f64, [bool; 3], bool)> = (0..windows as u64)
+            let outs: Vec<(f64, f64, f64, f64, [bool; 4], bool)> = (0..windows as u64)
                 .into_par_iter()
                 .map_init(
                     || (sim.instance(0), sim.new_recording()),
@@ -285,7 +285,7 @@ pub fn fault_study(
                         let (p, pv) =
                             w.ml_fusion.map_or((f64::NAN, f64::NAN), |r| (r.rate, r.variance));
                         let (ex, conflict) =
-                            w.check.map_or(([false; 3], false), |k| (k.excluded, k.conflict));
+                            w.check.map_or(([false; 4], false), |k| (k.excluded, k.conflict));
                         (c - omega, cv, p - omega, pv, ex, conflict)
                     },
                 )

@@ -42,11 +42,10 @@ use ratefuse_core::baselines::{ls_slope, mean, sample_mean_rate, two_point_rate}
 use ratefuse_core::centripetal::Centripetal;
 use ratefuse_core::encoder::Encoder;
 use ratefuse_core::estimate::{FitOptions, NoiseScale};
-use ratefuse_core::fusion::{
-    Candidate, Checked, Consistency, Fused, Systematic, fuse, fuse_checked,
-};
+use ratefuse_core::fusion::{Checked, Consistency, fuse_checked};
 use ratefuse_core::gyro::Gyro;
-use ratefuse_core::{Error as CoreError, KalmanCv};
+use ratefuse_core::policy::{Candidates, Fusion, Offer, Offers, Policy, window_duration};
+use ratefuse_core::{Error as CoreError, KalmanCv, PerSensor};
 
 use crate::calibration::Calibration;
 use crate::recording::Recording;
@@ -54,10 +53,6 @@ use crate::recording::Recording;
 /// Process noise of the Kalman baseline: white angular acceleration PSD, rad^2/s^3. A
 /// constant-rate table has none; this allows 1e-4 rad/s of drift over a second.
 pub const KALMAN_Q: f64 = 1e-8;
-
-/// Windows shorter than this take the calibrated (expected) Fisher information when it gives
-/// the larger variance (METHOD.md section 6: the observed one is unreliable at N = 10).
-pub const SMALL_WINDOW: usize = 32;
 
 /// A rate with its variance.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -87,8 +82,8 @@ pub struct WindowResult {
     pub centripetal_mean: Option<RateVar>,
     /// ML fusion with systematic budgets.
     pub ml_fusion: Option<RateVar>,
-    /// Its weights (gyro, encoder, centripetal).
-    pub ml_weights: [f64; 3],
+    /// Its weights (the tangential one always 0: it enters no window).
+    pub ml_weights: PerSensor<f64>,
     /// ML fusion weighted by random variances alone.
     pub ml_fusion_random: Option<RateVar>,
     /// Speed-range switching.
@@ -101,13 +96,15 @@ pub struct WindowResult {
     pub kalman: Option<RateVar>,
     /// ML fusion with the consistency check (one failed sensor set aside or flagged).
     pub checked: Option<RateVar>,
-    /// What the check concluded (gyro, encoder, centripetal).
-    pub check: Option<Checked<f64, 3>>,
+    /// What the check concluded, per sensor in the order gyro, encoder, centripetal,
+    /// tangential (its slots 0: the tangential sensor enters no window).
+    pub check: Option<Checked<f64, 4>>,
     /// What screening dropped.
     pub screen: Screen,
 }
 
-/// Samples dropped from each stream (gyro, encoder, centripetal) before estimation.
+/// Samples dropped from each stream before estimation (the tangential stream is not screened:
+/// its counts are 0).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Screen {
     /// Samples out of time order, or with a non-finite time: for the encoder, a time that is
@@ -116,13 +113,13 @@ pub struct Screen {
     /// time before it (equal times are kept: their estimators do not use the times, and the
     /// Kalman baseline takes a step of 0). A recording read from CSV or built in Python has no
     /// decreasing times, but may repeat one.
-    pub bad_time: [usize; 3],
+    pub bad_time: PerSensor<usize>,
     /// Non-finite samples (NaN, +-inf).
-    pub non_finite: [usize; 3],
+    pub non_finite: PerSensor<usize>,
     /// Gross outliers (beyond what the calibrated law allows).
-    pub outliers: [usize; 3],
+    pub outliers: PerSensor<usize>,
     /// Repeats of a stuck output (a run of equal readings the calibrated law cannot give).
-    pub stuck: [usize; 3],
+    pub stuck: PerSensor<usize>,
 }
 
 impl Screen {
@@ -134,7 +131,10 @@ impl Screen {
     /// Every sample dropped, all streams and reasons together (the `dropped_samples` column
     /// of `ratefuse estimate` and of Python's `ratefuse.estimate`).
     pub fn dropped(&self) -> usize {
-        self.bad_time.iter().chain(&self.non_finite).chain(&self.outliers).chain(&self.stuck).sum()
+        [self.bad_time, self.non_finite, self.outliers, self.stuck]
+            .iter()
+            .flat_map(|p| p.into_array())
+            .sum()
     }
 }
 
@@ -292,8 +292,12 @@ fn rv(rate: f64, variance: f64) -> Option<RateVar> {
         .then_some(RateVar { rate, variance })
 }
 
-fn fused(f: Result<Fused<f64, 3>, CoreError>) -> Option<(RateVar, [f64; 3])> {
+fn fused(f: Result<Fusion<f64>, CoreError>) -> Option<(RateVar, PerSensor<f64>)> {
     f.ok().and_then(|f| rv(f.rate, f.variance).map(|r| (r, f.weights)))
+}
+
+fn offer(r: Option<RateVar>) -> Option<Offer<f64>> {
+    r.map(|r| Offer::new(r.rate, r.variance))
 }
 
 /// Whether `rec` has anything for [`Pipeline::run_windows`] to estimate from: `Err` with the
@@ -322,10 +326,9 @@ pub struct Pipeline {
     centripetal: Centripetal<f64>,
     encoder_angle_var: f64,
     gyro_var: f64,
-    /// Per-sample information of the encoder's counts about the line, averaged over the
-    /// count grid's phase: `J(0.5 / s) / s^2` with `s` the calibrated white angle noise in
-    /// counts (the quantised-Gaussian reading's law).
-    encoder_count_info: f64,
+    /// The fusion policy with the calibration's budgets, and without them.
+    policy: Policy<f64>,
+    random_only: Policy<f64>,
     /// Extent of the encoder's calibrated error law, counts: `max |mean| + 8 max sd` of the
     /// mixture (for screening).
     encoder_mixture_extent: f64,
@@ -338,7 +341,7 @@ impl Pipeline {
     /// # Errors
     /// The core's error for invalid calibrated parameters.
     pub fn new(cal: &Calibration) -> Result<Self, CoreError> {
-        let opts = FitOptions::new().with_small_window(SMALL_WINDOW);
+        let opts = FitOptions::new();
         let g = &cal.gyro;
         let gyro = Gyro::new(g.half_width, g.scale_factor, g.bias)?
             .with_noise(NoiseScale::Calibrated(g.sigma))?
@@ -346,7 +349,8 @@ impl Pipeline {
         let mixture = cal.encoder_mixture()?;
         let encoder = Encoder::new(mixture, cal.counts_per_rad())?
             .with_noise(NoiseScale::Calibrated(1.0))?
-            .with_options(opts);
+            .with_options(opts)
+            .with_count_information(cal.encoder_count_information())?;
         let c = &cal.centripetal;
         let centripetal = Centripetal::new(c.half_width, c.scale_factor, c.bias, cal.radius)?
             .with_noise(NoiseScale::Calibrated(c.sigma))?
@@ -355,12 +359,6 @@ impl Pipeline {
         let encoder_angle_var = mixture.variance() / (k * k);
         let gyro_var = (g.sigma * g.sigma + g.half_width * g.half_width / 3.0)
             / (g.scale_factor * g.scale_factor);
-        let s = cal.encoder.noise_rad * k;
-        let encoder_count_info = if s > 0.0 {
-            ratefuse_core::fisher::uniform_gauss_location(0.5 / s) / (s * s)
-        } else {
-            f64::INFINITY
-        };
         let encoder_mixture_extent = mixture
             .means()
             .iter()
@@ -374,7 +372,8 @@ impl Pipeline {
             centripetal,
             encoder_angle_var,
             gyro_var,
-            encoder_count_info,
+            policy: Policy::new(cal.budgets()?),
+            random_only: Policy::random_only(),
             encoder_mixture_extent,
             consistency: Consistency::new(),
         })
@@ -400,7 +399,7 @@ impl Pipeline {
     /// two-point difference has the smaller classical error budget than the gyro's mean.
     pub fn switch_threshold(&self, window_s: f64, gyro_n: usize) -> f64 {
         let enc = 2.0 * self.encoder_angle_var / (window_s * window_s);
-        let sys = self.cal.gyro_systematic();
+        let sys = self.policy.budgets.gyro;
         let rand = self.gyro_var / gyro_n.max(1) as f64;
         // gyro: rand + bias^2 + (scale omega)^2 = enc  =>  omega
         let rest = enc - rand - sys.bias * sys.bias;
@@ -437,15 +436,16 @@ impl Pipeline {
             extent,
         );
         let e_keep = back(&e_order, e_keep);
+        let three = |gyro, encoder, centripetal| PerSensor { gyro, encoder, centripetal, tangential: 0 };
         *screen = Screen {
-            bad_time: [
+            bad_time: three(
                 rec.gyro.len() - g_order.len(),
                 rec.encoder.len() - e_order.len(),
                 rec.centripetal.len() - c_order.len(),
-            ],
-            non_finite: [g_nf, 0, c_nf],
-            outliers: [g_out, e_out, c_out],
-            stuck: [g_stuck, 0, c_stuck],
+            ),
+            non_finite: three(g_nf, 0, c_nf),
+            outliers: three(g_out, e_out, c_out),
+            stuck: three(g_stuck, 0, c_stuck),
         };
         if !screen.any() {
             return None;
@@ -476,8 +476,6 @@ impl Pipeline {
     fn run_screened(&self, rec: &Recording, window_s: f64) -> WindowResult {
         let mut out = WindowResult::default();
         let cal = &self.cal;
-        let gyro_sys = cal.gyro_systematic();
-        let cen_sys = cal.centripetal_systematic();
 
         // gyro
         let gy = rec.gyro.values();
@@ -491,15 +489,10 @@ impl Pipeline {
             .ok()
             .and_then(|(r, v)| rv(r, v.max(floor)));
 
-        // encoder
+        // encoder (its variance floored at the count-quantisation bound by the estimator)
         let (et, ec) = (rec.encoder.times(), rec.encoder.values());
         let enc_ml = self.encoder.estimate(et, ec, None).ok();
-        // the mixture (identified over many angles) treats the errors as independent; when
-        // the window spans few counts they are not (the count barely changes), and the
-        // mixture's variance is too small. The expected variance of a line through quantised
-        // Gaussian counts, averaged over the grid's phase, is the floor.
-        let floor = self.encoder_line_floor(et);
-        out.encoder_ml = enc_ml.and_then(|e| rv(e.rate.value, e.rate.variance.max(floor)));
+        out.encoder_ml = enc_ml.and_then(|e| rv(e.rate.value, e.rate.variance));
         let k = cal.counts_per_rad();
         if let (Some(&c0), Some(&t0)) = (ec.first(), et.first()) {
             let th: Vec<f64> = ec.iter().map(|&c| (c - c0) as f64 / k).collect();
@@ -511,19 +504,25 @@ impl Pipeline {
                     .and_then(|(r, v)| rv(r, v));
             }
         }
-        let enc_sys =
-            |r: Option<RateVar>| cal.encoder_systematic(r.map_or(0.0, |r| r.rate), window_s);
-
-        // pilot from gyro + encoder, then the centripetal sensor at the pilot
-        let cand = |r: Option<RateVar>, s: Systematic<f64>| {
-            r.and_then(|r| Candidate::new(r.rate, r.variance, s).ok())
+        // the encoder budget's window: N sample intervals, as the stream takes it
+        let window = match (et.first(), et.last()) {
+            (Some(&a), Some(&b)) => window_duration(b - a, et.len()),
+            _ => window_s,
         };
-        let c_gyro = cand(out.gyro_ml, gyro_sys);
-        let c_enc = cand(out.encoder_ml, enc_sys(out.encoder_ml));
-        let pilot = fused(fuse(&[c_gyro, c_enc, None])).map(|(r, _)| r.rate);
+
+        // the policy: pilot from gyro + encoder, the centripetal sensor at the pilot, the gate
+        let mut offers = Offers {
+            gyro: offer(out.gyro_ml),
+            encoder: offer(out.encoder_ml),
+            centripetal: None,
+            tangential: None,
+        };
+        let pilot = self.policy.pilot(&offers, window);
         let cy = rec.centripetal.values();
         let cen = self.centripetal.estimate(cy, pilot, None).ok();
         out.centripetal_ml = cen.and_then(|e| rv(e.rate.value, e.rate.variance));
+        offers.centripetal =
+            cen.filter(|_| out.centripetal_ml.is_some()).map(|e| Offer::of(&e.rate));
         let c = &cal.centripetal;
         if let (Ok((mean_a, var_a)), Some(p)) =
             (sample_mean_rate(cy, c.scale_factor, c.bias), pilot)
@@ -535,39 +534,31 @@ impl Pipeline {
                 / (cy.len().max(1) as f64 * c.scale_factor * c.scale_factor);
             out.centripetal_mean = rv(w, var_a.max(floor) / (d * d));
         }
-        // informative: the estimator's own test (its acceleration at the pilot rate above three
-        // standard errors) and a total error, random and systematic, below a third of the rate
-        let informative = cen.is_some_and(|e| {
-            let p = pilot.unwrap_or(e.rate.value).abs();
-            !e.rate.flags.uninformative && e.rate.variance + cen_sys.variance_at(p) < p * p / 9.0
-        });
-        let c_cen = if informative { cand(out.centripetal_ml, cen_sys) } else { None };
-
-        if let Some((r, w)) = fused(fuse(&[c_gyro, c_enc, c_cen])) {
+        let cands = self.policy.candidates(&offers, pilot, window);
+        if let Some((r, w)) = fused(self.policy.fuse(&cands)) {
             out.ml_fusion = Some(r);
             out.ml_weights = w;
         }
-        if let Ok(c) = fuse_checked(&[c_gyro, c_enc, c_cen], &self.consistency) {
+        if let Ok(c) = fuse_checked(&cands.into_array(), &self.consistency) {
             out.checked = rv(c.rate, c.variance);
             out.check = Some(c);
         }
-        let none = Systematic::none();
-        let c_cen_r = if informative { cand(out.centripetal_ml, none) } else { None };
-        out.ml_fusion_random =
-            fused(fuse(&[cand(out.gyro_ml, none), cand(out.encoder_ml, none), c_cen_r]))
-                .map(|(r, _)| r);
+        let random = self.random_only.candidates(&offers, pilot, window);
+        out.ml_fusion_random = fused(self.random_only.fuse(&random)).map(|(r, _)| r);
         // a finite rate with a finite, positive variance, as every other method (a
         // centripetal rate of exactly 0 makes its `inv_rate / omega` budget infinite)
-        out.mean = mean(&[c_gyro, c_enc, c_cen]).and_then(|(rate, variance)| rv(rate, variance));
+        out.mean = mean(&cands.into_array()).and_then(|(rate, variance)| rv(rate, variance));
 
-        // classical
-        let cc_cen = if informative { cand(out.centripetal_mean, cen_sys) } else { None };
-        out.ivw_classical = fused(fuse(&[
-            cand(out.gyro_mean, gyro_sys),
-            cand(out.encoder_ls, enc_sys(out.encoder_ls)),
-            cc_cen,
-        ]))
-        .map(|(r, _)| r);
+        // classical: the same budgets; the centripetal rate where the ML one passed the gate
+        let classical: Candidates<f64> = PerSensor {
+            gyro: self.policy.gyro(offer(out.gyro_mean)),
+            encoder: self.policy.encoder(offer(out.encoder_ls), window),
+            centripetal: cands
+                .centripetal
+                .and_then(|_| self.policy.centripetal(offer(out.centripetal_mean))),
+            tangential: None,
+        };
+        out.ivw_classical = fused(self.policy.fuse(&classical)).map(|(r, _)| r);
         if let Some(g) = out.gyro_mean {
             let threshold = self.switch_threshold(window_s, gy.len());
             out.switching =
@@ -620,16 +611,6 @@ impl Pipeline {
             t0 = t1;
         }
         out
-    }
-
-    /// `1 / (I sum (t - tbar)^2) / K^2`: the phase-averaged variance floor of the encoder's rate.
-    fn encoder_line_floor(&self, t: &[f64]) -> f64 {
-        let n = t.len().max(1) as f64;
-        let tbar = t.iter().sum::<f64>() / n;
-        let stt: f64 = t.iter().map(|&x| (x - tbar) * (x - tbar)).sum();
-        let k = self.cal.counts_per_rad();
-        let v = 1.0 / (self.encoder_count_info * stt) / (k * k);
-        if v.is_finite() { v } else { 0.0 }
     }
 
     /// The Kalman baseline alone (for cost measurements).

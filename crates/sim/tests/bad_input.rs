@@ -19,6 +19,12 @@ use ratefuse_sim::recording::RecordingError;
 use ratefuse_sim::{Motion, Recording, Samples, Scenario, Sensor, Simulator, StandProfile};
 
 /// The true rate of the test windows, rad/s (10 deg/s).
+/// Per-sensor counts of the gyro, encoder and centripetal streams (the tangential one is not
+/// screened).
+fn three(gyro: usize, encoder: usize, centripetal: usize) -> ratefuse_core::PerSensor<usize> {
+    ratefuse_core::PerSensor { gyro, encoder, centripetal, tangential: 0 }
+}
+
 fn truth() -> f64 {
     10f64.to_radians()
 }
@@ -63,9 +69,9 @@ fn set_values(s: &Samples<f64>, f: impl Fn(usize, f64) -> f64) -> Samples<f64> {
 fn non_finite_samples_in_a_window_are_screened() {
     // a NaN burst of 10 % in the gyro: dropped and counted, the rest estimated
     let w = with_fault(Sensor::Gyro, FaultKind::NanBurst { fraction: 0.1 });
-    assert_eq!(w.screen.non_finite, [10, 0, 0]);
+    assert_eq!(w.screen.non_finite, three(10, 0, 0));
     assert!(w.gyro_ml.is_some());
-    assert_eq!(w.check.unwrap().excluded, [false; 3]);
+    assert_eq!(w.check.unwrap().excluded, [false; 4]);
     holds_the_truth(&w);
     // infinities in the centripetal stream
     let mut rec = window();
@@ -75,16 +81,16 @@ fn non_finite_samples_in_a_window_are_screened() {
         _ => x,
     });
     let w = pipeline().run(&rec, 0.1);
-    assert_eq!(w.screen.non_finite, [0, 0, 3]);
+    assert_eq!(w.screen.non_finite, three(0, 0, 3));
     assert!(w.centripetal_ml.is_some());
     holds_the_truth(&w);
     // a gyro stream that is all NaN: no gyro estimate, the others fused
     let mut rec = window();
     rec.gyro = set_values(&rec.gyro, |_, _| f64::NAN);
     let w = pipeline().run(&rec, 0.1);
-    assert_eq!(w.screen.non_finite, [100, 0, 0]);
+    assert_eq!(w.screen.non_finite, three(100, 0, 0));
     assert!(w.gyro_ml.is_none() && w.ml_fusion.is_some());
-    assert_eq!(w.ml_weights[0], 0.0);
+    assert_eq!(w.ml_weights.gyro, 0.0);
     holds_the_truth(&w);
 }
 
@@ -101,7 +107,7 @@ fn saturated_outputs_are_set_aside_by_the_check() {
     holds_the_truth(&w);
     // the centripetal sensor at a rail: a run of equal readings its law cannot give, screened
     let w = with_fault(Sensor::Centripetal, FaultKind::Saturated { level: range });
-    assert_eq!(w.screen.stuck, [0, 0, 49]);
+    assert_eq!(w.screen.stuck, three(0, 0, 49));
     assert!(w.check.unwrap().excluded[2]);
     holds_the_truth(&w);
 }
@@ -110,12 +116,12 @@ fn saturated_outputs_are_set_aside_by_the_check() {
 fn stuck_outputs() {
     // centripetal (d / sigma = 0.25: a repeat has probability 0.2): the repeats are dropped
     let w = with_fault(Sensor::Centripetal, FaultKind::Stuck);
-    assert_eq!(w.screen.stuck, [0, 0, 49]);
+    assert_eq!(w.screen.stuck, three(0, 0, 49));
     holds_the_truth(&w);
     // the default gyro (d / sigma = 3: repeats are likely) is not screened; at a constant rate
     // its frozen reading is close to the truth, and the fusion stays right
     let w = with_fault(Sensor::Gyro, FaultKind::Stuck);
-    assert_eq!(w.screen.stuck, [0, 0, 0]);
+    assert_eq!(w.screen.stuck, three(0, 0, 0));
     assert!(w.gyro_ml.is_some());
     holds_the_truth(&w);
     // a dead gyro (reads 0): set aside by the check
@@ -172,7 +178,7 @@ fn duplicated_or_decreasing_timestamps_are_screened_and_counted() {
     t[5] = t[4];
     rec.encoder = Samples::from_parts(t, rec.encoder.values().to_vec()).unwrap();
     let w = pipeline().run(&rec, 0.1);
-    assert_eq!(w.screen.bad_time, [0, 1, 0]);
+    assert_eq!(w.screen.bad_time, three(0, 1, 0));
     assert_eq!(w.screen.dropped(), 1);
     let (enc, clean_enc) = (w.encoder_ml.unwrap(), clean.encoder_ml.unwrap());
     assert!((enc.rate - clean_enc.rate).abs() < 3.0 * clean_enc.variance.sqrt(), "{w:?}");
@@ -183,7 +189,7 @@ fn duplicated_or_decreasing_timestamps_are_screened_and_counted() {
     t[11] = t[10];
     t[12] = t[10];
     rec.encoder = Samples::from_parts(t, rec.encoder.values().to_vec()).unwrap();
-    assert_eq!(pipeline().run(&rec, 0.1).screen.bad_time, [0, 2, 0]);
+    assert_eq!(pipeline().run(&rec, 0.1).screen.bad_time, three(0, 2, 0));
     // times that go back in the gyro and centripetal streams, and a NaN time in the encoder's
     let mut rec = window();
     let mut t = rec.gyro.times().to_vec();
@@ -196,7 +202,7 @@ fn duplicated_or_decreasing_timestamps_are_screened_and_counted() {
     t[7] = f64::NAN;
     rec.encoder = Samples::from_parts(t, rec.encoder.values().to_vec()).unwrap();
     let w = pipeline().run(&rec, 0.1);
-    assert_eq!(w.screen.bad_time, [1, 1, 1]);
+    assert_eq!(w.screen.bad_time, three(1, 1, 1));
     assert!(w.gyro_ml.is_some() && w.encoder_ml.is_some() && w.kalman.is_some(), "{w:?}");
     holds_the_truth(&w);
     // equal gyro times are kept (the gyro's ML does not use them)
@@ -225,11 +231,11 @@ fn known_gap_a_huge_reading_gets_no_weight_but_is_not_flagged() {
     assert!(!w.screen.any());
     assert_eq!(w.gyro_ml.unwrap().rate, 1e300);
     let (fused, enc) = (w.ml_fusion.unwrap(), w.encoder_ml.unwrap());
-    assert_eq!(w.ml_weights[0], 0.0);
+    assert_eq!(w.ml_weights.gyro, 0.0);
     assert!((fused.rate - enc.rate).abs() < 1e-3 * enc.variance.sqrt(), "{w:?}");
     holds_the_truth(&w);
     let c = w.check.unwrap();
-    assert_eq!((c.weights[0], c.excluded, c.offered), (0.0, [false; 3], 1), "{c:?}");
+    assert_eq!((c.weights[0], c.excluded, c.offered), (0.0, [false; 4], 1), "{c:?}");
     assert!(w.ml_fusion_random.is_none() && w.mean.is_none());
 }
 
