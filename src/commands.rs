@@ -7,7 +7,8 @@ use clap::Subcommand;
 use ratefuse_sim::calibrate::{Rotation, calibrate};
 use ratefuse_sim::calibration::Calibration;
 use ratefuse_sim::experiment::{DEG, study_calibration};
-use ratefuse_sim::pipeline::{Pipeline, RateVar, check_samples};
+use ratefuse_sim::pipeline::{Pipeline, check_samples};
+use ratefuse_sim::table::{ESTIMATE_COLUMNS, estimate_row};
 use ratefuse_sim::{Motion, Recording, Scenario, simulate};
 
 use crate::load_profile;
@@ -178,42 +179,16 @@ fn short(x: f64) -> String {
     if exp.len() + 3 < plain.len() { exp } else { plain }
 }
 
-/// The per-window table of `estimate`.
+/// The per-window table of `estimate` (columns and cells from `ratefuse_sim::table`).
 pub fn estimate_table(rec: &Recording, pipe: &Pipeline, window: f64) -> String {
-    let mut s = String::from(
-        "t_start_s,t_end_s,gyro_ml_deg_s,gyro_ml_se,encoder_ml_deg_s,encoder_ml_se,centripetal_ml_deg_s,centripetal_ml_se,ml_fusion_deg_s,ml_fusion_se,w_gyro,w_encoder,w_centripetal,switching_deg_s,mean_deg_s,ivw_classical_deg_s,kalman_deg_s,checked_deg_s,checked_se,p_fail_gyro,p_fail_encoder,p_fail_centripetal,conflict,dropped_samples\n",
-    );
-    let cell = |r: Option<RateVar>| -> (String, String) {
-        r.map_or((String::new(), String::new()), |r| {
-            (format!("{:.9e}", r.rate * DEG), format!("{:.3e}", r.variance.sqrt() * DEG))
-        })
-    };
+    let mut s = ESTIMATE_COLUMNS.join(",");
+    s.push('\n');
     for (t0, t1, r) in pipe.run_windows(rec, window) {
-        let (g, gse) = cell(r.gyro_ml);
-        let (e, ese) = cell(r.encoder_ml);
-        let (c, cse) = cell(r.centripetal_ml);
-        let (f, fse) = cell(r.ml_fusion);
-        let one = |r: Option<RateVar>| cell(r).0;
-        let (k, kse) = cell(r.checked);
-        let (pf, conflict) =
-            r.check.map_or(([String::new(), String::new(), String::new()], String::new()), |c| {
-                (c.failed.map(|p| format!("{p:.3e}")), u8::from(c.conflict).to_string())
-            });
-        let dropped = r.screen.dropped();
-        let _ = writeln!(
-            s,
-            "{t0:.6},{t1:.6},{g},{gse},{e},{ese},{c},{cse},{f},{fse},{:.4},{:.4},{:.4},{},{},{},{},{k},{kse},{},{},{},{conflict},{dropped}",
-            r.ml_weights[0],
-            r.ml_weights[1],
-            r.ml_weights[2],
-            one(r.switching),
-            one(r.mean),
-            one(r.ivw_classical),
-            one(r.kalman),
-            pf[0],
-            pf[1],
-            pf[2],
-        );
+        for (i, cell) in estimate_row(t0, t1, &r).iter().enumerate() {
+            let sep = if i == 0 { "" } else { "," };
+            let _ = write!(s, "{sep}{cell}");
+        }
+        s.push('\n');
     }
     s
 }

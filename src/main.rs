@@ -9,9 +9,10 @@ use std::time::Instant;
 use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use ratefuse_sim::StandProfile;
-use ratefuse_sim::experiment::{StudyConfig, run_study};
+use ratefuse_sim::defaults::{self, study_config};
+use ratefuse_sim::experiment::run_study;
 use ratefuse_sim::report::write_all;
-use ratefuse_sim::summary::summary_md;
+use ratefuse_sim::summary::{summary_md, verdicts, verdicts_md};
 
 mod commands;
 
@@ -31,16 +32,19 @@ enum Command {
     /// Redo the paper's study (Fig. 2 and Fig. 3): tables, figures and a summary in DIR.
     Reproduce {
         /// Output directory.
-        #[arg(long, default_value = "results")]
+        #[arg(long, default_value = defaults::OUT_DIR)]
         out: PathBuf,
         /// Stand profile (TOML); the built-in default (stands/default.toml) if absent.
         #[arg(long)]
         stand: Option<PathBuf>,
-        /// Windows per point (default 1000, or 200 with --quick).
-        #[arg(long)]
+        #[arg(long, help = format!(
+            "Windows per point (default {}, or {} with --quick)",
+            defaults::TRIALS,
+            defaults::QUICK_TRIALS
+        ))]
         trials: Option<usize>,
         /// Run seed.
-        #[arg(long, default_value_t = 20190301)]
+        #[arg(long, default_value_t = defaults::SEED)]
         seed: u64,
         /// A quick look: one rate per decade, 200 windows per point.
         #[arg(long)]
@@ -69,11 +73,7 @@ fn reproduce(
     quiet: bool,
 ) -> Result<(), String> {
     let profile = load_profile(stand)?;
-    let cfg = if quick {
-        StudyConfig::quick(trials.unwrap_or(200), seed)
-    } else {
-        StudyConfig::full(trials.unwrap_or(1000), seed)
-    };
+    let cfg = study_config(trials, seed, quick);
     if cfg.trials == 0 {
         return Err("--trials must be at least 1".into());
     }
@@ -109,10 +109,7 @@ fn reproduce(
         "wrote {}/{{per_sensor.csv, methods.csv, fig2.png, fig3.png, summary.md}}",
         out.display()
     );
-    if let Some(start) = summary.find("### Verdicts") {
-        let end = summary[start..].find("\nWhy:").map_or(summary.len(), |e| start + e);
-        println!("{}", summary[start..end].trim_end());
-    }
+    println!("{}", verdicts_md(&verdicts(&study)).trim_end());
     Ok(())
 }
 

@@ -31,6 +31,7 @@ __all__ = [
     "Study",
     "Systematic",
     "UniformGauss",
+    "Verdict",
     "__version__",
     "allan_deviation",
     "allan_readout",
@@ -580,6 +581,27 @@ def estimate(
 ) -> dict[str, NDArray[np.float64]]: ...
 
 @final
+class Verdict:
+    """The paper's two claims against a study at one scenario and window length."""
+
+    @property
+    def scenario(self) -> str: ...
+    @property
+    def window_s(self) -> float: ...
+    @property
+    def low_vs_switching(self) -> float: ...
+    @property
+    def low_vs_best_single(self) -> float: ...
+    @property
+    def high_vs_switching(self) -> float: ...
+    @property
+    def high_vs_best_single(self) -> float: ...
+    @property
+    def low_claim_met(self) -> bool: ...
+    @property
+    def high_claim_met(self) -> bool: ...
+
+@final
 class Study:
     """The results of ``reproduce``: the tables of Fig. 2 and Fig. 3 and the summary."""
 
@@ -589,6 +611,8 @@ class Study:
     def methods(self) -> dict[str, NDArray[Any]]: ...
     @property
     def summary(self) -> str: ...
+    @property
+    def verdicts(self) -> list[Verdict]: ...
     @property
     def trials(self) -> int: ...
     @property

@@ -4,6 +4,7 @@ command line's writer makes from the same study, and the figures drawn from it."
 from __future__ import annotations
 
 import csv
+import inspect
 import subprocess
 import sys
 from pathlib import Path
@@ -137,3 +138,22 @@ def test_the_fig3_example_runs(tmp_path: Path) -> None:
     assert done.returncode == 0, done.stderr
     assert f"wrote {out}" in done.stdout
     assert out.stat().st_size > 10_000
+
+
+def test_verdicts_are_the_summary_lines(study: rf.Study) -> None:
+    verdicts = study.verdicts
+    assert [(v.scenario, v.window_s) for v in verdicts] == [
+        (s, w) for s in study.scenarios for w in study.windows_s.tolist()
+    ]
+    section = study.summary.split("### Verdicts\n\n", 1)[1].split("\nWhy:", 1)[0]
+    assert section == "".join(f"- {v}\n" for v in verdicts)
+    for v in verdicts:
+        assert isinstance(v, rf.Verdict)
+        assert v.low_claim_met == (v.low_vs_switching >= 1.25)
+        assert v.high_claim_met == (v.high_vs_switching > 10.0)
+        assert f"low_claim_met={v.low_claim_met}" in repr(v)
+
+
+def test_the_signature_shows_the_seed_reproduce_uses() -> None:
+    default = inspect.signature(rf.reproduce).parameters["seed"].default
+    assert rf.reproduce(trials=1, quick=True).seed == default

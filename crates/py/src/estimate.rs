@@ -46,7 +46,7 @@ fn interval(rate: f64, std_err: f64, level: f64) -> PyResult<(f64, f64)> {
     Ok((rate - z * std_err, rate + z * std_err))
 }
 
-fn py_bool(b: bool) -> &'static str {
+pub(crate) fn py_bool(b: bool) -> &'static str {
     if b { "True" } else { "False" }
 }
 

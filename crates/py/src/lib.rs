@@ -63,6 +63,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(study::calibrate, m)?)?;
     m.add_function(wrap_pyfunction!(study::study_calibration, m)?)?;
     m.add_function(wrap_pyfunction!(study::estimate, m)?)?;
+    m.add_class::<study::Verdict>()?;
     m.add_class::<study::Study>()?;
     m.add_function(wrap_pyfunction!(study::reproduce, m)?)?;
     Ok(())

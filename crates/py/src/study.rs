@@ -21,10 +21,12 @@ use pyo3::types::{IntoPyDict, PyDict, PyList, PyString, PyTuple};
 use ratefuse_sim::Recording as SimRecording;
 use ratefuse_sim::calibrate::{Rotation, calibrate as sim_calibrate};
 use ratefuse_sim::calibration::{Calibration as SimCalibration, UgSensor};
-use ratefuse_sim::experiment::{DEG, Study as SimStudy, StudyConfig, run_study, scenario_name};
-use ratefuse_sim::pipeline::{Pipeline, RateVar};
+use ratefuse_sim::defaults::{self, study_config};
+use ratefuse_sim::experiment::{Study as SimStudy, run_study, scenario_name};
+use ratefuse_sim::pipeline::Pipeline;
 use ratefuse_sim::report::write_all;
-use ratefuse_sim::summary::summary_md;
+use ratefuse_sim::summary::{Verdict as SimVerdict, summary_md, verdicts};
+use ratefuse_sim::table::{ESTIMATE_COLUMNS, estimate_row};
 
 use crate::convert::{Need, check_scalar};
 use crate::laws::GaussMixture;
@@ -376,34 +378,6 @@ pub(crate) fn study_calibration(
     Ok(Calibration { inner, report: None })
 }
 
-/// The columns of `estimate`, as the CLI's `ratefuse estimate` writes them.
-const ESTIMATE_COLUMNS: [&str; 24] = [
-    "t_start_s",
-    "t_end_s",
-    "gyro_ml_deg_s",
-    "gyro_ml_se",
-    "encoder_ml_deg_s",
-    "encoder_ml_se",
-    "centripetal_ml_deg_s",
-    "centripetal_ml_se",
-    "ml_fusion_deg_s",
-    "ml_fusion_se",
-    "w_gyro",
-    "w_encoder",
-    "w_centripetal",
-    "switching_deg_s",
-    "mean_deg_s",
-    "ivw_classical_deg_s",
-    "kalman_deg_s",
-    "checked_deg_s",
-    "checked_se",
-    "p_fail_gyro",
-    "p_fail_encoder",
-    "p_fail_centripetal",
-    "conflict",
-    "dropped_samples",
-];
-
 /// The time span of the gyro, encoder and centripetal streams (None if all are empty).
 fn span(rec: &SimRecording) -> Option<(f64, f64)> {
     let streams = [rec.gyro.times(), rec.encoder.times(), rec.centripetal.times()];
@@ -412,41 +386,14 @@ fn span(rec: &SimRecording) -> Option<(f64, f64)> {
     first.is_finite().then_some((first, last))
 }
 
-/// The per-window table of the CLI's `estimate_table` (src/commands.rs), as columns; both
-/// step the windows with `Pipeline::run_windows`.
+/// The per-window table of the CLI's `estimate_table` (src/commands.rs), as columns: both
+/// step the windows with `Pipeline::run_windows` and take the cells of
+/// `ratefuse_sim::table::estimate_row`.
 fn estimate_columns(rec: &SimRecording, pipe: &Pipeline, window: f64) -> Vec<Vec<f64>> {
     let mut cols: Vec<Vec<f64>> = vec![Vec::new(); ESTIMATE_COLUMNS.len()];
-    let deg = |r: Option<RateVar>| r.map_or(f64::NAN, |r| r.rate * DEG);
-    let se = |r: Option<RateVar>| r.map_or(f64::NAN, |r| r.variance.sqrt() * DEG);
     for (t0, t1, r) in pipe.run_windows(rec, window) {
-        let row = [
-            t0,
-            t1,
-            deg(r.gyro_ml),
-            se(r.gyro_ml),
-            deg(r.encoder_ml),
-            se(r.encoder_ml),
-            deg(r.centripetal_ml),
-            se(r.centripetal_ml),
-            deg(r.ml_fusion),
-            se(r.ml_fusion),
-            r.ml_weights[0],
-            r.ml_weights[1],
-            r.ml_weights[2],
-            deg(r.switching),
-            deg(r.mean),
-            deg(r.ivw_classical),
-            deg(r.kalman),
-            deg(r.checked),
-            se(r.checked),
-            r.check.map_or(f64::NAN, |c| c.failed[0]),
-            r.check.map_or(f64::NAN, |c| c.failed[1]),
-            r.check.map_or(f64::NAN, |c| c.failed[2]),
-            r.check.map_or(f64::NAN, |c| f64::from(u8::from(c.conflict))),
-            r.screen.dropped() as f64,
-        ];
-        for (c, v) in cols.iter_mut().zip(row) {
-            c.push(v);
+        for (c, cell) in cols.iter_mut().zip(estimate_row(t0, t1, &r)) {
+            c.push(cell.value());
         }
     }
     cols
@@ -533,6 +480,87 @@ fn str_array<'py>(py: Python<'py>, values: Vec<&str>) -> PyResult<Bound<'py, PyA
     np.call_method(intern!(py, "asarray"), (PyList::new(py, values)?,), Some(&kw))
 }
 
+/// The paper's two claims against a study at one scenario and window length: the gains of ML
+/// fusion (RMS error of the baseline / RMS error of ML fusion, geometric mean over the low
+/// rates, <= 0.01 deg/s, or the high rates, >= 100 deg/s) over switching and over the best
+/// single ML sensor. `str()` gives the summary's line.
+#[pyclass(frozen, module = "ratefuse._native")]
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Verdict {
+    inner: SimVerdict,
+}
+
+#[pymethods]
+impl Verdict {
+    /// `random_only` or `with_systematic`.
+    #[getter]
+    fn scenario(&self) -> &'static str {
+        self.inner.scenario
+    }
+
+    /// Window length, s.
+    #[getter]
+    fn window_s(&self) -> f64 {
+        self.inner.window_s
+    }
+
+    /// Gain over switching at the low rates.
+    #[getter]
+    fn low_vs_switching(&self) -> f64 {
+        self.inner.low_vs_switching
+    }
+
+    /// Gain over the best single ML sensor at the low rates.
+    #[getter]
+    fn low_vs_best_single(&self) -> f64 {
+        self.inner.low_vs_best_single
+    }
+
+    /// Gain over switching at the high rates.
+    #[getter]
+    fn high_vs_switching(&self) -> f64 {
+        self.inner.high_vs_switching
+    }
+
+    /// Gain over the best single ML sensor at the high rates.
+    #[getter]
+    fn high_vs_best_single(&self) -> f64 {
+        self.inner.high_vs_best_single
+    }
+
+    /// The paper's low-rate claim (25-30 % lower error than switching: a gain of at least
+    /// 1.25) holds.
+    #[getter]
+    fn low_claim_met(&self) -> bool {
+        self.inner.low_claim_met
+    }
+
+    /// The paper's high-rate claim (more than 10x over switching) holds.
+    #[getter]
+    fn high_claim_met(&self) -> bool {
+        self.inner.high_claim_met
+    }
+
+    fn __str__(&self) -> String {
+        self.inner.to_string()
+    }
+
+    fn __repr__(&self) -> String {
+        let v = &self.inner;
+        format!(
+            "Verdict(scenario={:?}, window_s={:?}, low_vs_switching={:?}, low_vs_best_single={:?}, high_vs_switching={:?}, high_vs_best_single={:?}, low_claim_met={}, high_claim_met={})",
+            v.scenario,
+            v.window_s,
+            v.low_vs_switching,
+            v.low_vs_best_single,
+            v.high_vs_switching,
+            v.high_vs_best_single,
+            crate::estimate::py_bool(v.low_claim_met),
+            crate::estimate::py_bool(v.high_claim_met),
+        )
+    }
+}
+
 /// The results of `reproduce`: the per-sensor table (Fig. 2) and the methods table (Fig. 3),
 /// the summary, the configuration and the calibrations used.
 #[pyclass(frozen, module = "ratefuse._native")]
@@ -606,6 +634,13 @@ impl Study {
     #[getter]
     fn summary(&self) -> &str {
         &self.summary
+    }
+
+    /// The paper's claims against the study, one `Verdict` per scenario and window length (the
+    /// lines of the summary's "Verdicts").
+    #[getter]
+    fn verdicts(&self) -> Vec<Verdict> {
+        verdicts(&self.inner).into_iter().map(|inner| Verdict { inner }).collect()
     }
 
     /// Windows per point.
@@ -685,6 +720,8 @@ impl Study {
 /// Returns a `Study` (its `per_sensor` and `methods` tables in deg/s, its `summary`); with
 /// `out`, also writes the CLI's five files into that directory. `stand`: the stand profile's
 /// path, by default the built-in one.
+// the text signature shows `ratefuse_sim::defaults::SEED`, which the signature cannot (pyo3
+// renders a const as `...`); python/tests/test_study.py checks the two agree
 #[pyfunction]
 #[pyo3(
     signature = (trials = None, seed = None, quick = false, stand = None, out = None),
@@ -710,13 +747,9 @@ pub(crate) fn reproduce(
             })?)
         }
     };
-    let seed = seed.map_or(Ok(20190301), |s| non_negative_int(s, "seed"))?;
+    let seed = seed.map_or(Ok(defaults::SEED), |s| non_negative_int(s, "seed"))?;
     let profile = load_stand(stand.as_deref())?;
-    let cfg = if quick {
-        StudyConfig::quick(n.unwrap_or(200), seed)
-    } else {
-        StudyConfig::full(n.unwrap_or(1000), seed)
-    };
+    let cfg = study_config(n, seed, quick);
     let mut command = String::from("ratefuse.reproduce(");
     let mut args = Vec::new();
     if let Some(n) = n {

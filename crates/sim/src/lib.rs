@@ -53,6 +53,7 @@ pub mod bound;
 pub mod calibrate;
 pub mod calibration;
 pub mod config;
+pub mod defaults;
 pub mod digital;
 pub mod encoder;
 pub mod experiment;
@@ -68,6 +69,7 @@ pub mod rng;
 mod simulate;
 pub mod stand;
 pub mod summary;
+pub mod table;
 
 pub use config::{ConfigError, FieldError};
 pub use motion::{Motion, Trajectory};

@@ -7,7 +7,7 @@
 //! above 10 (high). Monte Carlo error: the RMS of `n` trials has a relative standard error of
 //! about `1 / sqrt(2 n)`; the checks allow three of them.
 
-use std::fmt::Write as _;
+use std::fmt::{self, Write as _};
 
 use crate::experiment::{DEG, MethodRow, SensorRow, Study, scenario_name};
 
@@ -72,6 +72,96 @@ pub fn gain(s: &Study, sc: &str, w: f64, baseline: &str, low: bool) -> f64 {
         })
         .collect();
     geo_mean(&ratios)
+}
+
+/// The gain over switching at which the paper's low-rate claim (25-30 % lower error) holds.
+pub const LOW_CLAIM: f64 = 1.25;
+/// The gain over switching above which the paper's high-rate claim (more than 10x) holds.
+pub const HIGH_CLAIM: f64 = 10.0;
+
+/// The paper's two claims against the study at one scenario and window length: the gains of
+/// ML fusion (see [`gain`]) over switching and over the best single ML sensor, at the low and
+/// the high rates.
+///
+/// Its `Display` is the line of `summary.md`'s "Verdicts" (without the list's `- `).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Verdict {
+    /// `random_only` or `with_systematic`.
+    pub scenario: &'static str,
+    /// Window length, s.
+    pub window_s: f64,
+    /// Gain over switching at the low rates.
+    pub low_vs_switching: f64,
+    /// Gain over the best single ML sensor at the low rates.
+    pub low_vs_best_single: f64,
+    /// Gain over switching at the high rates.
+    pub high_vs_switching: f64,
+    /// Gain over the best single ML sensor at the high rates.
+    pub high_vs_best_single: f64,
+    /// The low-rate claim holds: `low_vs_switching >= LOW_CLAIM` (false for NaN).
+    pub low_claim_met: bool,
+    /// The high-rate claim holds: `high_vs_switching > HIGH_CLAIM` (false for NaN).
+    pub high_claim_met: bool,
+}
+
+impl Verdict {
+    /// The verdict at one scenario and window length.
+    pub fn of(s: &Study, scenario: &'static str, window_s: f64) -> Self {
+        let low_vs_switching = gain(s, scenario, window_s, "switching", true);
+        let high_vs_switching = gain(s, scenario, window_s, "switching", false);
+        Self {
+            scenario,
+            window_s,
+            low_vs_switching,
+            low_vs_best_single: gain(s, scenario, window_s, "best_single", true),
+            high_vs_switching,
+            high_vs_best_single: gain(s, scenario, window_s, "best_single", false),
+            low_claim_met: low_vs_switching >= LOW_CLAIM,
+            high_claim_met: high_vs_switching > HIGH_CLAIM,
+        }
+    }
+}
+
+impl fmt::Display for Verdict {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let lo = self.low_vs_switching;
+        let change = if lo >= 1.0 {
+            format!("{:.0} % lower error", 100.0 * (1.0 - 1.0 / lo))
+        } else {
+            format!("{:.0} % higher error", 100.0 * (1.0 / lo - 1.0))
+        };
+        let met = |m: bool| if m { "is met" } else { "is not met" };
+        write!(
+            f,
+            "{}, T = {} s: low rates {lo:.2}x over switching ({change}: the paper's 25-30 % {}), {:.2}x over the best single ML sensor; high rates {:.2}x over switching (the paper's >10x {}), {:.2}x over the best single ML sensor.",
+            self.scenario,
+            self.window_s,
+            met(self.low_claim_met),
+            self.low_vs_best_single,
+            self.high_vs_switching,
+            met(self.high_claim_met),
+            self.high_vs_best_single,
+        )
+    }
+}
+
+/// The verdicts, one per scenario and window length in the study's order.
+pub fn verdicts(s: &Study) -> Vec<Verdict> {
+    let c = &s.config;
+    c.scenarios
+        .iter()
+        .flat_map(|&sc| c.windows_s.iter().map(move |&w| Verdict::of(s, scenario_name(sc), w)))
+        .collect()
+}
+
+/// The "Verdicts" section of `summary.md`: its heading, a blank line, and one list item per
+/// verdict, each ending in a newline.
+pub fn verdicts_md(v: &[Verdict]) -> String {
+    let mut o = String::from("### Verdicts\n\n");
+    for x in v {
+        let _ = writeln!(o, "- {x}");
+    }
+    o
 }
 
 /// The physics checks: a list of violations (empty when all hold).
@@ -169,31 +259,8 @@ pub fn summary_md(s: &Study, command: &str, elapsed_s: f64) -> String {
             }
         }
     }
-    let _ = writeln!(o, "\n### Verdicts\n");
-    for &sc in &c.scenarios {
-        let name = scenario_name(sc);
-        for &w in &c.windows_s {
-            let lo = gain(s, name, w, "switching", true);
-            let hi = gain(s, name, w, "switching", false);
-            let lo_best = gain(s, name, w, "best_single", true);
-            let hi_best = gain(s, name, w, "best_single", false);
-            let _ = writeln!(
-                o,
-                "- {name}, T = {w} s: low rates {:.2}x over switching ({}: the paper's 25-30 % {}), {:.2}x over the best single ML sensor; high rates {:.2}x over switching (the paper's >10x {}), {:.2}x over the best single ML sensor.",
-                lo,
-                if lo >= 1.0 {
-                    format!("{:.0} % lower error", 100.0 * (1.0 - 1.0 / lo))
-                } else {
-                    format!("{:.0} % higher error", 100.0 * (1.0 / lo - 1.0))
-                },
-                if lo >= 1.25 { "is met" } else { "is not met" },
-                lo_best,
-                hi,
-                if hi > 10.0 { "is met" } else { "is not met" },
-                hi_best,
-            );
-        }
-    }
+    o.push('\n');
+    o.push_str(&verdicts_md(&verdicts(s)));
     let _ = writeln!(
         o,
         "\nWhy: inverse-variance fusion of K independent estimates can beat the best single one by at most sqrt(K) (1.41 for two comparable sensors, 1.73 for three). Large gains over switching come from what the switch uses (the gyro's sample mean, or the encoder's two-point difference, whose error falls like 1/T where a straight-line fit's falls like T^-3/2) and from adding sensors, not from the weighting. The gains over the best single ML sensor are the honest measure of the fusion itself.\n"
