@@ -1060,7 +1060,11 @@ impl<T: Real, const R: usize> Encoder<T, R> {
 
     /// The estimate as returned: its rate variance floored at the count-quantisation bound
     /// (with [`with_count_information`](Self::with_count_information)), then checked.
-    fn finish(&self, mut est: EncoderEstimate<T>, fr: &Frame<T>) -> Result<EncoderEstimate<T>, Error> {
+    fn finish(
+        &self,
+        mut est: EncoderEstimate<T>,
+        fr: &Frame<T>,
+    ) -> Result<EncoderEstimate<T>, Error> {
         if self.count_information > T::zero() {
             let k = self.counts_per_rad;
             let th2 = fr.t_half * fr.t_half;

@@ -29,8 +29,8 @@
 use std::f64::consts::TAU;
 use std::path::Path;
 
-use ratefuse_core::em::{EmOptions, fit_mixture_bic};
 use ratefuse_core::budget::{Budgets, EncoderBudget, MAX_PERIODIC, Systematic, TangentialBudget};
+use ratefuse_core::em::{EmOptions, fit_mixture_bic};
 use ratefuse_core::{Error as CoreError, GaussMixture};
 use serde::{Deserialize, Serialize};
 
@@ -210,12 +210,16 @@ impl Calibration {
     pub fn budgets(&self) -> Result<Budgets<f64>, CoreError> {
         // residual bias and relative scale-factor uncertainty, output units
         let res = |s: &UgSensor| {
-            (s.bias_budget.hypot(s.bias_se), s.scale_budget.hypot(s.scale_factor_se / s.scale_factor))
+            (
+                s.bias_budget.hypot(s.bias_se),
+                s.scale_budget.hypot(s.scale_factor_se / s.scale_factor),
+            )
         };
         let (gb, gs) = res(&self.gyro);
         let (cb, cs) = res(&self.centripetal);
         let (tb, ts) = res(&self.tangential);
-        let periodic: Vec<(f64, f64)> = self.encoder.periodic.iter().map(|p| (p[0], p[1])).collect();
+        let periodic: Vec<(f64, f64)> =
+            self.encoder.periodic.iter().map(|p| (p[0], p[1])).collect();
         Ok(Budgets {
             gyro: Systematic::rate_sensor(gb, gs, self.gyro.scale_factor)?,
             encoder: EncoderBudget::new(&periodic)?,
@@ -279,7 +283,10 @@ impl Calibration {
         if self.encoder.periodic.len() > MAX_PERIODIC {
             return Err(FieldError::new(
                 "encoder.periodic",
-                format!("at most {MAX_PERIODIC} periodic terms (this has {})", self.encoder.periodic.len()),
+                format!(
+                    "at most {MAX_PERIODIC} periodic terms (this has {})",
+                    self.encoder.periodic.len()
+                ),
             ));
         }
         for (i, [period, amp]) in self.encoder.periodic.iter().enumerate() {

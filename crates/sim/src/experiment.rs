@@ -22,7 +22,6 @@
 
 use std::f64::consts::PI;
 
-use ratefuse_core::estimate::{FitOptions, NoiseScale};
 use ratefuse_core::tangential::{RateIntegrator, Tangential};
 use rayon::prelude::*;
 
@@ -257,11 +256,7 @@ pub fn run_study(
         let cal = study_calibration(profile, scenario, cfg.seed)?;
         let pipe = Pipeline::new(&cal).map_err(|e| format!("calibration: {e}"))?;
         let sys = scenario == Scenario::WithSystematic;
-        let t = &cal.tangential;
-        let tangential = Tangential::new(t.half_width, t.scale_factor, t.bias, cal.radius)
-            .and_then(|x| x.with_noise(NoiseScale::Calibrated(t.sigma)))
-            .map_err(|e| format!("calibration: {e}"))?
-            .with_options(FitOptions::new());
+        let tangential = *pipe.tangential();
         let budgets = cal.budgets().map_err(|e| format!("calibration: {e}"))?;
         let name = scenario_name(scenario);
         for (wi, &window) in cfg.windows_s.iter().enumerate() {
@@ -286,7 +281,10 @@ pub fn run_study(
                                 let s = if sys {
                                     [
                                         budgets.gyro.variance_at(omega),
-                                        budgets.encoder.systematic(omega, window).variance_at(omega),
+                                        budgets
+                                            .encoder
+                                            .systematic(omega, window)
+                                            .variance_at(omega),
                                         budgets.centripetal.variance_at(omega),
                                     ]
                                 } else {

@@ -45,6 +45,8 @@ use ratefuse_core::estimate::{FitOptions, NoiseScale};
 use ratefuse_core::fusion::{Checked, Consistency, fuse_checked};
 use ratefuse_core::gyro::Gyro;
 use ratefuse_core::policy::{Candidates, Fusion, Offer, Offers, Policy, window_duration};
+use ratefuse_core::stream::StreamConfig;
+use ratefuse_core::tangential::Tangential;
 use ratefuse_core::{Error as CoreError, KalmanCv, PerSensor};
 
 use crate::calibration::Calibration;
@@ -324,6 +326,7 @@ pub struct Pipeline {
     gyro: Gyro<f64>,
     encoder: Encoder<f64, 5>,
     centripetal: Centripetal<f64>,
+    tangential: Tangential<f64>,
     encoder_angle_var: f64,
     gyro_var: f64,
     /// The fusion policy with the calibration's budgets, and without them.
@@ -341,7 +344,14 @@ impl Pipeline {
     /// # Errors
     /// The core's error for invalid calibrated parameters.
     pub fn new(cal: &Calibration) -> Result<Self, CoreError> {
-        let opts = FitOptions::new();
+        Self::with_options(cal, FitOptions::new())
+    }
+
+    /// [`new`](Self::new) with these fit options for every estimator.
+    ///
+    /// # Errors
+    /// The core's error for invalid calibrated parameters.
+    pub fn with_options(cal: &Calibration, opts: FitOptions<f64>) -> Result<Self, CoreError> {
         let g = &cal.gyro;
         let gyro = Gyro::new(g.half_width, g.scale_factor, g.bias)?
             .with_noise(NoiseScale::Calibrated(g.sigma))?
@@ -365,11 +375,16 @@ impl Pipeline {
             .zip(mixture.sigmas())
             .map(|(m, s)| m.abs() + 8.0 * s)
             .fold(0.0, f64::max);
+        let t = &cal.tangential;
+        let tangential = Tangential::new(t.half_width, t.scale_factor, t.bias, cal.radius)?
+            .with_noise(NoiseScale::Calibrated(t.sigma))?
+            .with_options(opts);
         Ok(Self {
             cal: cal.clone(),
             gyro,
             encoder,
             centripetal,
+            tangential,
             encoder_angle_var,
             gyro_var,
             policy: Policy::new(cal.budgets()?),
@@ -382,6 +397,31 @@ impl Pipeline {
     /// The calibration.
     pub fn calibration(&self) -> &Calibration {
         &self.cal
+    }
+
+    /// The streaming fusion's configuration with this pipeline's estimators and policy: what
+    /// a stand's MCU runs tick by tick ([`StreamingFusion`](ratefuse_core::StreamingFusion)),
+    /// for encoder timestamps in ticks of `encoder_tick_period` seconds and tangential samples
+    /// `tangential_period` seconds apart.
+    pub fn stream_config(
+        &self,
+        encoder_tick_period: f64,
+        tangential_period: f64,
+    ) -> StreamConfig<f64, 5> {
+        StreamConfig::new(
+            self.gyro,
+            self.encoder,
+            encoder_tick_period,
+            self.centripetal,
+            self.tangential,
+            tangential_period,
+        )
+        .with_budgets(self.policy.budgets)
+    }
+
+    /// The tangential accelerometer's estimator (its blocks' angular acceleration).
+    pub fn tangential(&self) -> &Tangential<f64> {
+        &self.tangential
     }
 
     /// The Cramér-Rao bound (random errors) of each sensor's rate for this window at `rate`:
@@ -436,7 +476,8 @@ impl Pipeline {
             extent,
         );
         let e_keep = back(&e_order, e_keep);
-        let three = |gyro, encoder, centripetal| PerSensor { gyro, encoder, centripetal, tangential: 0 };
+        let three =
+            |gyro, encoder, centripetal| PerSensor { gyro, encoder, centripetal, tangential: 0 };
         *screen = Screen {
             bad_time: three(
                 rec.gyro.len() - g_order.len(),
