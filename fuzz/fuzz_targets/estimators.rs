@@ -59,16 +59,16 @@ impl Opts {
     fn get<T: FuzzReal>(&self) -> FitOptions<T> {
         let mut s = Options::new().with_final_step(self.final_step);
         if let Some(n) = self.max_iterations {
-            s = s.with_max_iterations(usize::from(n));
+            s = s.with_max_iterations(usize::from(n)).unwrap_or(s);
         }
         if let Some(n) = self.max_line_search {
-            s = s.with_max_line_search(usize::from(n));
+            s = s.with_max_line_search(usize::from(n)).unwrap_or(s);
         }
         if let Some(t) = self.tol_decrement {
-            s = s.with_tol_decrement(t.get());
+            s = s.with_tol_decrement(t.get()).unwrap_or(s);
         }
         if let Some(t) = self.max_step {
-            s = s.with_max_step(t.get());
+            s = s.with_max_step(t.get()).unwrap_or(s);
         }
         let mut o = FitOptions::new()
             .with_solver(s)
@@ -76,10 +76,10 @@ impl Opts {
             .with_small_window(usize::from(self.small_window))
             .with_grouping(self.grouping);
         if let Some(r) = self.floor_ratio {
-            o = o.with_scale_floor_ratio(r.get());
+            o = o.with_scale_floor_ratio(r.get()).unwrap_or(o);
         }
         if let Some(r) = self.max_correlation {
-            o = o.with_max_correlation(r.get());
+            o = o.with_max_correlation(r.get()).unwrap_or(o);
         }
         o
     }

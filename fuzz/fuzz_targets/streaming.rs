@@ -256,7 +256,7 @@ fn update<T: FuzzReal, const N: usize>(f: &mut StreamingFusion<T, N, 1>) {
         assert!(est.variance.finite(), "fused variance not finite: {est:?}");
     }
     assert!(est.variance > T::zero(), "fused variance not positive: {est:?}");
-    assert!(est.weights.iter().all(|w| w.finite()), "weights: {est:?}");
+    assert!(est.weights.into_array().iter().all(|w| w.finite()), "weights: {est:?}");
     assert!(est.used >= 1, "Ok with no sensor used: {est:?}");
     if let Some(e) = &est.gyro {
         assert_ok_estimate("stream gyro", e);

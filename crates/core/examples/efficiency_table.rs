@@ -137,7 +137,7 @@ const PRIOR_SD: f64 = 0.05;
 
 fn gyro_cell(n: usize, h: f64, reps: usize, seed: u64) -> Cell {
     let sigma = D / h;
-    let prior_options = FitOptions::new().with_scale_prior(PRIOR_SD);
+    let prior_options = FitOptions::new().with_scale_prior(PRIOR_SD).expect("a positive prior");
     let gyro = Gyro::new(D, M, B).unwrap();
     let calibrated = gyro.with_noise(NoiseScale::Calibrated(sigma)).unwrap();
     let known = gyro.with_noise(NoiseScale::Known(sigma)).unwrap();

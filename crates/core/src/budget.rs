@@ -26,7 +26,7 @@
 
 use crate::Real;
 use crate::error::{Error, Reason, finite, positive};
-use crate::gyro::nonzero;
+use crate::affine::nonzero;
 
 /// A sensor's systematic error budget, in rate units.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

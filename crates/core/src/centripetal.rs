@@ -20,19 +20,18 @@
 //! acceleration at the pilot rate is within three standard errors of zero.
 
 use crate::Real;
+use crate::affine::{Affine, affine_sensor, nonzero};
 use crate::error::{Error, finite, positive};
-use crate::estimate::{Estimate, FitOptions, NoiseScale};
-use crate::gyro::nonzero;
-use crate::location::{Start, UniformGaussLocation};
+use crate::estimate::Estimate;
 
 /// The centripetal accelerometer's estimator.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Centripetal<T> {
-    location: UniformGaussLocation<T>,
-    scale_factor: T,
-    bias: T,
+    affine: Affine<T>,
     radius: T,
 }
+
+affine_sensor!(Centripetal);
 
 /// The rate from the centripetal sensor, and the acceleration it came from.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -51,33 +50,9 @@ impl<T: Real> Centripetal<T> {
     /// `InvalidParameter` for `half_width` or `radius` not finite and positive, `scale_factor`
     /// zero or not finite, `bias` not finite.
     pub fn new(half_width: T, scale_factor: T, bias: T, radius: T) -> Result<Self, Error> {
-        Ok(Self {
-            location: UniformGaussLocation::new(half_width)?,
-            scale_factor: nonzero("scale_factor", scale_factor)?,
-            bias: finite("bias", bias)?,
-            radius: positive("radius", radius)?,
-        })
-    }
-
-    /// How `sigma` (output units) is treated.
-    ///
-    /// # Errors
-    /// `InvalidParameter { name: "sigma" }` for a given `sigma` that is not finite and positive.
-    pub fn with_noise(mut self, noise: NoiseScale<T>) -> Result<Self, Error> {
-        self.location = self.location.with_noise(noise)?;
-        Ok(self)
-    }
-
-    /// The fit options.
-    #[must_use]
-    pub fn with_options(mut self, options: FitOptions<T>) -> Self {
-        self.location = self.location.with_options(options);
-        self
-    }
-
-    /// The location estimator underneath.
-    pub fn location(&self) -> &UniformGaussLocation<T> {
-        &self.location
+        let m = nonzero("scale_factor", scale_factor)?;
+        let radius = positive("radius", radius)?;
+        Ok(Self { affine: Affine::new(half_width, m, bias)?, radius })
     }
 
     /// The radius `R`.
@@ -101,18 +76,7 @@ impl<T: Real> Centripetal<T> {
         if let Some(p) = pilot_rate {
             finite("pilot_rate", p)?;
         }
-        let m = self.scale_factor;
-        let start = warm.map(|e| Start {
-            location: m * e.acceleration.value + self.bias,
-            sigma: Some(e.acceleration.noise_scale).filter(|s| s.finite() && *s > T::zero()),
-        });
-        let loc = self.location.fit(y, start)?;
-        let acceleration = Estimate {
-            value: (loc.value - self.bias) / m,
-            variance: loc.variance / (m * m),
-            ..loc
-        }
-        .checked()?;
+        let acceleration = self.affine.fit(y, warm.map(|e| &e.acceleration))?;
         let r = self.radius;
         let magnitude = (acceleration.value.max(T::zero()) / r).sqrt();
         let sign = match pilot_rate {

@@ -217,18 +217,28 @@ impl<T: Real> FitOptions<T> {
 
     /// The noise-scale floor, as a ratio: `sigma >= d / ratio` for the uniform + Gaussian
     /// sensors, `lambda >= lambda_pilot / ratio` for the encoder (finite, above 1).
-    #[must_use]
-    pub fn with_scale_floor_ratio(mut self, ratio: T) -> Self {
-        self.max_scale_ratio = if ratio.finite() && ratio > T::one() { ratio } else { T::cst(1e4) };
-        self
+    ///
+    /// # Errors
+    /// `InvalidParameter { name: "scale_floor_ratio", reason: OutOfRange }` otherwise.
+    pub fn with_scale_floor_ratio(mut self, ratio: T) -> Result<Self, Error> {
+        if !(ratio.finite() && ratio > T::one()) {
+            return Err(Error::invalid("scale_floor_ratio", Reason::OutOfRange));
+        }
+        self.max_scale_ratio = ratio;
+        Ok(self)
     }
 
     /// The correlation between location and log-scale (from the observed information) above
     /// which the joint fit is declared not identifiable, in `(0, 1)`.
-    #[must_use]
-    pub fn with_max_correlation(mut self, rho: T) -> Self {
-        self.max_correlation = if rho > T::zero() && rho < T::one() { rho } else { T::cst(0.999) };
-        self
+    ///
+    /// # Errors
+    /// `InvalidParameter { name: "max_correlation", reason: OutOfRange }` otherwise.
+    pub fn with_max_correlation(mut self, rho: T) -> Result<Self, Error> {
+        if !(rho > T::zero() && rho < T::one()) {
+            return Err(Error::invalid("max_correlation", Reason::OutOfRange));
+        }
+        self.max_correlation = rho;
+        Ok(self)
     }
 
     /// Whether a uniform + Gaussian fit sums its likelihood once per distinct value when the
@@ -256,13 +266,13 @@ impl<T: Real> FitOptions<T> {
     /// exists in every window (the penalty stops the `sigma -> 0` collapse of windows whose
     /// range is below `2d`), and the reported variance is the inverse of the penalised
     /// information. Without it (the default) a calibrated `sigma` is used only after a
-    /// collapse. A value that is not finite and positive turns the prior off. The encoder's
-    /// `lambda` ignores it.
-    #[must_use]
-    pub fn with_scale_prior(mut self, sd_ln_scale: T) -> Self {
-        self.scale_prior_sd =
-            if sd_ln_scale.finite() && sd_ln_scale > T::zero() { sd_ln_scale } else { T::NAN };
-        self
+    /// collapse. The encoder's `lambda` ignores it.
+    ///
+    /// # Errors
+    /// `InvalidParameter { name: "sd_ln_scale" }` unless finite and positive.
+    pub fn with_scale_prior(mut self, sd_ln_scale: T) -> Result<Self, Error> {
+        self.scale_prior_sd = crate::error::positive("sd_ln_scale", sd_ln_scale)?;
+        Ok(self)
     }
 
     /// The calibrated scale's prior standard deviation in `ln sigma`, if set.

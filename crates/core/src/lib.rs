@@ -37,6 +37,7 @@ pub use mixture::{GaussMixture, MixDerivs};
 pub use scalar::Real;
 pub use uniform_gauss::{UgDerivs, UniformGauss};
 
+mod affine;
 pub mod allan;
 pub mod baselines;
 pub mod budget;

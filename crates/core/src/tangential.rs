@@ -17,19 +17,18 @@
 //! ```
 
 use crate::Real;
+use crate::affine::{Affine, affine_sensor, nonzero};
 use crate::error::{Error, Reason, finite, positive};
-use crate::estimate::{Estimate, FitOptions, NoiseScale};
-use crate::gyro::nonzero;
-use crate::location::{Start, UniformGaussLocation};
+use crate::estimate::Estimate;
 
 /// The tangential accelerometer's estimator of angular acceleration.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Tangential<T> {
-    location: UniformGaussLocation<T>,
-    scale_factor: T,
-    bias: T,
+    affine: Affine<T>,
     radius: T,
 }
+
+affine_sensor!(Tangential);
 
 impl<T: Real> Tangential<T> {
     /// A tangential accelerometer at radius `R` (m) with output half-step `d`, scale factor
@@ -39,33 +38,15 @@ impl<T: Real> Tangential<T> {
     /// `InvalidParameter` for `half_width` or `radius` not finite and positive, `scale_factor`
     /// zero or not finite, `bias` not finite.
     pub fn new(half_width: T, scale_factor: T, bias: T, radius: T) -> Result<Self, Error> {
-        Ok(Self {
-            location: UniformGaussLocation::new(half_width)?,
-            scale_factor: nonzero("scale_factor", scale_factor)?,
-            bias: finite("bias", bias)?,
-            radius: positive("radius", radius)?,
-        })
+        let m = nonzero("scale_factor", scale_factor)?;
+        let radius = positive("radius", radius)?;
+        // the gain of the angular acceleration, output units per rad/s^2
+        Ok(Self { affine: Affine::new(half_width, m * radius, bias)?, radius })
     }
 
-    /// How `sigma` (output units) is treated.
-    ///
-    /// # Errors
-    /// `InvalidParameter { name: "sigma" }` for a given `sigma` that is not finite and positive.
-    pub fn with_noise(mut self, noise: NoiseScale<T>) -> Result<Self, Error> {
-        self.location = self.location.with_noise(noise)?;
-        Ok(self)
-    }
-
-    /// The fit options.
-    #[must_use]
-    pub fn with_options(mut self, options: FitOptions<T>) -> Self {
-        self.location = self.location.with_options(options);
-        self
-    }
-
-    /// The location estimator underneath.
-    pub fn location(&self) -> &UniformGaussLocation<T> {
-        &self.location
+    /// The radius `R`.
+    pub fn radius(&self) -> T {
+        self.radius
     }
 
     /// The angular acceleration (rad/s^2) over the window `y`; `warm` starts from a previous
@@ -74,14 +55,7 @@ impl<T: Real> Tangential<T> {
     /// # Errors
     /// `TooFewSamples` for an empty window, `NonFiniteSample` for a NaN or infinite sample.
     pub fn estimate(&self, y: &[T], warm: Option<&Estimate<T>>) -> Result<Estimate<T>, Error> {
-        let k = self.scale_factor * self.radius;
-        let start = warm.map(|e| Start {
-            location: k * e.value + self.bias,
-            sigma: Some(e.noise_scale).filter(|s| s.finite() && *s > T::zero()),
-        });
-        let loc = self.location.fit(y, start)?;
-        Estimate { value: (loc.value - self.bias) / k, variance: loc.variance / (k * k), ..loc }
-            .checked()
+        self.affine.fit(y, warm)
     }
 }
 

@@ -194,7 +194,7 @@ fn gyro_bfgs_method_agrees_with_argmin() {
     let (d, m, b) = (0.5, 1.0, 0.0);
     let opts = ratefuse_core::FitOptions::new()
         .with_method(Method::Bfgs)
-        .with_solver(ratefuse_core::Options::new().with_tol_decrement(1e-16));
+        .with_solver(ratefuse_core::Options::new().with_tol_decrement(1e-16).unwrap());
     let gyro = Gyro::new(d, m, b).unwrap().with_options(opts);
     let mut r = rng(102);
     let mut compared = 0;

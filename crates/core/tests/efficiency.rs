@@ -50,7 +50,7 @@ fn gyro_ratio(h: f64, mode: Sigma, reps: usize, seed: u64) -> f64 {
                     let z: f64 = StandardNormal.sample(&mut r);
                     base.with_noise(NoiseScale::Calibrated(sigma * (sd * z).exp()))
                         .unwrap()
-                        .with_options(FitOptions::new().with_scale_prior(sd))
+                        .with_options(FitOptions::new().with_scale_prior(sd).unwrap())
                 }
             };
             gyro.estimate(&y, None).unwrap().value

@@ -57,7 +57,7 @@ fn a_calibration_prior_on_sigma_bridges_the_free_and_the_fixed_fit() {
     let mut r = rng(611);
     let base = Gyro::new(d, 1.0, 0.0).unwrap();
     let fixed = base.with_noise(NoiseScale::Calibrated(sigma)).unwrap();
-    let with = |sd: f64| fixed.with_options(FitOptions::new().with_scale_prior(sd));
+    let with = |sd: f64| fixed.with_options(FitOptions::new().with_scale_prior(sd).unwrap());
     let (mut collapsed, mut regular) = (0, 0);
     for _ in 0..40 {
         let y = uniform_gauss(&mut r, 40, 0.3, d, sigma);

@@ -75,7 +75,7 @@ fn newton_solves_a_quadratic_in_one_step() {
 
 #[test]
 fn newton_and_bfgs_solve_rosenbrock() {
-    let opts = Options::new().with_tol_decrement(1e-20).with_max_iterations(200);
+    let opts = Options::new().with_tol_decrement(1e-20).unwrap().with_max_iterations(200).unwrap();
     let n = newton(&Rosenbrock, &V2::new(-1.2, 1.0), &opts).unwrap();
     let b = bfgs(&Rosenbrock, &V2::new(-1.2, 1.0), &opts).unwrap();
     for s in [n, b] {
@@ -87,7 +87,7 @@ fn newton_and_bfgs_solve_rosenbrock() {
 
 #[test]
 fn iteration_limit_is_a_termination_reason() {
-    let opts = Options::new().with_max_iterations(2);
+    let opts = Options::new().with_max_iterations(2).unwrap();
     let s = newton(&Rosenbrock, &V2::new(-1.2, 1.0), &opts).unwrap();
     assert_eq!(s.report.termination, Termination::MaxIterations);
     assert_eq!(s.report.iterations, 2);
@@ -100,7 +100,7 @@ fn iteration_limit_is_a_termination_reason() {
 fn steps_stay_inside_the_domain() {
     for s in [
         newton(&Barrier, &V2::new(50.0, 0.0), &Options::new()).unwrap(),
-        bfgs(&Barrier, &V2::new(50.0, 0.0), &Options::new().with_max_iterations(200)).unwrap(),
+        bfgs(&Barrier, &V2::new(50.0, 0.0), &Options::new().with_max_iterations(200).unwrap()).unwrap(),
     ] {
         assert_eq!(s.report.termination, Termination::Converged, "{:?}", s.report);
         assert!((s.x - V2::new(1.0, 2.0)).amax() < 1e-4, "{:?}", s.x);
@@ -109,7 +109,7 @@ fn steps_stay_inside_the_domain() {
 
 #[test]
 fn a_useless_direction_stops_the_line_search() {
-    let opts = Options::new().with_max_line_search(5);
+    let opts = Options::new().with_max_line_search(5).unwrap();
     let s = newton(&Liar, &V2::new(1.0, 1.0), &opts).unwrap();
     assert_eq!(s.report.termination, Termination::LineSearchFailed);
     assert!(s.report.evaluations <= 1 + 5);
@@ -129,18 +129,26 @@ fn non_finite_derivatives_stop_and_non_finite_starts_are_errors() {
 }
 
 #[test]
-fn out_of_range_options_fall_back_to_the_defaults() {
-    let d = Options::<f64>::new();
-    let o = Options::<f64>::new()
-        .with_armijo(2.0)
-        .with_curvature(-1.0)
-        .with_tol_decrement(f64::NAN)
-        .with_tol_gradient(-1.0)
-        .with_max_step(0.0)
-        .with_max_iterations(0)
-        .with_max_line_search(0);
-    assert_eq!(o, d);
-    assert_eq!(Options::<f32>::new().with_curvature(0.5).curvature(), 0.5);
+fn out_of_range_options_are_refused_by_name() {
+    use ratefuse_core::{Error, Reason};
+    let o = Options::<f64>::new();
+    let name = |r: Result<Options<f64>, Error>| match r {
+        Err(Error::InvalidParameter { name, reason }) => (name, reason),
+        other => panic!("{other:?}"),
+    };
+    assert_eq!(name(o.with_armijo(2.0)), ("armijo", Reason::OutOfRange));
+    assert_eq!(name(o.with_armijo(0.95)), ("armijo", Reason::OutOfRange));
+    assert_eq!(name(o.with_curvature(-1.0)), ("curvature", Reason::OutOfRange));
+    assert_eq!(name(o.with_tol_decrement(f64::NAN)), ("tol_decrement", Reason::NotFinite));
+    assert_eq!(name(o.with_tol_gradient(-1.0)), ("tol_gradient", Reason::Negative));
+    assert_eq!(name(o.with_max_step(0.0)).0, "max_step");
+    assert_eq!(name(o.with_max_iterations(0)), ("max_iterations", Reason::Zero));
+    assert_eq!(name(o.with_max_line_search(0)), ("max_line_search", Reason::Zero));
+    assert_eq!(Options::<f32>::new().with_curvature(0.5).unwrap().curvature(), 0.5);
+    let f = ratefuse_core::FitOptions::<f64>::new();
+    assert!(f.with_scale_floor_ratio(1.0).is_err() && f.with_scale_floor_ratio(10.0).is_ok());
+    assert!(f.with_max_correlation(1.0).is_err() && f.with_max_correlation(0.9).is_ok());
+    assert!(f.with_scale_prior(0.0).is_err() && f.with_scale_prior(f64::NAN).is_err());
 }
 
 #[test]

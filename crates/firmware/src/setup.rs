@@ -82,7 +82,7 @@ pub fn tol_decrement<T: Real>() -> f64 {
 /// The core's error for an invalid constant.
 pub fn config<T: Real>(c: &Constants) -> Result<StreamConfig<T, R>, Error> {
     let opts = FitOptions::<T>::new()
-        .with_solver(Options::new().with_tol_decrement(cst(tol_decrement::<T>())));
+        .with_solver(Options::new().with_tol_decrement(cst(tol_decrement::<T>()))?);
     let ug = |u: &Ug| (cst::<T>(u.half_width), cst::<T>(u.scale_factor), cst::<T>(u.bias));
     let (d, m, b) = ug(&c.gyro);
     let gyro = Gyro::new(d, m, b)?

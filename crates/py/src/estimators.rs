@@ -53,7 +53,7 @@ fn gyro_for(
                 "sigma_rel_err needs a calibrated sigma (sigma=..., fix_sigma=False)",
             ));
         }
-        options = options.with_scale_prior(sd);
+        options = options.with_scale_prior(sd).map_err(|e| err(e, "sigma_rel_err"))?;
     }
     Gyro::new(half_width, scale, bias)
         .and_then(|g| g.with_noise(nz))

@@ -92,7 +92,7 @@ fn compare(
 fn run(scenario: Scenario, seed: u64) -> Worst {
     let profile = StandProfile::default();
     let cal = study_calibration(&profile, scenario, seed).unwrap();
-    let opts = FitOptions::new().with_solver(Options::new().with_tol_decrement(1e-22));
+    let opts = FitOptions::new().with_solver(Options::new().with_tol_decrement(1e-22).unwrap());
     let pipe = Pipeline::with_options(&cal, opts).unwrap();
     let (rest, ramp, hold, rate) = (0.4, 0.2, 0.5, 0.5);
     let motion = Motion::Sequence {

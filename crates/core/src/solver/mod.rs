@@ -23,7 +23,7 @@
 use nalgebra::{SMatrix, SVector};
 
 use crate::Real;
-use crate::error::Error;
+use crate::error::{Error, Reason};
 
 pub mod bfgs;
 pub mod newton;
@@ -180,59 +180,74 @@ impl<T: Real> Options<T> {
     }
 
     /// Iteration limit (at least 1).
-    #[must_use]
-    pub fn with_max_iterations(mut self, n: usize) -> Self {
-        self.max_iterations = if n == 0 { Self::new().max_iterations } else { n };
-        self
+    ///
+    /// # Errors
+    /// `InvalidParameter { name: "max_iterations", reason: Zero }` for 0.
+    pub fn with_max_iterations(mut self, n: usize) -> Result<Self, Error> {
+        self.max_iterations = at_least_one("max_iterations", n)?;
+        Ok(self)
     }
 
     /// Evaluation limit per line search (at least 1).
-    #[must_use]
-    pub fn with_max_line_search(mut self, n: usize) -> Self {
-        self.max_line_search = if n == 0 { Self::new().max_line_search } else { n };
-        self
+    ///
+    /// # Errors
+    /// `InvalidParameter { name: "max_line_search", reason: Zero }` for 0.
+    pub fn with_max_line_search(mut self, n: usize) -> Result<Self, Error> {
+        self.max_line_search = at_least_one("max_line_search", n)?;
+        Ok(self)
     }
 
     /// Tolerance on the squared Newton decrement `g^T H^{-1} g` (finite, non-negative).
-    #[must_use]
-    pub fn with_tol_decrement(mut self, tol: T) -> Self {
-        self.tol_decrement =
-            if tol.finite() && tol >= T::zero() { tol } else { T::cst(DEFAULT_TOL_DECREMENT) };
-        self
+    ///
+    /// # Errors
+    /// `InvalidParameter { name: "tol_decrement" }` for a negative or non-finite value.
+    pub fn with_tol_decrement(mut self, tol: T) -> Result<Self, Error> {
+        self.tol_decrement = non_negative("tol_decrement", tol)?;
+        Ok(self)
     }
 
     /// Tolerance on `||g||_inf` (finite, non-negative).
-    #[must_use]
-    pub fn with_tol_gradient(mut self, tol: T) -> Self {
-        self.tol_gradient = if tol.finite() && tol >= T::zero() { tol } else { T::EPS };
-        self
+    ///
+    /// # Errors
+    /// `InvalidParameter { name: "tol_gradient" }` for a negative or non-finite value.
+    pub fn with_tol_gradient(mut self, tol: T) -> Result<Self, Error> {
+        self.tol_gradient = non_negative("tol_gradient", tol)?;
+        Ok(self)
     }
 
-    /// The sufficient-decrease (Armijo) constant `c1`, in `(0, 1/2)`.
-    #[must_use]
-    pub fn with_armijo(mut self, c1: T) -> Self {
-        let ok = c1 > T::zero() && c1 < T::cst(0.5);
-        self.armijo = if ok { c1 } else { T::cst(1e-4) };
-        if self.curvature <= self.armijo {
-            self.curvature = T::cst(0.9);
+    /// The sufficient-decrease (Armijo) constant `c1`, in `(0, 1/2)` and below the curvature
+    /// constant.
+    ///
+    /// # Errors
+    /// `InvalidParameter { name: "armijo", reason: OutOfRange }` otherwise.
+    pub fn with_armijo(mut self, c1: T) -> Result<Self, Error> {
+        if !(c1 > T::zero() && c1 < T::cst(0.5) && c1 < self.curvature) {
+            return Err(Error::invalid("armijo", Reason::OutOfRange));
         }
-        self
+        self.armijo = c1;
+        Ok(self)
     }
 
     /// The (strong Wolfe) curvature constant `c2` of BFGS, in `(c1, 1)`.
-    #[must_use]
-    pub fn with_curvature(mut self, c2: T) -> Self {
-        let ok = c2 > self.armijo && c2 < T::one();
-        self.curvature = if ok { c2 } else { T::cst(0.9) };
-        self
+    ///
+    /// # Errors
+    /// `InvalidParameter { name: "curvature", reason: OutOfRange }` otherwise.
+    pub fn with_curvature(mut self, c2: T) -> Result<Self, Error> {
+        if !(c2 > self.armijo && c2 < T::one()) {
+            return Err(Error::invalid("curvature", Reason::OutOfRange));
+        }
+        self.curvature = c2;
+        Ok(self)
     }
 
     /// The largest step in any coordinate (positive, finite); longer search directions are
     /// shortened to it.
-    #[must_use]
-    pub fn with_max_step(mut self, step: T) -> Self {
-        self.max_step = if step.finite() && step > T::zero() { step } else { T::cst(10.0) };
-        self
+    ///
+    /// # Errors
+    /// `InvalidParameter { name: "max_step" }` unless finite and positive.
+    pub fn with_max_step(mut self, step: T) -> Result<Self, Error> {
+        self.max_step = crate::error::positive("max_step", step)?;
+        Ok(self)
     }
 
     /// Whether Newton applies its last computed step at a converged point (without evaluating
@@ -312,3 +327,14 @@ pub(crate) fn check_start<T: Real, const P: usize>(x: &SVector<T, P>) -> Result<
 /// The error for a start where the objective is not finite.
 pub(crate) const NON_FINITE_START: Error =
     Error::Degenerate { what: "the objective is not finite at the starting point" };
+
+/// `n`, unless it is 0.
+fn at_least_one(name: &'static str, n: usize) -> Result<usize, Error> {
+    if n == 0 { Err(Error::invalid(name, Reason::Zero)) } else { Ok(n) }
+}
+
+/// `x`, unless it is negative or not finite.
+fn non_negative<T: Real>(name: &'static str, x: T) -> Result<T, Error> {
+    crate::error::finite(name, x)?;
+    if x < T::zero() { Err(Error::invalid(name, Reason::Negative)) } else { Ok(x) }
+}

@@ -359,7 +359,7 @@ mod tests {
 
     #[test]
     fn rosenbrock_from_the_classic_start() {
-        let opts = Options::new().with_tol_decrement(1e-24);
+        let opts = Options::new().with_tol_decrement(1e-24).unwrap();
         let s = newton(&Rosenbrock, &SVector::<f64, 2>::new(-1.2, 1.0), &opts).unwrap();
         assert_eq!(s.report.termination, Termination::Converged);
         assert!((s.x.x - 1.0).abs() < 1e-10 && (s.x.y - 1.0).abs() < 1e-10, "{:?}", s.x);
