@@ -556,7 +556,7 @@ fn pass(c: &mut Criterion) {
 /// A stream of windows of 128: gyro and encoder at 1 kHz, the accelerometers at 500 Hz.
 fn stream<T: Real>() -> StreamingFusion<T, 128, 3> {
     let c = |x: f64| T::cst(x);
-    let opts = FitOptions::<T>::new().with_small_window(32);
+    let opts = FitOptions::<T>::new();
     let gyro = Gyro::new(c(6e-5), c(1.0), c(1e-5))
         .unwrap()
         .with_noise(NoiseScale::Calibrated(c(2e-5)))

@@ -199,7 +199,7 @@ fn main() {
         // the stream against the host pipeline on the same windows, every 50 ticks once all
         // windows are full
         let Ok(e) = r else { continue };
-        if k % 50 != 0 || !e.solved.iter().take(3).all(|&s| s) {
+        if k % 50 != 0 || !(e.solved.gyro && e.solved.encoder && e.solved.centripetal) {
             continue;
         }
         fn window<'a>(

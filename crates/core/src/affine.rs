@@ -43,6 +43,7 @@ impl<T: Real> Affine<T> {
     }
 
     /// The measured quantity over the window `y`, warm from a previous estimate of it.
+    #[inline]
     pub(crate) fn fit(&self, y: &[T], warm: Option<&Estimate<T>>) -> Result<Estimate<T>, Error> {
         let k = self.gain;
         let start = warm.map(|e| Start {

@@ -25,8 +25,8 @@
 //! per-window pipeline both evaluate it through the [`policy`](crate::policy).
 
 use crate::Real;
-use crate::error::{Error, Reason, finite, positive};
 use crate::affine::nonzero;
+use crate::error::{Error, Reason, finite, positive};
 
 /// A sensor's systematic error budget, in rate units.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

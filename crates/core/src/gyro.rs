@@ -47,6 +47,7 @@ impl<T: Real> Gyro<T> {
     ///
     /// # Errors
     /// `TooFewSamples` for an empty window, `NonFiniteSample` for a NaN or infinite sample.
+    #[inline]
     pub fn estimate(&self, y: &[T], warm: Option<&Estimate<T>>) -> Result<Estimate<T>, Error> {
         self.affine.fit(y, warm)
     }

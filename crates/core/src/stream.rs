@@ -86,7 +86,7 @@ use crate::error::{Error, positive};
 use crate::estimate::Estimate;
 use crate::gyro::Gyro;
 use crate::per_sensor::PerSensor;
-use crate::policy::{Offer, Offers, Policy, window_duration};
+use crate::policy::{Fusion, Offer, Offers, Policy, window_duration};
 use crate::tangential::{RateIntegrator, Tangential};
 use crate::window::Window;
 
@@ -484,31 +484,21 @@ impl<T: Real, const N: usize, const R: usize> StreamingFusion<T, N, R> {
         self.encoder_stage();
         probe(Stage::Encoder);
 
-        let policy = self.cfg.policy;
+        // the offers are read from the estimates kept in `self.last`, before the centripetal
+        // solve for the pilot and after every solve for the fusion, so that nothing of the policy's is on the stack across a solve (the MCU's stack
+        // high-water mark is inside one)
         let window = self.encoder_window_duration();
-        let mut offers = Offers {
-            gyro: self.last.gyro.as_ref().map(Offer::of),
-            encoder: self.last.encoder.as_ref().map(|e| Offer::of(&e.rate)),
-            centripetal: None,
-            tangential: None,
-        };
-        let pilot = policy.pilot(&offers, window);
+        let pilot = self.pilot_stage(window);
         self.last.pilot = pilot;
         probe(Stage::Pilot);
 
         self.centripetal_stage(pilot);
-        offers.centripetal = self.last.centripetal.as_ref().map(|e| Offer::of(&e.rate));
         probe(Stage::Centripetal);
 
         self.tangential_stage();
-        offers.tangential = self
-            .last
-            .tangential
-            .filter(|_| self.cfg.fuse_tangential)
-            .map(|t| Offer::integrated(t.rate, t.variance, t.elapsed));
         probe(Stage::Tangential);
 
-        let fused = policy.fuse(&policy.candidates(&offers, pilot, window));
+        let fused = self.fusion_stage(pilot, window);
         probe(Stage::Fusion);
         let result = match fused {
             Ok(f) => {
@@ -525,6 +515,32 @@ impl<T: Real, const N: usize, const R: usize> StreamingFusion<T, N, R> {
             }
         };
         result.map(|()| &self.last)
+    }
+
+    /// The policy's pilot from this tick's gyro and encoder estimates.
+    fn pilot_stage(&self, window: T) -> Option<T> {
+        self.cfg.policy.pilot(&self.offers(), window)
+    }
+
+    /// The policy's fusion of this tick's estimates.
+    fn fusion_stage(&self, pilot: Option<T>, window: T) -> Result<Fusion<T>, Error> {
+        let policy = &self.cfg.policy;
+        policy.fuse(&policy.candidates(&self.offers(), pilot, window))
+    }
+
+    /// What each sensor offers the fusion from the estimates of this tick (`None` for the
+    /// centripetal and tangential sensors before their stages have run).
+    fn offers(&self) -> Offers<T> {
+        let last = &self.last;
+        Offers {
+            gyro: last.gyro.as_ref().map(Offer::of),
+            encoder: last.encoder.as_ref().map(|e| Offer::of(&e.rate)),
+            centripetal: last.centripetal.as_ref().map(|e| Offer::of(&e.rate)),
+            tangential: last
+                .tangential
+                .filter(|_| self.cfg.fuse_tangential)
+                .map(|t| Offer::integrated(t.rate, t.variance, t.elapsed)),
+        }
     }
 
     /// The encoder window's duration: `N` sample intervals (the host's nominal window length),

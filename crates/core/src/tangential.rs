@@ -54,6 +54,7 @@ impl<T: Real> Tangential<T> {
     ///
     /// # Errors
     /// `TooFewSamples` for an empty window, `NonFiniteSample` for a NaN or infinite sample.
+    #[inline]
     pub fn estimate(&self, y: &[T], warm: Option<&Estimate<T>>) -> Result<Estimate<T>, Error> {
         self.affine.fit(y, warm)
     }

@@ -100,7 +100,8 @@ fn iteration_limit_is_a_termination_reason() {
 fn steps_stay_inside_the_domain() {
     for s in [
         newton(&Barrier, &V2::new(50.0, 0.0), &Options::new()).unwrap(),
-        bfgs(&Barrier, &V2::new(50.0, 0.0), &Options::new().with_max_iterations(200).unwrap()).unwrap(),
+        bfgs(&Barrier, &V2::new(50.0, 0.0), &Options::new().with_max_iterations(200).unwrap())
+            .unwrap(),
     ] {
         assert_eq!(s.report.termination, Termination::Converged, "{:?}", s.report);
         assert!((s.x - V2::new(1.0, 2.0)).amax() < 1e-4, "{:?}", s.x);

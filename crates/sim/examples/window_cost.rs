@@ -25,7 +25,7 @@ fn main() {
     println!("calibration (EM identification): {:.2} s", t0.elapsed().as_secs_f64());
     println!("mixture components: {}", cal.encoder.weights.len());
     let pipe = Pipeline::new(&cal).unwrap();
-    let opts = FitOptions::new().with_small_window(32);
+    let opts = FitOptions::new();
     let g = &cal.gyro;
     let gyro = Gyro::new(g.half_width, g.scale_factor, g.bias)
         .unwrap()

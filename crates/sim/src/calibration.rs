@@ -4,22 +4,12 @@
 //! A [`Calibration`] records per sensor the bias, scale factor and error model (half-step `d`
 //! and noise `sigma` for the gyro and accelerometers; the Gaussian mixture, in counts, for the
 //! encoder) and the systematic budget in the sensor's own units (residual bias, relative
-//! scale-factor uncertainty). The `*_systematic` methods turn a budget into rate units:
-//!
-//! ```text
-//! gyro:         s(omega) = b_res^2 + ((sf_res^2 + nl^2)^(1/2) omega)^2
-//! centripetal:  omega = sqrt(a / R):  scale sf_res / 2,  and b_res / (2 R omega)
-//! tangential:   a rate integrated over T_up:  b_res T_up / R,  scale sf_res
-//! encoder:      per window of length T at rate omega (phase of the errors random):
-//!               each periodic error of amplitude A and period p (k = 2 pi / p) contributes a
-//!               least-squares slope error of RMS  omega A k / sqrt(2) / sqrt(1 + x^4 / 9),
-//!               x = k |omega| T / 2 (the envelope of 3 (sin x - x cos x) / x^3);
-//!               the counting itself is in the mixture (the ML line handles it: its reported
-//!               variance covered 95-96 % in the random-only study)
-//! ```
-//!
-//! The encoder's terms are a documented heuristic for errors that are a smooth function of the
-//! angle (so not independent from sample to sample, which the mixture likelihood assumes).
+//! scale-factor uncertainty). [`Calibration::budgets`] turns them into rate units with the
+//! core's formulas (`ratefuse_core::budget`, the one place they are written); the gyro's scale
+//! budget includes its nonlinearity, `(sf_res^2 + nl^2)^(1/2)`, in
+//! [`Calibration::from_profile`]. The encoder's periodic terms are a documented heuristic for
+//! errors that are a smooth function of the angle (so not independent from sample to sample,
+//! which the mixture likelihood assumes).
 //!
 //! [`Calibration::from_profile`] is the calibration a stand of the given profile would have
 //! (its nominal values, and budgets that are zero in the random-only scenario);

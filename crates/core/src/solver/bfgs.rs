@@ -289,7 +289,8 @@ mod tests {
 
     #[test]
     fn rosenbrock_from_the_classic_start() {
-        let opts = Options::new().with_max_iterations(200).unwrap().with_tol_decrement(1e-20).unwrap();
+        let opts =
+            Options::new().with_max_iterations(200).unwrap().with_tol_decrement(1e-20).unwrap();
         let s = bfgs(&Rosenbrock, &SVector::<f64, 2>::new(-1.2, 1.0), &opts).unwrap();
         assert_eq!(s.report.termination, Termination::Converged, "{:?}", s.report);
         assert!((s.x.x - 1.0).abs() < 1e-6 && (s.x.y - 1.0).abs() < 1e-6, "{:?}", s.x);
