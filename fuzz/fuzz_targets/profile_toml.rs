@@ -23,10 +23,13 @@ fuzz_target!(|data: &[u8]| {
         assert!(c.validate().is_ok(), "accepted calibration fails validate: {c:?}");
         let _ = c.encoder_mixture();
         let _ = c.counts_per_rad();
-        let _ = c.gyro_systematic();
-        let _ = c.centripetal_systematic();
-        let _ = c.tangential_systematic(1.0);
-        let _ = c.encoder_systematic(0.5, 0.1);
+        let _ = c.encoder_count_information();
+        if let Ok(b) = c.budgets() {
+            let _ = b.gyro.variance_at(0.5);
+            let _ = b.centripetal.variance_at(0.5);
+            let _ = b.tangential.systematic(1.0);
+            let _ = b.encoder.systematic(0.5, 0.1);
+        }
         if let Ok(again) = c.to_toml_string() {
             let _ = Calibration::from_toml_str(&again, "rewritten.toml");
         }

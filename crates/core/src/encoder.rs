@@ -775,8 +775,9 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         // the likelihood in the solve's units
         est.rate.log_likelihood = -sol.report.value - T::count(n) * l0.ln();
         self.floor_small_window(&mut est, &own, self.noise.value());
+        self.floor_counts(&mut est, &own);
         Some(EncoderSlide {
-            estimate: self.finish(est, &own).ok()?,
+            estimate: Self::checked(est).ok()?,
             solved: Some(Solved::of(fo, &sol)?),
             origin: prev.origin,
             moved,
@@ -912,7 +913,8 @@ impl<T: Real, const R: usize> Encoder<T, R> {
                     first_count,
                 );
                 self.floor_small_window(&mut est, &fr, self.noise.value());
-                self.finish(est, &fr).map(|e| (e, solved))
+                self.floor_counts(&mut est, &fr);
+                Self::checked(est).map(|e| (e, solved))
             }
             other => {
                 let at_floor = other.as_ref().is_some_and(|f| f.2);
@@ -991,7 +993,8 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         let mut est =
             self.assemble(&fr, sol.x.x, sol.x.y, va, vb, lambda, sol.report, flags, first_count);
         self.floor_small_window(&mut est, &fr, Some(lambda));
-        self.finish(est, &fr)
+        self.floor_counts(&mut est, &fr);
+        Self::checked(est)
     }
 
     /// The least-squares closed form.
@@ -1060,11 +1063,19 @@ impl<T: Real, const R: usize> Encoder<T, R> {
 
     /// The estimate as returned: its rate variance floored at the count-quantisation bound
     /// (with [`with_count_information`](Self::with_count_information)), then checked.
+    #[inline]
     fn finish(
         &self,
         mut est: EncoderEstimate<T>,
         fr: &Frame<T>,
     ) -> Result<EncoderEstimate<T>, Error> {
+        self.floor_counts(&mut est, fr);
+        Self::checked(est)
+    }
+
+    /// The count-quantisation floor, in place.
+    #[inline]
+    fn floor_counts(&self, est: &mut EncoderEstimate<T>, fr: &Frame<T>) {
         if self.count_information > T::zero() {
             let k = self.counts_per_rad;
             let th2 = fr.t_half * fr.t_half;
@@ -1074,6 +1085,9 @@ impl<T: Real, const R: usize> Encoder<T, R> {
                 est.rate.variance_source = VarianceSource::Expected;
             }
         }
+    }
+
+    fn checked(est: EncoderEstimate<T>) -> Result<EncoderEstimate<T>, Error> {
         let rate = est.rate.checked()?;
         Ok(EncoderEstimate { rate, ..est })
     }
