@@ -2,7 +2,7 @@
 //! accelerometers), written once: an output `y = k x + b + e`, `e ~ uniform(+-d) + N(0,
 //! sigma^2)`, of a measured quantity `x` through a known gain `k` and bias `b`.
 //!
-//! [`Affine`] fits the location `mu = k x + b` with [`UniformGaussLocation`] and returns `x`:
+//! [`Affine`] fits the location `mu = k x + b` with [`UniformGaussLocation`](crate::UniformGaussLocation) and returns `x`:
 //!
 //! ```text
 //! x = (mu - b) / k,        Var(x) = Var(mu) / k^2

@@ -3,7 +3,7 @@
 //! `y_i = M a_n + b + e_i`, `e ~ uniform(+-d) + N(0, sigma^2)`, `a_n = omega^2 R`
 //! (METHOD.md section 3). The sensor cannot see the sign of `omega`, and its information about
 //! `omega`, proportional to `(2 omega R)^2`, vanishes at rest. So `a_n` is fitted as a plain
-//! location by [`UniformGaussLocation`], and
+//! location by [`UniformGaussLocation`](crate::UniformGaussLocation), and
 //!
 //! ```text
 //! a_n   = (mu - b) / M,                      Var(a_n) = Var(mu) / M^2 = S^2

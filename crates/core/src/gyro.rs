@@ -2,7 +2,7 @@
 //!
 //! `y_i = M omega + b + e_i`, `e ~ uniform(+-d) + N(0, sigma^2)` (METHOD.md sections 1-3), with
 //! the scale factor `M`, the bias `b` and the half-step `d` known from calibration. The location
-//! `mu = M omega + b` is fitted by [`UniformGaussLocation`] (jointly with `ln sigma`, or with
+//! `mu = M omega + b` is fitted by [`UniformGaussLocation`](crate::UniformGaussLocation) (jointly with `ln sigma`, or with
 //! `sigma` fixed), and
 //!
 //! ```text

@@ -3,7 +3,7 @@
 //! `y_i = M R alpha + b + e_i`, `e ~ uniform(+-d) + N(0, sigma^2)`, `a_t = R d omega / dt`
 //! (METHOD.md section 3). The sensor carries no information about a constant rate: it enters
 //! through a dynamic model. Over a window the angular acceleration `alpha` is a location fitted
-//! by [`UniformGaussLocation`]:
+//! by [`UniformGaussLocation`](crate::UniformGaussLocation):
 //!
 //! ```text
 //! alpha = (mu - b) / (M R),          Var(alpha) = Var(mu) / (M R)^2
