@@ -392,7 +392,14 @@ def fit_encoder(
     *,
     scale: float | None = 1.0,
     fix_scale: bool = False,
-) -> EncoderEstimate: ...
+) -> EncoderEstimate:
+    """The encoder's rate (rad/s) by ML. `angles`: integer counts (any integer dtype, fitted
+    exactly) or float angles in any unit (any float dtype; `mixture` in that unit too);
+    `counts_per_rad`: the angles' units per radian (default 1: float angles in radians;
+    180/pi for degrees). Float angles are taken relative to the first before any scaling;
+    whole numbers as floats give the integer path's answer. NaN or infinite angles are a
+    ValueError, other dtypes (bool, complex, str, object) a TypeError."""
+
 def fit_encoder_batch(
     times: ArrayLike,
     angles: ArrayLike,
@@ -402,7 +409,10 @@ def fit_encoder_batch(
     scale: float | None = 1.0,
     fix_scale: bool = False,
     warm_start: bool = False,
-) -> BatchEstimate: ...
+) -> BatchEstimate:
+    """`fit_encoder` over one window per row of the 2-D `angles` (integer counts or float
+    angles)."""
+
 def fit_centripetal(
     samples: ArrayLike,
     half_width: float,

@@ -381,6 +381,9 @@ ESTIMATOR_TYPE_ERRORS = [
     (lambda: rf.fit_encoder(np.array([0j, 1, 2]), [1, 2, 3], MIX), "times"),
     (lambda: rf.fit_encoder([0.0, 1.0, 2.0], np.array([1, 2, 3], dtype=object), MIX), "angles"),
     (lambda: rf.fit_encoder([0.0, 1.0, 2.0], np.array([True, False, True]), MIX), "angles"),
+    (lambda: rf.fit_encoder([0.0, 1.0, 2.0], np.array(["1", "2", "3"]), MIX), "angles"),
+    (lambda: rf.fit_encoder([0.0, 1.0, 2.0], np.array([1.0, 2.0, 3.0 + 1j]), MIX), "angles"),
+    (lambda: rf.fit_encoder_batch([0.0, 1.0, 2.0], np.ones((2, 3), dtype=complex), MIX), "angles"),
     # Python ints beyond int64 make an object array: refused (as not integer counts)
     (lambda: rf.fit_encoder([0.0, 1.0, 2.0], [0, 1, 2**64], MIX), "angles"),
 ]
@@ -420,6 +423,11 @@ ESTIMATOR_VALUE_ERRORS = [
     (lambda: rf.fit_encoder([0.0], [1], MIX), "times: too few samples: need at least 3, got 1"),
     (lambda: rf.fit_encoder([0.0, 1.0], [1, 2], MIX), "need at least 3, got 2"),
     (lambda: rf.fit_encoder([0.0, 1.0, 1.0], [1, 2, 3], MIX), "times[2] is not after"),
+    (lambda: rf.fit_encoder([0.0, 1.0, 2.0], [0.0, np.nan, 2.0], MIX), "angles[1] must be finite"),
+    (
+        lambda: rf.fit_encoder([0.0, 1.0, 2.0], [-1e308, 0.0, 1e308], MIX),
+        "angle differences are not representable",
+    ),
     (lambda: rf.fit_encoder([0.0, 1.0, 2.0], [-(2**63), 0, 2**63 - 1], MIX), "overflow i64"),
     # uint64 counts beyond int64 would wrap in the conversion (2**64 - 1 read as -1)
     (

@@ -197,6 +197,65 @@ def test_fit_encoder_batch_equals_single_windows(rng: np.random.Generator) -> No
         assert batch.offset[i] == one.offset
 
 
+def test_fit_encoder_float_angles_equal_the_integer_path(rng: np.random.Generator) -> None:
+    """Whole counts passed as float64 give the integer path's estimate exactly (tolerance 0):
+    the counts, below 2**52 in magnitude, convert to float64 exactly, their differences from
+    the first are exact too, and MIX (standard deviation 0.47 counts) is solved in the counts'
+    own unit, so the solver sees bit-identical data. The same windows in degrees (angles,
+    mixture and counts_per_rad in degrees) are solved in a power-of-two unit near the
+    mixture's spread and agree within the solver's tolerance: the rate within 1e-6 standard
+    errors, the standard error within 1e-6 of itself."""
+    k = 2.0e4
+    deg = 180.0 / math.pi
+    u = deg / k  # degrees per count
+    mix_deg = rf.GaussMixture(MIX.weights, MIX.means * u, MIX.sigmas * u)
+    for i, offset in enumerate([0, 2**31 - 7, -(3 * 2**40), 2**51 - 123]):
+        t, c = encoder_window(rng, [50, 300][i % 2], k, offset)
+        for scale in (1.0, None):
+            a = rf.fit_encoder(t, c, MIX, k, scale=scale)
+            b = rf.fit_encoder(t, c.astype(np.float64), MIX, k, scale=scale)
+            assert not a.fallback
+            for name in ("rate", "std_err", "sigma", "loglike", "offset", "offset_std_err"):
+                assert getattr(b, name) == getattr(a, name), name
+            assert (b.iterations, b.variance_source) == (a.iterations, a.variance_source)
+            assert b.first_count == 0
+            assert a.first_count == c[0]
+            d = rf.fit_encoder(t, (c - c[0]) * u, mix_deg, deg, scale=scale)
+            assert abs(d.rate - a.rate) <= 1e-6 * a.std_err, (d.rate, a.rate)
+            assert d.std_err == pytest.approx(a.std_err, rel=1e-6)
+            assert d.offset == pytest.approx(a.offset, rel=1e-6, abs=1e-6 * a.offset_std_err)
+            # the log-likelihood is in the angles' unit: the density in degrees
+            assert d.loglike == pytest.approx(a.loglike - t.size * math.log(u), abs=1e-6)
+    # float32 angles are taken too (converted to float64)
+    t, c = encoder_window(rng, 100, k, 0)
+    a = rf.fit_encoder(t, c, MIX, k)
+    assert rf.fit_encoder(t, c.astype(np.float32), MIX, k).rate == a.rate
+
+
+def test_fit_encoder_batch_float_angles(rng: np.random.Generator) -> None:
+    k = 2.0e4
+    t, _ = encoder_window(rng, 150, k, 0)
+    rows = np.stack(
+        [
+            np.round(2**40 + k * r * t + rng.normal(0.0, 0.35, t.size)).astype(np.int64)
+            for r in (0.5, -1.0, 3.0)
+        ]
+    )
+    for warm in (False, True):
+        ints = rf.fit_encoder_batch(t, rows, MIX, k, warm_start=warm)
+        reals = rf.fit_encoder_batch(t, rows.astype(np.float64), MIX, k, warm_start=warm)
+        for name in ("rate", "std_err", "sigma", "loglike", "iterations", "offset"):
+            np.testing.assert_array_equal(getattr(reals, name), getattr(ints, name), name)
+    # radians: the same windows as angles, the mixture in radians, the default counts_per_rad
+    mix_rad = rf.GaussMixture(MIX.weights, MIX.means / k, MIX.sigmas / k)
+    rad = rf.fit_encoder_batch(t, (rows - rows[:, :1]) / k, mix_rad)
+    ints = rf.fit_encoder_batch(t, rows, MIX, k)
+    np.testing.assert_allclose(rad.rate, ints.rate, rtol=0, atol=1e-6 * ints.std_err.min())
+    np.testing.assert_allclose(rad.std_err, ints.std_err, rtol=1e-6)
+    one = rf.fit_encoder(t, (rows[1] - rows[1, 0]) / k, mix_rad)
+    assert rad.rate[1] == one.rate
+
+
 def test_accelerometers() -> None:
     rng = np.random.default_rng(3)
     d, sigma, radius, omega = 1e-3, 0.01, 0.5, 2.0
@@ -238,7 +297,14 @@ BAD = [
     (lambda: rf.fit_gyro_batch([1.0, 2.0], 0.5), ValueError, "samples"),
     (lambda: rf.fit_gyro_batch([[1.0, np.inf]], 0.5), ValueError, "samples[0, 1]"),
     (lambda: rf.fit_gyro_batch(np.zeros((0, 3)), 0.5), ValueError, "samples"),
-    (lambda: rf.fit_encoder([0.0, 1.0, 2.0], [1.0, 2.0, 3.0], MIX), TypeError, "angles"),
+    (lambda: rf.fit_encoder([0.0, 1.0, 2.0], [1.0, np.nan, 3.0], MIX), ValueError, "angles[1]"),
+    (lambda: rf.fit_encoder([0.0, 1.0, 2.0], [1.0, 2.0, np.inf], MIX), ValueError, "angles[2]"),
+    (lambda: rf.fit_encoder([0.0, 1.0, 2.0], [1 + 0j, 2, 3], MIX), TypeError, "angles"),
+    (
+        lambda: rf.fit_encoder_batch([0.0, 1.0, 2.0], [[0.0, 1.0, 2.0], [0.0, np.nan, 1.0]], MIX),
+        ValueError,
+        "angles[1, 1]",
+    ),
     (lambda: rf.fit_encoder([0.0, 1.0, 2.0], ["a", "b", "c"], MIX), TypeError, "angles"),
     (lambda: rf.fit_encoder([0.0, 1.0], [1, 2, 3], MIX), ValueError, "angles"),
     (lambda: rf.fit_encoder([0.0, 2.0, 1.0], [1, 2, 3], MIX), ValueError, "times[2]"),

@@ -39,6 +39,10 @@ use crate::location::solve;
 use crate::mixture::GaussMixture;
 use crate::solver::{Problem, Report, Solution, Termination, newton_from};
 
+/// The mixture standard deviations (in the angles' unit) for which
+/// [`Encoder::estimate_real`] solves a window in the angles' own unit.
+const REAL_UNIT_BAND: (f64, f64) = (1.0 / 16.0, 16.0);
+
 /// One encoder reading: a timestamp and an absolute count.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct EncoderSample<T> {
@@ -74,7 +78,8 @@ pub struct EncoderEstimate<T> {
     pub angle_variance: T,
     /// The window's mean time, relative to its first sample (s).
     pub time: T,
-    /// The window's first count (add `angle * K` to it for the absolute count at `time`).
+    /// The window's first count (add `angle * K` to it for the absolute count at `time`); 0
+    /// from [`Encoder::estimate_real`], whose angles are counted from the first sample's.
     pub first_count: i64,
     /// The least-squares slope of the same window (rad/s), the classical estimate.
     pub ls_rate: T,
@@ -392,10 +397,10 @@ fn window_sums(ticks: &[i64], counts: &[i64]) -> (i64, i64) {
 }
 
 /// Validated relative window: `(t_i - t_0, c_i - c_0)` pairs, converted.
-fn validate<T: Real>(
+fn validate<T: Real, C>(
     n: usize,
     needed: usize,
-    mut pairs: impl Iterator<Item = Result<(T, i64), Error>>,
+    mut pairs: impl Iterator<Item = Result<(T, C), Error>>,
 ) -> Result<(), Error> {
     if n < needed {
         return Err(Error::TooFewSamples { needed, got: n });
@@ -557,7 +562,7 @@ impl<T: Real, const R: usize> Encoder<T, R> {
                 .zip(counts)
                 .map(move |(&t, &c)| (t - t0, count_to_real::<T>(c.wrapping_sub(c0))))
         };
-        self.fit(&data, n, c0, warm)
+        self.fit::<true, _, _>(&data, n, c0, warm)
     }
 
     /// The rate from a window of [`EncoderSample`]s.
@@ -588,7 +593,108 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         let data = || {
             samples.iter().map(move |s| (s.time - t0, count_to_real::<T>(s.count.wrapping_sub(c0))))
         };
-        self.fit(&data, n, c0, warm)
+        self.fit::<true, _, _>(&data, n, c0, warm)
+    }
+
+    /// The rate from timestamps `times` (s) and real-valued `angles` in the mixture's unit
+    /// (`counts_per_rad` of them per radian): interpolated or logged angles, in any unit, where
+    /// [`estimate`](Self::estimate) takes whole counts. Both are made relative to the first
+    /// sample, in `T`, before anything else, so a large absolute angle costs only the rounding
+    /// of that one subtraction.
+    ///
+    /// The solver's criteria are set for whole counts, with a mixture whose standard deviation
+    /// is a fraction of a count to a few counts: where the mixture's standard deviation lies
+    /// outside `[1/16, 16)` (angles in radians or degrees, say), the window is solved in units
+    /// of the largest power of two not above it (the differences and the mixture divided by it
+    /// exactly), so the answer does not depend on the angles' unit beyond the solver's
+    /// tolerance; the log-likelihood is reported in the angles' unit. Inside that range, whole
+    /// numbers of magnitude below `2^52` (exact in `f64`) give [`estimate`](Self::estimate)'s
+    /// computation bit for bit, but for the least-squares fallback, whose variance here is the
+    /// residuals' alone, with no floor at the `1/12` of rounding to whole counts.
+    ///
+    /// The estimate's `first_count` is 0 and its angles are counted from the first sample's.
+    ///
+    /// # Errors
+    /// As [`Encoder::estimate`]; `NonFiniteSample` for a non-finite angle, and `Degenerate`
+    /// when an angle difference is not representable.
+    pub fn estimate_real(
+        &self,
+        times: &[T],
+        angles: &[T],
+        warm: Option<&EncoderEstimate<T>>,
+    ) -> Result<EncoderEstimate<T>, Error> {
+        if times.len() != angles.len() {
+            return Err(Error::LengthMismatch { expected: times.len(), got: angles.len() });
+        }
+        let n = times.len();
+        let (Some(&t0), Some(&a0)) = (times.first(), angles.first()) else {
+            return Err(Error::TooFewSamples { needed: self.needed(), got: 0 });
+        };
+        let pairs = times.iter().zip(angles).enumerate().map(|(i, (&t, &a))| {
+            if !(t.finite() && a.finite()) {
+                return Err(Error::NonFiniteSample { index: i });
+            }
+            let (tr, ar) = (t - t0, a - a0);
+            if !tr.finite() {
+                return Err(Error::Degenerate { what: "the time span is not representable" });
+            }
+            if !ar.finite() {
+                return Err(Error::Degenerate { what: "angle differences are not representable" });
+            }
+            Ok((tr, ar))
+        });
+        validate(n, self.needed(), pairs)?;
+        // the solver's criteria are set for whole counts and a mixture of a fraction of a count
+        // to a few counts: outside that, solve in units of a power of two near the mixture's
+        // spread (an exact scaling), and move the log-likelihood back to the angles' unit
+        let sd = self.mixture_sd;
+        let unit = if sd >= T::cst(REAL_UNIT_BAND.0) && sd < T::cst(REAL_UNIT_BAND.1) {
+            T::one()
+        } else {
+            sd.pow2_floor()
+        };
+        let enc = self.in_units_of(unit)?;
+        let inv = unit.recip();
+        let data = || times.iter().zip(angles).map(move |(&t, &a)| (t - t0, (a - a0) * inv));
+        let mut est = enc.fit::<false, _, _>(&data, n, 0, warm)?;
+        est.rate.log_likelihood -= T::count(n) * unit.ln();
+        Ok(est)
+    }
+
+    /// This encoder for angles divided by `unit` (a power of two, so every scaling is exact):
+    /// the mixture, its moments and information, and `counts_per_rad` in that unit.
+    fn in_units_of(&self, unit: T) -> Result<Self, Error> {
+        if unit == T::one() {
+            return Ok(*self);
+        }
+        let inv = unit.recip();
+        let m = &self.mixture;
+        let (mut means, mut sigmas) = ([T::zero(); R], [T::one(); R]);
+        for ((mu, sd), (&m0, &s0)) in
+            means.iter_mut().zip(sigmas.iter_mut()).zip(m.means().iter().zip(m.sigmas()))
+        {
+            *mu = m0 * inv;
+            *sd = s0 * inv;
+        }
+        let len = m.len();
+        let mixture =
+            GaussMixture::new(m.weights(), &means[..len], &sigmas[..len]).map_err(|_| {
+                Error::Degenerate { what: "the mixture is not representable in counts" }
+            })?;
+        let counts_per_rad = self.counts_per_rad * inv;
+        let information = self.information * unit * unit;
+        if !(counts_per_rad.finite() && counts_per_rad > T::zero() && information.finite()) {
+            return Err(Error::Degenerate { what: "the mixture is not representable in counts" });
+        }
+        Ok(Self {
+            mixture,
+            counts_per_rad,
+            information,
+            mixture_mean: self.mixture_mean * inv,
+            mixture_sd: self.mixture_sd * inv,
+            count_information: self.count_information * unit * unit,
+            ..*self
+        })
     }
 
     /// The rate from integer timestamps `ticks` of `tick_period` seconds and absolute `counts`:
@@ -607,7 +713,7 @@ impl<T: Real, const R: usize> Encoder<T, R> {
     ) -> Result<EncoderEstimate<T>, Error> {
         let (period, k0, c0) = self.check_ticks(ticks, tick_period, counts)?;
         let data = || relative(ticks, counts, period, (k0, c0));
-        self.fit(&data, ticks.len(), c0, warm)
+        self.fit::<true, _, _>(&data, ticks.len(), c0, warm)
     }
 
     /// `(tick_period, first tick, first count)` of a valid window of ticks and counts (the
@@ -690,7 +796,7 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         }
         let data = || relative(ticks, counts, period, (k0, c0));
         let warm = prev.map(|p| &p.0.estimate);
-        let (estimate, solved) = self.fit_state(&data, ticks.len(), c0, warm)?;
+        let (estimate, solved) = self.fit_state::<true, _, _>(&data, ticks.len(), c0, warm)?;
         Ok(EncoderSlide { estimate, solved, origin: (k0, c0), moved: 0, updated: false, id })
     }
 
@@ -844,7 +950,10 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         })
     }
 
-    fn fit<I, F>(
+    /// `WHOLE`: the counts are whole numbers (the least-squares fallback's variance is then
+    /// floored at `1/12`, the variance of rounding to whole counts); false for real-valued
+    /// angles ([`estimate_real`](Self::estimate_real)).
+    fn fit<const WHOLE: bool, I, F>(
         &self,
         data: &F,
         n: usize,
@@ -855,12 +964,12 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         I: Iterator<Item = (T, T)>,
         F: Fn() -> I,
     {
-        self.fit_state(data, n, first_count, warm).map(|(e, _)| e)
+        self.fit_state::<WHOLE, I, F>(data, n, first_count, warm).map(|(e, _)| e)
     }
 
     /// [`fit`](Self::fit), and, when the joint ML fit gave the estimate, its frame and the
     /// likelihood's value and derivatives at the last point evaluated.
-    fn fit_state<I, F>(
+    fn fit_state<const WHOLE: bool, I, F>(
         &self,
         data: &F,
         n: usize,
@@ -891,7 +1000,12 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         let (a0, b0, l0) = warm_start.unwrap_or((-self.mixture_mean, T::zero(), T::zero()));
         if let NoiseScale::Known(_) = self.noise {
             return self
-                .fit_fixed(&problem, warm_start.map(|w| (w.0, w.1)), flags, first_count)
+                .fit_fixed::<WHOLE, I, F>(
+                    &problem,
+                    warm_start.map(|w| (w.0, w.1)),
+                    flags,
+                    first_count,
+                )
                 .map(|e| (e, None));
         }
         let sol = solve(&problem, &SVector::<T, 3>::new(a0, b0, l0), &self.options);
@@ -921,9 +1035,14 @@ impl<T: Real, const R: usize> Encoder<T, R> {
                 let flags =
                     Flags { scale_collapsed: at_floor, not_identifiable: !at_floor, ..flags };
                 let est = if self.noise.value().is_some() {
-                    self.fit_fixed(&problem, warm_start.map(|w| (w.0, w.1)), flags, first_count)
+                    self.fit_fixed::<WHOLE, I, F>(
+                        &problem,
+                        warm_start.map(|w| (w.0, w.1)),
+                        flags,
+                        first_count,
+                    )
                 } else {
-                    self.finish(self.least_squares(&fr, flags, first_count), &fr)
+                    self.finish(self.least_squares::<WHOLE>(&fr, flags, first_count), &fr)
                 };
                 est.map(|e| (e, None))
             }
@@ -961,7 +1080,7 @@ impl<T: Real, const R: usize> Encoder<T, R> {
     }
 
     /// The fit with `lambda` fixed at its known or calibrated value.
-    fn fit_fixed<I, F>(
+    fn fit_fixed<const WHOLE: bool, I, F>(
         &self,
         problem: &Line<'_, T, R, F>,
         start: Option<(T, T)>,
@@ -977,17 +1096,17 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         let l = (lambda * fr.inv_l0).ln();
         let flags = Flags { scale_fixed: true, ..flags };
         if !l.finite() {
-            return self.finish(self.least_squares(&fr, flags, first_count), &fr);
+            return self.finish(self.least_squares::<WHOLE>(&fr, flags, first_count), &fr);
         }
         let fixed = Line { fixed_l: l, l_min: l - T::one(), l_max: l + T::one(), ..*problem };
         let (a0, b0) = start.unwrap_or((-l.exp() * self.mixture_mean, T::zero()));
         let Ok(sol) = solve(&fixed, &SVector::<T, 2>::new(a0, b0), &self.options) else {
-            return self.finish(self.least_squares(&fr, flags, first_count), &fr);
+            return self.finish(self.least_squares::<WHOLE>(&fr, flags, first_count), &fr);
         };
         let l0 = fr.lambda0;
         let cov = sol.hessian.filter(|h| h.cholesky().is_some()).and_then(SMatrix::try_inverse);
         let Some(cov) = cov.filter(|c| crate::solver::all_finite(c)) else {
-            return self.finish(self.least_squares(&fr, flags, first_count), &fr);
+            return self.finish(self.least_squares::<WHOLE>(&fr, flags, first_count), &fr);
         };
         let (va, vb) = (cov.m11 * l0 * l0, cov.m22 * l0 * l0);
         let mut est =
@@ -997,10 +1116,16 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         Self::checked(est)
     }
 
-    /// The least-squares closed form.
-    fn least_squares(&self, fr: &Frame<T>, flags: Flags, first_count: i64) -> EncoderEstimate<T> {
+    /// The least-squares closed form; with `WHOLE` (whole counts) its variance is floored at
+    /// the rounding's `1/12`.
+    fn least_squares<const WHOLE: bool>(
+        &self,
+        fr: &Frame<T>,
+        flags: Flags,
+        first_count: i64,
+    ) -> EncoderEstimate<T> {
         let k = self.counts_per_rad;
-        let v = fr.resid_var.max(T::cst(1.0 / 12.0));
+        let v = if WHOLE { fr.resid_var.max(T::cst(1.0 / 12.0)) } else { fr.resid_var };
         let nf = T::count(fr.n);
         let rate_var = v / fr.sum_tau2 / (fr.t_half * fr.t_half) / (k * k);
         let rate = Estimate {

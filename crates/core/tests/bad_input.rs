@@ -73,6 +73,29 @@ fn nan_samples_name_their_index() {
         enc.estimate_samples(&samples, None).unwrap_err(),
         Error::NonFiniteSample { index: 1 }
     );
+    // real-valued angles: a NaN or infinite angle, a NaN time, an angle span beyond f64
+    for (times, angles, index) in [
+        ([0.0, 1.0, 2.0], [0.0, f64::NAN, 2.0], 1),
+        ([0.0, 1.0, 2.0], [0.0, 1.0, f64::INFINITY], 2),
+        ([f64::NAN, 1.0, 2.0], [0.0, 1.0, 2.0], 0),
+    ] {
+        assert_eq!(
+            enc.estimate_real(&times, &angles, None).unwrap_err(),
+            Error::NonFiniteSample { index }
+        );
+    }
+    assert!(matches!(
+        enc.estimate_real(&[0.0, 1.0, 2.0], &[-f64::MAX, 0.0, f64::MAX], None).unwrap_err(),
+        Error::Degenerate { .. }
+    ));
+    assert_eq!(
+        enc.estimate_real(&[0.0, 1.0], &[0.0, 1.0, 2.0], None).unwrap_err(),
+        Error::LengthMismatch { expected: 2, got: 3 }
+    );
+    assert_eq!(
+        enc.estimate_real(&[0.0, 0.0, 1.0], &[0.0, 1.0, 2.0], None).unwrap_err(),
+        Error::NonIncreasingTime { index: 1 }
+    );
     // a NaN pilot rate for the centripetal sensor is a parameter error
     assert_eq!(
         centripetal().estimate(&[1.0, 2.0], Some(f64::NAN), None).unwrap_err(),

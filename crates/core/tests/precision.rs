@@ -8,7 +8,7 @@
 mod estimation;
 
 use estimation::{encoder, encoder_mixture, encoder_mixture_f32, rng, uniform_gauss};
-use ratefuse_core::{Centripetal, Encoder, Gyro, NoiseScale, Tangential};
+use ratefuse_core::{Centripetal, Encoder, GaussMixture, Gyro, NoiseScale, Tangential};
 
 const TOL: f64 = 0.05;
 
@@ -123,4 +123,77 @@ fn encoder_f32_matches_f64_with_counts_up_to_2_pow_31() {
         assert_eq!(a.first_count, w.counts[0]);
     }
     eprintln!("encoder: worst {worst:.2e} standard errors");
+}
+
+/// `estimate_real` on the same counts as reals (exact in `f64` below `2^52`), with a mixture
+/// whose standard deviation lies in `[1/16, 16)` (solved in the counts' own unit), is
+/// `estimate` bit for bit wherever no least-squares fallback made the estimate (its variance
+/// floor at the `1/12` of rounding applies to whole counts only). With a wider mixture (solved
+/// in units of 16 counts) and in degrees (the mixture and `counts_per_rad` in degrees, solved
+/// in units of 2^-17 degrees), the same likelihood is solved in another unit, and the two
+/// solves agree within the solver's tolerance, from 100 samples on (see the loop for the
+/// 10-sample windows): the rate within 1e-6 standard errors and the standard error within 1e-3
+/// of itself (measured: both below 1e-10; the margin is for the observed information, taken
+/// where each solve stopped, which over 10 samples moved by 1e-4 across the tolerance).
+#[test]
+fn encoder_real_angles_match_whole_counts() {
+    let k = 1.0e6;
+    let scaled = |m: &GaussMixture<f64, 3>, u: f64| {
+        let means: Vec<f64> = m.means().iter().map(|v| v * u).collect();
+        let sigmas: Vec<f64> = m.sigmas().iter().map(|v| v * u).collect();
+        GaussMixture::new(m.weights(), &means, &sigmas).unwrap()
+    };
+    let wide = scaled(&encoder_mixture(), 2.0); // standard deviation 19.8 counts
+    let narrow = encoder_mixture(); // 9.9 counts
+    let mut r = rng(509);
+    let starts: [i64; 4] = [0, (1 << 31) - 200_000, -(3 << 40), (1 << 51) - 5_000_000];
+    let deg = 180.0 / core::f64::consts::PI;
+    let mut worst = 0.0_f64;
+    for i in 0..60 {
+        let n = [10, 100, 1000][i % 3];
+        let omega = if i % 2 == 0 { 1.9 } else { -1.2 };
+        let (mix, k) = if i % 2 == 0 { (narrow, k) } else { (wide, 2.0 * k) };
+        let enc = Encoder::new(mix, k).unwrap();
+        let w = encoder(&mut r, &mix, n, 0, 100, 10, 1e-6, starts[i % 4], omega * k, 1.0);
+        let reals: Vec<f64> = w.counts.iter().map(|&c| c as f64).collect();
+        let a = enc.estimate(&w.times, &w.counts, None).unwrap();
+        let b = enc.estimate_real(&w.times, &reals, None).unwrap();
+        assert!(!a.rate.flags.fallback(), "window {i} fell back");
+        assert_eq!(b.first_count, 0);
+        let close = |x: &ratefuse_core::EncoderEstimate<f64>, what: &str| {
+            let d = (x.rate.value - a.rate.value).abs() / a.rate.std_error();
+            let s = (x.rate.std_error() / a.rate.std_error() - 1.0).abs();
+            assert!(d <= 1e-6 && s <= 1e-3, "window {i} {what}: {d:.3e} se, se off by {s:.3e}");
+            assert_eq!(x.rate.flags, a.rate.flags, "window {i} {what}");
+            d.max(s)
+        };
+        if i % 2 == 0 {
+            assert_eq!(a.rate, b.rate, "window {i}");
+            assert_eq!(
+                (a.angle, a.angle_variance, a.ls_rate),
+                (b.angle, b.angle_variance, b.ls_rate)
+            );
+            // warm starts agree too
+            let a2 = enc.estimate(&w.times, &w.counts, Some(&a)).unwrap();
+            let b2 = enc.estimate_real(&w.times, &reals, Some(&b)).unwrap();
+            assert_eq!(a2.rate, b2.rate, "window {i}, warm");
+        } else if n > 10 {
+            worst = worst.max(close(&b, "as reals"));
+            let dl = (b.rate.log_likelihood - a.rate.log_likelihood).abs();
+            assert!(dl <= 1e-6, "window {i}: log-likelihood off by {dl:e}");
+        }
+        if n == 10 {
+            // over 10 samples this three-mode mixture's likelihood has several maxima, and
+            // which one Newton reaches depends on its path, which depends on the unit (issue
+            // 18, item 1): solves in different units are compared from 100 samples on
+            continue;
+        }
+        // degrees: the same window in another unit
+        let u = deg / k; // degrees per count
+        let in_deg: Vec<f64> = w.counts.iter().map(|&c| (c - w.counts[0]) as f64 * u).collect();
+        let enc_deg = Encoder::new(scaled(&mix, u), deg).unwrap();
+        let c = enc_deg.estimate_real(&w.times, &in_deg, None).unwrap();
+        worst = worst.max(close(&c, "in degrees"));
+    }
+    eprintln!("encoder on real angles: worst {worst:.2e} standard errors");
 }

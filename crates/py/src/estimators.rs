@@ -108,17 +108,38 @@ fn matrix<'py>(
     Ok((f, rows, cols))
 }
 
-/// An integer array (any integer dtype) as `i64` in C order, with its shape.
-fn counts(ob: &Bound<'_, PyAny>, name: &'static str) -> PyResult<(Vec<i64>, Vec<usize>)> {
+/// The encoder's angles: whole counts (fitted exactly, as `i64`) or real values in any unit.
+enum Angles {
+    Counts(Vec<i64>),
+    Real(Vec<f64>),
+}
+
+impl Angles {
+    fn len(&self) -> usize {
+        match self {
+            Self::Counts(c) => c.len(),
+            Self::Real(a) => a.len(),
+        }
+    }
+}
+
+/// An array of integer encoder counts (any integer dtype) or of real angles (any floating
+/// dtype, finite), in C order, with its shape.
+fn angles(ob: &Bound<'_, PyAny>, name: &'static str) -> PyResult<(Angles, Vec<usize>)> {
     let py = ob.py();
     let np = py.import(intern!(py, "numpy"))?;
     let a = np.call_method1(intern!(py, "asarray"), (ob,)).map_err(|_| {
-        PyTypeError::new_err(format!("{name} must be an array of integer encoder counts"))
+        PyTypeError::new_err(format!("{name} must be an array of encoder counts or angles"))
     })?;
     let kind: String = a.getattr(intern!(py, "dtype"))?.getattr(intern!(py, "kind"))?.extract()?;
+    if kind == "f" {
+        let f = floats(&a, name)?;
+        check(&f, Need::Finite)?;
+        return Ok((Angles::Real(f.slice()?.to_vec()), f.shape().to_vec()));
+    }
     if kind != "i" && kind != "u" {
         return Err(PyTypeError::new_err(format!(
-            "{name} must hold integer encoder counts, got an array of dtype {}",
+            "{name} must hold integer encoder counts or real angles, got an array of dtype {}",
             a.getattr(intern!(py, "dtype"))?.str()?
         )));
     }
@@ -134,7 +155,7 @@ fn counts(ob: &Bound<'_, PyAny>, name: &'static str) -> PyResult<(Vec<i64>, Vec<
     let r = c.readonly();
     let shape = r.shape().to_vec();
     let v = r.as_slice().map_err(|e| PyValueError::new_err(format!("{name}: {e}")))?.to_vec();
-    Ok((v, shape))
+    Ok((Angles::Counts(v), shape))
 }
 
 /// Per-window results of a batched fit, as arrays (one entry per row).
@@ -261,7 +282,8 @@ impl BatchEstimate {
         self.variance_source.clone()
     }
 
-    /// The encoder's angle at each window's mean time (rad from the window's first count);
+    /// The encoder's angle at each window's mean time (rad from the window's first count or
+    /// angle);
     /// `None` for the other sensors.
     #[getter]
     fn offset<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
@@ -287,7 +309,8 @@ pub(crate) struct EncoderEstimate {
 
 #[pymethods]
 impl EncoderEstimate {
-    /// The angle (rad, from the window's first count) at the window's mean time `time`.
+    /// The angle (rad, from the window's first count or float angle) at the window's mean time
+    /// `time`.
     #[getter]
     fn offset(&self) -> f64 {
         self.inner.angle
@@ -311,7 +334,8 @@ impl EncoderEstimate {
         self.inner.time
     }
 
-    /// The window's first count.
+    /// The window's first count (0 for float angles, whose `offset` is counted from the first
+    /// angle).
     #[getter]
     fn first_count(&self) -> i64 {
         self.inner.first_count
@@ -461,8 +485,20 @@ fn encoder_result(py: Python<'_>, e: CoreEncoderEstimate<f64>) -> PyResult<Py<En
 }
 
 /// The encoder's rate (rad/s) by maximum likelihood: a straight line through the window's
-/// integer `angles` (encoder counts) against `times` (s, strictly increasing), the errors from
-/// the calibrated `mixture` (in counts) scaled by `lambda`.
+/// `angles` against `times` (s, strictly increasing), the errors from the calibrated `mixture`
+/// (in the angles' unit) scaled by `lambda`.
+///
+/// `angles`: integer encoder counts (any integer dtype: fitted exactly, the first count
+/// subtracted in integer arithmetic), or real angles (any float dtype) in any unit, such as
+/// interpolated or logged angles; the mixture is then in that unit too. `counts_per_rad`: the
+/// angles' units per radian (counts per radian for counts; the default 1 reads float angles as
+/// radians; 180/pi for degrees). Float angles are taken relative to the first one before any
+/// scaling (a large absolute angle costs only that subtraction's rounding) and fitted by the
+/// core's real-valued encoder (`Encoder::estimate_real`, solved in a power-of-two unit near
+/// the mixture's spread, so their unit does not matter); whole numbers passed as floats give
+/// the integer path's answer (bit for bit for a mixture of standard deviation 1/16 to 16, and
+/// when no least-squares fallback made the estimate). A NaN or infinite angle is a
+/// `ValueError`, an array of another dtype (bool, complex, str, object) a `TypeError`.
 ///
 /// `scale`: the calibrated `lambda` (default 1), used when the joint fit collapses (`None`:
 /// estimated only); with `fix_scale=True` it is taken as known.
@@ -482,7 +518,7 @@ pub(crate) fn fit_encoder(
 ) -> PyResult<Py<EncoderEstimate>> {
     let t = vector(times, "times")?;
     check(&t, Need::Finite)?;
-    let (c, shape) = counts(angles, "angles")?;
+    let (c, shape) = self::angles(angles, "angles")?;
     if shape.len() != 1 {
         return Err(PyValueError::new_err(format!(
             "angles must be 1-D, got shape {}",
@@ -498,12 +534,17 @@ pub(crate) fn fit_encoder(
     }
     let enc = encoder(mixture, counts_per_rad, scale, fix_scale)?;
     let tv = t.slice()?;
-    let e = py.detach(|| enc.estimate(tv, &c, None)).map_err(|e| err(e, "times"))?;
+    let e = py
+        .detach(|| match &c {
+            Angles::Counts(c) => enc.estimate(tv, c, None),
+            Angles::Real(a) => enc.estimate_real(tv, a, None),
+        })
+        .map_err(|e| err(e, encoder_data(&e)))?;
     encoder_result(py, e)
 }
 
-/// `fit_encoder` over one window per row of the 2-D integer `angles`; `times` is 2-D of the same
-/// shape, or 1-D and shared by every row. With `warm_start` each window starts from the previous
+/// `fit_encoder` over one window per row of the 2-D `angles` (integer counts or float angles, as
+/// `fit_encoder`); `times` is 2-D of the same shape, or 1-D and shared by every row. With `warm_start` each window starts from the previous
 /// one's estimate.
 #[pyfunction]
 #[pyo3(
@@ -520,7 +561,7 @@ pub(crate) fn fit_encoder_batch(
     fix_scale: bool,
     warm_start: bool,
 ) -> PyResult<BatchEstimate> {
-    let (c, shape) = counts(angles, "angles")?;
+    let (c, shape) = self::angles(angles, "angles")?;
     let &[rows, cols] = shape.as_slice() else {
         return Err(PyValueError::new_err(format!(
             "angles must be 2-D (one window per row), got shape {}",
@@ -551,10 +592,14 @@ pub(crate) fn fit_encoder_batch(
     let out = py.detach(|| {
         let mut out = BatchEstimate::with_capacity(rows, true);
         let mut prev: Option<CoreEncoderEstimate<f64>> = None;
-        for (r, row) in c.chunks_exact(cols).enumerate() {
+        for r in 0..rows {
             let tr = if shared { tv } else { &tv[r * cols..(r + 1) * cols] };
             let warm = if warm_start { prev.as_ref() } else { None };
-            let e = enc.estimate(tr, row, warm).map_err(|e| (r, e))?;
+            let e = match &c {
+                Angles::Counts(c) => enc.estimate(tr, &c[r * cols..(r + 1) * cols], warm),
+                Angles::Real(a) => enc.estimate_real(tr, &a[r * cols..(r + 1) * cols], warm),
+            }
+            .map_err(|e| (r, e))?;
             out.push(&e.rate);
             if let Some(o) = out.offset.as_mut() {
                 o.push(e.angle);
@@ -563,7 +608,16 @@ pub(crate) fn fit_encoder_batch(
         }
         Ok(out)
     });
-    out.map_err(|(r, e)| err(e, &format!("times[{r}]")))
+    out.map_err(|(r, e)| err(e, &format!("{}[{r}]", encoder_data(&e))))
+}
+
+/// The argument an encoder error is about: `angles` for float angles whose differences
+/// overflow, else `times` (the window's samples).
+fn encoder_data(e: &CoreError) -> &'static str {
+    match e {
+        CoreError::Degenerate { what } if what.starts_with("angle") => "angles",
+        _ => "times",
+    }
 }
 
 /// The rate from a centripetal accelerometer at `radius` (m): `y = scale * omega**2 R + bias + e`.
