@@ -13,6 +13,9 @@ over consecutive windows of a recording; :func:`reproduce` redoes the paper's st
 draw. Units: rates passed in are rad/s (the simulator is SI); the tables that come out have the
 columns of the command line's CSV files, in deg/s as their names say (``rate_deg_s``, ...).
 
+Every result and model class pickles (and ``copy.deepcopy``-s) to an equal object, numpy
+arrays and NaN included, so results can be sent between processes.
+
 Errors: ``ValueError`` (naming the argument) for values outside a function's domain — NaN or
 infinite data, empty arrays, mismatched lengths, non-positive scales, or (naming the file, the
 line and the field) a malformed recording, stand profile or calibration; ``TypeError`` for what

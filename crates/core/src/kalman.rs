@@ -46,6 +46,35 @@ impl<T: Real> KalmanCv<T> {
         Ok(Self { x: Vector2::new(theta0, omega0), p: p0, q })
     }
 
+    /// A filter in the state `x` with covariance `p` and acceleration PSD `q`, as
+    /// [`state`](Self::state), [`covariance`](Self::covariance) and [`q`](Self::q) report them
+    /// (to restore a filter saved mid-run: `p` is then symmetric up to rounding only, which
+    /// [`new`](Self::new) refuses).
+    ///
+    /// # Errors
+    /// `InvalidParameter` for a non-finite state or covariance, a negative diagonal of `p`,
+    /// or a `q` that is negative or not finite.
+    pub fn from_parts(x: Vector2<T>, p: Matrix2<T>, q: T) -> Result<Self, Error> {
+        finite("theta0", x.x)?;
+        finite("omega0", x.y)?;
+        if p.iter().any(|v| !v.finite()) {
+            return Err(Error::invalid("p0", Reason::NotFinite));
+        }
+        if p.m11 < T::zero() || p.m22 < T::zero() {
+            return Err(Error::invalid("p0", Reason::OutOfRange));
+        }
+        finite("q", q)?;
+        if q < T::zero() {
+            return Err(Error::invalid("q", Reason::Negative));
+        }
+        Ok(Self { x, p, q })
+    }
+
+    /// The acceleration PSD `q`.
+    pub fn q(&self) -> T {
+        self.q
+    }
+
     /// The angle estimate.
     pub fn angle(&self) -> T {
         self.x.x
@@ -148,5 +177,24 @@ mod tests {
         assert!(kf.update_angle(f64::INFINITY, 1.0).is_err());
         assert!(kf.update_rate(1.0, 0.0).is_err());
         assert_eq!(kf.rate(), 0.0);
+    }
+
+    #[test]
+    fn from_parts_restores_a_filter_mid_run() {
+        let mut kf = KalmanCv::new(0.0_f64, 0.1, Matrix2::new(1e-4, 0.0, 0.0, 1e-2), 1e-3).unwrap();
+        for i in 0..20 {
+            kf.predict(0.013).unwrap();
+            kf.update_angle(0.0013 * f64::from(i), 1e-8).unwrap();
+        }
+        let mut back = KalmanCv::from_parts(kf.state(), kf.covariance(), kf.q()).unwrap();
+        assert_eq!(back, kf);
+        for k in [&mut kf, &mut back] {
+            k.predict(0.05).unwrap();
+            k.update_rate(0.2, 1e-6).unwrap();
+        }
+        assert_eq!(back, kf);
+        let bad = Matrix2::new(-1.0, 0.0, 0.0, 1.0);
+        assert!(KalmanCv::from_parts(kf.state(), bad, 0.0).is_err());
+        assert!(KalmanCv::from_parts(kf.state(), kf.covariance(), f64::NAN).is_err());
     }
 }

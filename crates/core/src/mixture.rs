@@ -73,6 +73,22 @@ impl<T: Real, const R: usize> GaussMixture<T, R> {
     /// `"sigmas"` (`NotFinite`, `NotPositive`, `OutOfRange`: so small, subnormal, that
     /// `1 / sigma` overflows).
     pub fn new(weights: &[T], means: &[T], sigmas: &[T]) -> Result<Self, Error> {
+        Self::build(weights, means, sigmas, true)
+    }
+
+    /// As [`new`](Self::new), but the weights are kept as given instead of divided by their
+    /// sum (which must still be 1 within 1e-6): a mixture rebuilt from another's
+    /// [`weights`](Self::weights), [`means`](Self::means) and [`sigmas`](Self::sigmas) is then
+    /// that mixture exactly (`new` would divide them once more by a sum that may differ from 1
+    /// in the last place).
+    ///
+    /// # Errors
+    /// As [`new`](Self::new).
+    pub fn with_exact_weights(weights: &[T], means: &[T], sigmas: &[T]) -> Result<Self, Error> {
+        Self::build(weights, means, sigmas, false)
+    }
+
+    fn build(weights: &[T], means: &[T], sigmas: &[T], renormalise: bool) -> Result<Self, Error> {
         if means.len() != weights.len() {
             return Err(Error::LengthMismatch { expected: weights.len(), got: means.len() });
         }
@@ -110,7 +126,7 @@ impl<T: Real, const R: usize> GaussMixture<T, R> {
                 return Err(Error::invalid("sigmas", Reason::OutOfRange));
             }
             // renormalise exactly so ln f integrates to 1 at working precision
-            let w = wj / sum;
+            let w = if renormalise { wj / sum } else { wj };
             let inv_s = s.recip();
             let (hi, lo) = veltkamp_split(mu);
             put(&mut m.weights, j, w);
@@ -327,6 +343,16 @@ impl<T: Real, const R: usize> GaussMixture<T, R> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn with_exact_weights_rebuilds_a_mixture_exactly() {
+        type M = GaussMixture<f64, 3>;
+        // 0.1 + 0.2 + 0.7 = 1 + 2^-52: new divides the weights by that sum
+        let m = M::new(&[0.1, 0.2, 0.7], &[-1.0, 0.0, 0.5], &[0.3, 0.2, 0.4]).unwrap();
+        let back = M::with_exact_weights(m.weights(), m.means(), m.sigmas()).unwrap();
+        assert_eq!(back, m);
+        assert!(M::with_exact_weights(&[0.5], &[0.0], &[1.0]).is_err());
+    }
 
     #[test]
     fn validates() {

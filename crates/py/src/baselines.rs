@@ -7,6 +7,7 @@ use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
+use pyo3::types::PyTuple;
 use ratefuse_core::allan::{self, AllanReadout as CoreReadout};
 use ratefuse_core::calibration::{self, ScaleFit as CoreScaleFit};
 use ratefuse_core::{KalmanCv, baselines};
@@ -16,6 +17,7 @@ use crate::convert::{
     shaped, vector,
 };
 use crate::estimate::RateEstimate;
+use crate::pickle;
 
 /// A constant-velocity Kalman filter on `[angle, rate]`: transition `F = [[1, dt], [0, 1]]`,
 /// process noise of a white angular acceleration of PSD `q`,
@@ -164,6 +166,23 @@ impl KalmanCV {
         Ok((shaped(py, xs, &[n, 2], true)?, shaped(py, ps, &[n, 2, 2], true)?))
     }
 
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let py = slf.py();
+        let k = &slf.borrow().inner;
+        let (x, p) = (k.state(), k.covariance());
+        let state = ((x.x, x.y), (p.m11, p.m12, p.m21, p.m22), k.q()).into_pyobject(py)?;
+        pickle::reduce(slf.as_any(), state.into_any())
+    }
+
+    #[staticmethod]
+    fn _from_state(state: ((f64, f64), (f64, f64, f64, f64), f64)) -> PyResult<Self> {
+        let ((theta, omega), (p11, p12, p21, p22), q) = state;
+        let p = Matrix2::new(p11, p12, p21, p22);
+        let inner = KalmanCv::from_parts(nalgebra::Vector2::new(theta, omega), p, q)
+            .map_err(|e| core_err(e, "", &[]))?;
+        Ok(Self { inner })
+    }
+
     fn __repr__(&self) -> String {
         let p = self.inner.covariance();
         format!(
@@ -203,6 +222,18 @@ impl AllanReadout {
     #[getter]
     fn tau_min(&self) -> f64 {
         self.inner.tau_min
+    }
+
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let r = &slf.get().inner;
+        let state = (r.arw, r.bias_instability, r.tau_min).into_pyobject(slf.py())?;
+        pickle::reduce(slf.as_any(), state.into_any())
+    }
+
+    #[staticmethod]
+    fn _from_state(state: (f64, f64, f64)) -> Self {
+        let (arw, bias_instability, tau_min) = state;
+        Self { inner: CoreReadout { arw, bias_instability, tau_min } }
     }
 
     fn __repr__(&self) -> String {
@@ -251,6 +282,29 @@ impl AllanDeviation {
 
     fn __len__(&self) -> usize {
         self.tau.len()
+    }
+
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let py = slf.py();
+        let a = slf.get();
+        let state = (
+            a.tau.clone().into_pyarray(py),
+            a.adev.clone().into_pyarray(py),
+            a.terms.clone().into_pyarray(py),
+        );
+        pickle::reduce(slf.as_any(), state.into_pyobject(py)?.into_any())
+    }
+
+    #[staticmethod]
+    fn _from_state(
+        state: (Bound<'_, PyAny>, Bound<'_, PyAny>, Bound<'_, PyAny>),
+    ) -> PyResult<Self> {
+        let (tau, adev, terms) = state;
+        Ok(Self {
+            tau: pickle::floats_of(&tau)?,
+            adev: pickle::floats_of(&adev)?,
+            terms: pickle::ints_of(&terms)?,
+        })
     }
 
     fn __repr__(&self) -> String {
@@ -430,6 +484,38 @@ impl ScaleFit {
     #[getter]
     fn nonlinearity_ppm(&self) -> f64 {
         self.inner.nonlinearity_ppm
+    }
+
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let f = &slf.get().inner;
+        let state = (
+            f.scale,
+            f.scale_se,
+            f.bias,
+            f.bias_se,
+            f.cov_bias_scale,
+            f.chi2,
+            f.dof,
+            f.nonlinearity_ppm,
+        );
+        pickle::reduce(slf.as_any(), state.into_pyobject(slf.py())?.into_any())
+    }
+
+    #[staticmethod]
+    fn _from_state(state: (f64, f64, f64, f64, f64, f64, usize, f64)) -> Self {
+        let (scale, scale_se, bias, bias_se, cov_bias_scale, chi2, dof, nonlinearity_ppm) = state;
+        Self {
+            inner: CoreScaleFit {
+                scale,
+                scale_se,
+                bias,
+                bias_se,
+                cov_bias_scale,
+                chi2,
+                dof,
+                nonlinearity_ppm,
+            },
+        }
     }
 
     fn __repr__(&self) -> String {

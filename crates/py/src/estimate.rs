@@ -4,12 +4,13 @@
 use numpy::{IntoPyArray, PyArray1};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyBytes, PyString};
+use pyo3::types::{PyBytes, PyString, PyTuple};
 use ratefuse_core::estimate::{Flags, VarianceSource};
 use ratefuse_core::fusion::{self, Candidate, Systematic as CoreSystematic};
 use ratefuse_core::special::ln_ndtr;
 
 use crate::convert::{Need, check_scalar, core_err, core_msg};
+use crate::pickle::{self, FlagsState};
 
 /// Most estimates [`fuse`] takes at once (the core's const-generic capacity).
 pub(crate) const MAX_SENSORS: usize = 16;
@@ -240,6 +241,17 @@ impl RateEstimate {
         interval(self.rate, self.std_err, level)
     }
 
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let state = slf.get().state().into_pyobject(slf.py())?.into_any();
+        pickle::reduce(slf.as_any(), state)
+    }
+
+    #[staticmethod]
+    #[allow(clippy::needless_pass_by_value)] // pyo3 hands the state over by value
+    fn _from_state(state: RateState) -> PyResult<Self> {
+        Self::of_state(&state)
+    }
+
     fn __repr__(&self) -> String {
         let mut s = format!(
             "RateEstimate(rate={:?}, std_err={:?}, sigma={:?}, loglike={:?}, converged={}, iterations={}",
@@ -271,6 +283,37 @@ impl RateEstimate {
         }
         s.push(')');
         s
+    }
+}
+
+/// A `RateEstimate`'s pickled state: its fields in order.
+pub(crate) type RateState = (f64, f64, f64, f64, bool, usize, FlagsState, String);
+
+impl RateEstimate {
+    pub(crate) fn state(&self) -> RateState {
+        (
+            self.rate,
+            self.std_err,
+            self.sigma,
+            self.loglike,
+            self.converged,
+            self.iterations,
+            pickle::flags_state(self.flags),
+            source_name(self.variance_source).to_owned(),
+        )
+    }
+
+    pub(crate) fn of_state(s: &RateState) -> PyResult<Self> {
+        Ok(Self {
+            rate: s.0,
+            std_err: s.1,
+            sigma: s.2,
+            loglike: s.3,
+            converged: s.4,
+            iterations: s.5,
+            flags: pickle::flags_of(s.6),
+            variance_source: pickle::source_of(&s.7)?,
+        })
     }
 }
 
@@ -314,6 +357,17 @@ impl Systematic {
     fn variance_at(&self, rate: f64) -> PyResult<f64> {
         check_scalar("rate", rate, Need::Finite)?;
         Ok(self.inner.variance_at(rate))
+    }
+
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let i = &slf.get().inner;
+        let state = (i.bias, i.scale, i.inv_rate).into_pyobject(slf.py())?.into_any();
+        pickle::reduce(slf.as_any(), state)
+    }
+
+    #[staticmethod]
+    fn _from_state(state: (f64, f64, f64)) -> PyResult<Self> {
+        Self::new(state.0, state.1, state.2)
     }
 
     fn __repr__(&self) -> String {
@@ -378,6 +432,20 @@ impl FusedEstimate {
     #[pyo3(signature = (level = 0.95))]
     fn conf_int(&self, level: f64) -> PyResult<(f64, f64)> {
         interval(self.rate, self.variance.sqrt(), level)
+    }
+
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let py = slf.py();
+        let f = slf.get();
+        let w = f.weights.clone().into_pyarray(py);
+        let state = (f.rate, f.variance, w, f.used, f.chi2).into_pyobject(py)?.into_any();
+        pickle::reduce(slf.as_any(), state)
+    }
+
+    #[staticmethod]
+    fn _from_state(state: (f64, f64, Bound<'_, PyAny>, usize, f64)) -> PyResult<Self> {
+        let (rate, variance, w, used, chi2) = state;
+        Ok(Self { rate, variance, weights: pickle::floats_of(&w)?, used, chi2 })
     }
 
     fn __repr__(&self) -> String {

@@ -5,7 +5,7 @@
 use numpy::{IntoPyArray, PyArray1, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::IntoPyDict;
+use pyo3::types::{IntoPyDict, PyTuple};
 use pyo3::{PyClassInitializer, intern};
 use ratefuse_core::estimate::{Estimate, FitOptions, NoiseScale};
 use ratefuse_core::solver::Termination;
@@ -18,8 +18,9 @@ use std::sync::Mutex;
 use crate::convert::{
     Floats, Need, check, check_fits_i64, check_scalar, core_msg, floats, shape_str, vector,
 };
-use crate::estimate::{RateEstimate, source_name};
+use crate::estimate::{RateEstimate, RateState, source_name};
 use crate::laws::{GaussMixture, MAX_COMPONENTS};
+use crate::pickle::{self, EstimateState};
 
 /// How the noise scale is treated: estimated (`None`), estimated with a calibrated fallback
 /// (`Some(s)`), or known (`Some(s)` with `fixed`).
@@ -294,6 +295,62 @@ impl BatchEstimate {
         self.rate.len()
     }
 
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let py = slf.py();
+        let b = slf.get();
+        let state = (
+            b.rate.clone().into_pyarray(py),
+            b.std_err.clone().into_pyarray(py),
+            b.sigma.clone().into_pyarray(py),
+            b.loglike.clone().into_pyarray(py),
+            b.converged.clone().into_pyarray(py),
+            b.iterations.clone().into_pyarray(py),
+            b.scale_collapsed.clone().into_pyarray(py),
+            b.not_identifiable.clone().into_pyarray(py),
+            b.scale_fixed.clone().into_pyarray(py),
+            b.variance_source.clone(),
+            b.offset.clone().map(|v| v.into_pyarray(py)),
+        );
+        pickle::reduce(slf.as_any(), state.into_pyobject(py)?.into_any())
+    }
+
+    #[staticmethod]
+    #[allow(clippy::type_complexity)]
+    fn _from_state(
+        state: (
+            Bound<'_, PyAny>,
+            Bound<'_, PyAny>,
+            Bound<'_, PyAny>,
+            Bound<'_, PyAny>,
+            Bound<'_, PyAny>,
+            Bound<'_, PyAny>,
+            Bound<'_, PyAny>,
+            Bound<'_, PyAny>,
+            Bound<'_, PyAny>,
+            Vec<String>,
+            Option<Bound<'_, PyAny>>,
+        ),
+    ) -> PyResult<Self> {
+        let (rate, std_err, sigma, loglike, conv, iters, collapsed, not_id, fixed, sources, off) =
+            state;
+        Ok(Self {
+            rate: pickle::floats_of(&rate)?,
+            std_err: pickle::floats_of(&std_err)?,
+            sigma: pickle::floats_of(&sigma)?,
+            loglike: pickle::floats_of(&loglike)?,
+            converged: pickle::bools_of(&conv)?,
+            iterations: pickle::ints_of(&iters)?,
+            scale_collapsed: pickle::bools_of(&collapsed)?,
+            not_identifiable: pickle::bools_of(&not_id)?,
+            scale_fixed: pickle::bools_of(&fixed)?,
+            variance_source: sources
+                .iter()
+                .map(|s| pickle::source_static(s))
+                .collect::<PyResult<_>>()?,
+            offset: off.map(|o| pickle::floats_of(&o)).transpose()?,
+        })
+    }
+
     fn __repr__(&self) -> String {
         format!("BatchEstimate(windows={})", self.rate.len())
     }
@@ -347,6 +404,37 @@ impl EncoderEstimate {
         self.inner.ls_rate
     }
 
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let py = slf.py();
+        let e = &slf.get().inner;
+        let state = (
+            slf.as_super().get().state(),
+            pickle::estimate_state(&e.rate),
+            (e.angle, e.angle_variance, e.time, e.first_count, e.ls_rate, e.ls_angle),
+        );
+        pickle::reduce(slf.as_any(), state.into_pyobject(py)?.into_any())
+    }
+
+    #[staticmethod]
+    fn _from_state(
+        py: Python<'_>,
+        state: (RateState, EstimateState, (f64, f64, f64, i64, f64, f64)),
+    ) -> PyResult<Py<Self>> {
+        let (base, rate, (angle, angle_variance, time, first_count, ls_rate, ls_angle)) = state;
+        let inner = CoreEncoderEstimate {
+            rate: pickle::estimate_of(rate)?,
+            angle,
+            angle_variance,
+            time,
+            first_count,
+            ls_rate,
+            ls_angle,
+        };
+        let init = PyClassInitializer::from(RateEstimate::of_state(&base)?)
+            .add_subclass(EncoderEstimate { inner });
+        Py::new(py, init)
+    }
+
     fn __repr__(&self) -> String {
         let r = &self.inner.rate;
         format!(
@@ -382,6 +470,22 @@ impl CentripetalEstimate {
     #[getter]
     fn acceleration_std_err(&self) -> f64 {
         self.acceleration_std_err
+    }
+
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let py = slf.py();
+        let c = slf.get();
+        let state = (slf.as_super().get().state(), c.acceleration, c.acceleration_std_err)
+            .into_pyobject(py)?;
+        pickle::reduce(slf.as_any(), state.into_any())
+    }
+
+    #[staticmethod]
+    fn _from_state(py: Python<'_>, state: (RateState, f64, f64)) -> PyResult<Py<Self>> {
+        let (base, acceleration, acceleration_std_err) = state;
+        let init = PyClassInitializer::from(RateEstimate::of_state(&base)?)
+            .add_subclass(CentripetalEstimate { acceleration, acceleration_std_err });
+        Py::new(py, init)
     }
 }
 

@@ -4,12 +4,14 @@
 use numpy::{IntoPyArray, PyArray1};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
+use pyo3::types::PyTuple;
 use ratefuse_core::em::{self, EmFit, EmOptions};
 use ratefuse_core::{GaussMixture as CoreMixture, UniformGauss as CoreUg};
 
 use crate::convert::{
     Floats, Need, broadcast, check, check_scalar, core_err, floats, same_len, shaped, vector,
 };
+use crate::pickle;
 
 /// Most components a mixture holds (the core's const-generic capacity).
 pub(crate) const MAX_COMPONENTS: usize = 5;
@@ -90,6 +92,16 @@ impl UniformGauss {
     fn fisher_information(&self, py: Python<'_>, sigma: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
         let ug = self.inner;
         elementwise1(py, sigma, "sigma", move |s| ug.fisher_information(s))
+    }
+
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let state = (slf.get().inner.half_width(),).into_pyobject(slf.py())?;
+        pickle::reduce(slf.as_any(), state.into_any())
+    }
+
+    #[staticmethod]
+    fn _from_state(state: (f64,)) -> PyResult<Self> {
+        Self::new(state.0)
     }
 
     fn __repr__(&self) -> String {
@@ -284,6 +296,17 @@ impl GaussMixture {
         }
     }
 
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let state = mixture_state(slf.py(), &slf.get().inner).into_pyobject(slf.py())?;
+        pickle::reduce(slf.as_any(), state.into_any())
+    }
+
+    #[staticmethod]
+    #[allow(clippy::needless_pass_by_value)] // pyo3 hands the state over by value
+    fn _from_state(state: MixtureState<'_>) -> PyResult<Self> {
+        Ok(Self { inner: mixture_of(&state)? })
+    }
+
     fn __repr__(&self) -> String {
         format!(
             "GaussMixture(weights={:?}, means={:?}, sigmas={:?})",
@@ -292,6 +315,26 @@ impl GaussMixture {
             self.inner.sigmas()
         )
     }
+}
+
+/// A mixture's pickled state: its weights, means and standard deviations.
+type MixtureState<'py> = (Bound<'py, PyAny>, Bound<'py, PyAny>, Bound<'py, PyAny>);
+
+type Array<'py> = Bound<'py, PyArray1<f64>>;
+
+fn mixture_state<'py>(py: Python<'py>, m: &Mixture) -> (Array<'py>, Array<'py>, Array<'py>) {
+    (
+        m.weights().to_vec().into_pyarray(py),
+        m.means().to_vec().into_pyarray(py),
+        m.sigmas().to_vec().into_pyarray(py),
+    )
+}
+
+/// The mixture of a state, exactly (its weights as they were, not renormalised once more).
+fn mixture_of(state: &MixtureState<'_>) -> PyResult<Mixture> {
+    let (w, m, s) = state;
+    let (w, m, s) = (pickle::floats_of(w)?, pickle::floats_of(m)?, pickle::floats_of(s)?);
+    Mixture::with_exact_weights(&w, &m, &s).map_err(|e| core_err(e, "", &[]))
 }
 
 /// A mixture fitted by EM, with its diagnostics.
@@ -337,6 +380,20 @@ impl MixtureFit {
     #[getter]
     fn n_components(&self) -> usize {
         self.fit.mixture.len()
+    }
+
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let py = slf.py();
+        let f = &slf.get().fit;
+        let state = (mixture_state(py, &f.mixture), f.loglike, f.bic, f.iterations, f.converged);
+        pickle::reduce(slf.as_any(), state.into_pyobject(py)?.into_any())
+    }
+
+    #[staticmethod]
+    fn _from_state(state: (MixtureState<'_>, f64, f64, usize, bool)) -> PyResult<Self> {
+        let (m, loglike, bic, iterations, converged) = state;
+        let fit = EmFit { mixture: mixture_of(&m)?, loglike, bic, iterations, converged };
+        Ok(Self { fit })
     }
 
     fn __repr__(&self) -> String {

@@ -18,6 +18,7 @@ mod convert;
 mod estimate;
 mod estimators;
 mod laws;
+mod pickle;
 mod sim;
 mod study;
 

@@ -416,6 +416,18 @@ impl Recording {
         py.detach(|| rec.write_csv(&path)).map_err(|e| recording_err(&e))
     }
 
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        crate::pickle::reduce(
+            slf.as_any(),
+            crate::pickle::recording_state(slf.py(), &slf.get().inner)?,
+        )
+    }
+
+    #[staticmethod]
+    fn _from_state(state: &Bound<'_, PyAny>) -> PyResult<Self> {
+        Ok(Self { inner: crate::pickle::recording_of(state)? })
+    }
+
     fn __repr__(&self) -> String {
         let r = &self.inner;
         format!(

@@ -30,6 +30,7 @@ use ratefuse_sim::table::{ESTIMATE_COLUMNS, estimate_row};
 
 use crate::convert::{Need, check_scalar};
 use crate::laws::GaussMixture;
+use crate::pickle::{self, bad_state, floats_of, intern_name};
 use crate::sim::{Recording, config_err, load_stand, non_negative_int, scenario_arg};
 
 /// Most windows one `estimate` call makes (a guard against a window far shorter than the
@@ -104,6 +105,16 @@ impl SensorCalibration {
     #[getter]
     fn asymmetry_ppm(&self) -> f64 {
         self.inner.asymmetry_ppm
+    }
+
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let state = ug_state(&slf.get().inner).into_pyobject(slf.py())?;
+        pickle::reduce(slf.as_any(), state.into_any())
+    }
+
+    #[staticmethod]
+    fn _from_state(state: UgState) -> Self {
+        Self { inner: ug_of(state) }
     }
 
     fn __repr__(&self) -> String {
@@ -181,6 +192,16 @@ impl EncoderCalibration {
     fn periodic<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
         let p = &self.inner.periodic;
         Array2::from_shape_fn((p.len(), 2), |(i, j)| p[i][j]).into_pyarray(py)
+    }
+
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let state = encoder_cal_state(slf.py(), &slf.get().inner)?;
+        pickle::reduce(slf.as_any(), state)
+    }
+
+    #[staticmethod]
+    fn _from_state(state: &Bound<'_, PyAny>) -> PyResult<Self> {
+        Ok(Self { inner: encoder_cal_of(state)? })
     }
 
     fn __repr__(&self) -> String {
@@ -267,6 +288,18 @@ impl Calibration {
         EncoderCalibration { inner: self.inner.encoder.clone() }
     }
 
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let py = slf.py();
+        let c = slf.get();
+        let state = (calibration_state(py, &c.inner)?, c.report.clone()).into_pyobject(py)?;
+        pickle::reduce(slf.as_any(), state.into_any())
+    }
+
+    #[staticmethod]
+    fn _from_state(state: (Bound<'_, PyAny>, Option<String>)) -> PyResult<Self> {
+        Ok(Self { inner: calibration_of(&state.0)?, report: state.1 })
+    }
+
     fn __repr__(&self) -> String {
         let c = &self.inner;
         format!(
@@ -278,6 +311,114 @@ impl Calibration {
             c.encoder.weights.len()
         )
     }
+}
+
+/// A verdict's pickled state: scenario, window, the four gains, the two claims.
+type VerdictState = (String, f64, (f64, f64, f64, f64), (bool, bool));
+
+/// A sensor calibration's pickled state: its fields in order.
+type UgState = (f64, f64, f64, f64, f64, f64, f64, f64, f64, f64);
+
+fn ug_state(u: &UgSensor) -> UgState {
+    (
+        u.half_width,
+        u.sigma,
+        u.scale_factor,
+        u.scale_factor_se,
+        u.bias,
+        u.bias_se,
+        u.bias_budget,
+        u.scale_budget,
+        u.nonlinearity_ppm,
+        u.asymmetry_ppm,
+    )
+}
+
+fn ug_of(s: UgState) -> UgSensor {
+    UgSensor {
+        half_width: s.0,
+        sigma: s.1,
+        scale_factor: s.2,
+        scale_factor_se: s.3,
+        bias: s.4,
+        bias_se: s.5,
+        bias_budget: s.6,
+        scale_budget: s.7,
+        nonlinearity_ppm: s.8,
+        asymmetry_ppm: s.9,
+    }
+}
+
+fn encoder_cal_state<'py>(
+    py: Python<'py>,
+    e: &ratefuse_sim::calibration::EncoderCal,
+) -> PyResult<Bound<'py, PyAny>> {
+    let periodic: Vec<(f64, f64)> = e.periodic.iter().map(|p| (p[0], p[1])).collect();
+    let state = (
+        e.counts_per_revolution,
+        e.lines,
+        e.weights.clone().into_pyarray(py),
+        e.means.clone().into_pyarray(py),
+        e.sigmas.clone().into_pyarray(py),
+        e.noise_rad,
+        periodic,
+    );
+    Ok(state.into_pyobject(py)?.into_any())
+}
+
+fn encoder_cal_of(state: &Bound<'_, PyAny>) -> PyResult<ratefuse_sim::calibration::EncoderCal> {
+    #[allow(clippy::type_complexity)]
+    let (counts_per_revolution, lines, w, m, s, noise_rad, periodic): (
+        u64,
+        u64,
+        Bound<'_, PyAny>,
+        Bound<'_, PyAny>,
+        Bound<'_, PyAny>,
+        f64,
+        Vec<(f64, f64)>,
+    ) = state.extract()?;
+    Ok(ratefuse_sim::calibration::EncoderCal {
+        counts_per_revolution,
+        lines,
+        weights: floats_of(&w)?,
+        means: floats_of(&m)?,
+        sigmas: floats_of(&s)?,
+        noise_rad,
+        periodic: periodic.into_iter().map(|(a, b)| [a, b]).collect(),
+    })
+}
+
+fn calibration_state<'py>(py: Python<'py>, c: &SimCalibration) -> PyResult<Bound<'py, PyAny>> {
+    let state = (
+        c.format.clone(),
+        c.version,
+        c.stand.clone(),
+        c.radius,
+        (ug_state(&c.gyro), ug_state(&c.centripetal), ug_state(&c.tangential)),
+        encoder_cal_state(py, &c.encoder)?,
+    );
+    Ok(state.into_pyobject(py)?.into_any())
+}
+
+fn calibration_of(state: &Bound<'_, PyAny>) -> PyResult<SimCalibration> {
+    let (format, version, stand, radius, (g, ce, ta), enc): (
+        String,
+        u32,
+        String,
+        f64,
+        (UgState, UgState, UgState),
+        Bound<'_, PyAny>,
+    ) = state.extract()?;
+    Ok(SimCalibration {
+        format,
+        version,
+        stand,
+        radius,
+        gyro: ug_of(g),
+        centripetal: ug_of(ce),
+        tangential: ug_of(ta),
+        encoder: encoder_cal_of(&enc)?,
+    })
 }
 
 /// `(recording, rate)` or `(recording, rate, name)`.
@@ -541,6 +682,34 @@ impl Verdict {
         self.inner.high_claim_met
     }
 
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let v = &slf.get().inner;
+        let state = (
+            v.scenario,
+            v.window_s,
+            (v.low_vs_switching, v.low_vs_best_single, v.high_vs_switching, v.high_vs_best_single),
+            (v.low_claim_met, v.high_claim_met),
+        );
+        pickle::reduce(slf.as_any(), state.into_pyobject(slf.py())?.into_any())
+    }
+
+    #[staticmethod]
+    fn _from_state(state: VerdictState) -> Self {
+        let (scenario, window_s, g, (low_claim_met, high_claim_met)) = state;
+        Self {
+            inner: SimVerdict {
+                scenario: intern_name(&scenario),
+                window_s,
+                low_vs_switching: g.0,
+                low_vs_best_single: g.1,
+                high_vs_switching: g.2,
+                high_vs_best_single: g.3,
+                low_claim_met,
+                high_claim_met,
+            },
+        }
+    }
+
     fn __str__(&self) -> String {
         self.inner.to_string()
     }
@@ -696,6 +865,62 @@ impl Study {
         py.detach(|| write_all(&self.inner, &self.summary, &out)).map_err(PyOSError::new_err)
     }
 
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let py = slf.py();
+        let st = slf.get();
+        let s = &st.inner;
+        let c = &s.config;
+        let config = (
+            c.trials,
+            c.seed,
+            c.rates_deg_s.clone().into_pyarray(py),
+            c.windows_s.clone().into_pyarray(py),
+            c.runup_s,
+            c.scenarios.iter().map(|&x| scenario_name(x)).collect::<Vec<_>>(),
+        );
+        let sensors: Vec<_> = s
+            .sensors
+            .iter()
+            .map(|r| {
+                (
+                    r.scenario,
+                    r.window_s,
+                    r.rate_deg_s,
+                    r.sensor,
+                    r.estimator,
+                    r.rms_error_deg_s,
+                    r.n,
+                )
+            })
+            .collect();
+        let methods: Vec<_> = s
+            .methods
+            .iter()
+            .map(|r| {
+                (
+                    r.scenario,
+                    r.window_s,
+                    r.rate_deg_s,
+                    r.method,
+                    r.rms_error_deg_s,
+                    r.n,
+                    r.coverage95,
+                )
+            })
+            .collect();
+        let mut cals = Vec::with_capacity(s.calibrations.len());
+        for (sc, cal) in &s.calibrations {
+            cals.push((scenario_name(*sc), calibration_state(py, cal)?));
+        }
+        let state = (config, sensors, methods, cals, st.summary.clone(), st.elapsed);
+        pickle::reduce(slf.as_any(), state.into_pyobject(py)?.into_any())
+    }
+
+    #[staticmethod]
+    fn _from_state(state: &Bound<'_, PyAny>) -> PyResult<Self> {
+        study_of(state)
+    }
+
     fn __repr__(&self) -> String {
         let c = &self.inner.config;
         format!(
@@ -708,6 +933,63 @@ impl Study {
             self.elapsed
         )
     }
+}
+
+type StudyConfigState<'py> = (usize, u64, Bound<'py, PyAny>, Bound<'py, PyAny>, f64, Vec<String>);
+type SensorRowState = (String, f64, f64, String, String, f64, usize);
+type MethodRowState = (String, f64, f64, String, f64, usize, f64);
+type StudyState<'py> = (
+    StudyConfigState<'py>,
+    Vec<SensorRowState>,
+    Vec<MethodRowState>,
+    Vec<(String, Bound<'py, PyAny>)>,
+    String,
+    f64,
+);
+
+fn study_of(state: &Bound<'_, PyAny>) -> PyResult<Study> {
+    use ratefuse_sim::experiment::{MethodRow, SensorRow, StudyConfig};
+    let (config, sensors, methods, cals, summary, elapsed): StudyState<'_> = state.extract()?;
+    let (trials, seed, rates, windows, runup_s, scenarios) = config;
+    let scenario = |name: &str| scenario_arg(name).map_err(|_| bad_state("Study"));
+    let config = StudyConfig {
+        trials,
+        seed,
+        rates_deg_s: floats_of(&rates)?,
+        windows_s: floats_of(&windows)?,
+        runup_s,
+        scenarios: scenarios.iter().map(|n| scenario(n)).collect::<PyResult<_>>()?,
+    };
+    let sensors = sensors
+        .into_iter()
+        .map(|(sc, window_s, rate_deg_s, sensor, estimator, rms_error_deg_s, n)| SensorRow {
+            scenario: intern_name(&sc),
+            window_s,
+            rate_deg_s,
+            sensor: intern_name(&sensor),
+            estimator: intern_name(&estimator),
+            rms_error_deg_s,
+            n,
+        })
+        .collect();
+    let methods = methods
+        .into_iter()
+        .map(|(sc, window_s, rate_deg_s, method, rms_error_deg_s, n, coverage95)| MethodRow {
+            scenario: intern_name(&sc),
+            window_s,
+            rate_deg_s,
+            method: intern_name(&method),
+            rms_error_deg_s,
+            n,
+            coverage95,
+        })
+        .collect();
+    let mut calibrations = Vec::with_capacity(cals.len());
+    for (name, cal) in &cals {
+        calibrations.push((scenario(name)?, calibration_of(cal)?));
+    }
+    let inner = SimStudy { config, sensors, methods, calibrations };
+    Ok(Study { inner, summary, elapsed })
 }
 
 /// Redoes the paper's study (Fig. 2 and Fig. 3), as `ratefuse reproduce` does: for each
