@@ -5,7 +5,7 @@
 use numpy::{IntoPyArray, PyArray1, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::IntoPyDict;
+use pyo3::types::{IntoPyDict, PyTuple};
 use pyo3::{PyClassInitializer, intern};
 use ratefuse_core::estimate::{Estimate, FitOptions, NoiseScale};
 use ratefuse_core::solver::Termination;
@@ -18,8 +18,9 @@ use std::sync::Mutex;
 use crate::convert::{
     Floats, Need, check, check_fits_i64, check_scalar, core_msg, floats, shape_str, vector,
 };
-use crate::estimate::{RateEstimate, source_name};
+use crate::estimate::{RateEstimate, RateState, source_name};
 use crate::laws::{GaussMixture, MAX_COMPONENTS};
+use crate::pickle::{self, EstimateState};
 
 /// How the noise scale is treated: estimated (`None`), estimated with a calibrated fallback
 /// (`Some(s)`), or known (`Some(s)` with `fixed`).
@@ -108,17 +109,38 @@ fn matrix<'py>(
     Ok((f, rows, cols))
 }
 
-/// An integer array (any integer dtype) as `i64` in C order, with its shape.
-fn counts(ob: &Bound<'_, PyAny>, name: &'static str) -> PyResult<(Vec<i64>, Vec<usize>)> {
+/// The encoder's angles: whole counts (fitted exactly, as `i64`) or real values in any unit.
+enum Angles {
+    Counts(Vec<i64>),
+    Real(Vec<f64>),
+}
+
+impl Angles {
+    fn len(&self) -> usize {
+        match self {
+            Self::Counts(c) => c.len(),
+            Self::Real(a) => a.len(),
+        }
+    }
+}
+
+/// An array of integer encoder counts (any integer dtype) or of real angles (any floating
+/// dtype, finite), in C order, with its shape.
+fn angles(ob: &Bound<'_, PyAny>, name: &'static str) -> PyResult<(Angles, Vec<usize>)> {
     let py = ob.py();
     let np = py.import(intern!(py, "numpy"))?;
     let a = np.call_method1(intern!(py, "asarray"), (ob,)).map_err(|_| {
-        PyTypeError::new_err(format!("{name} must be an array of integer encoder counts"))
+        PyTypeError::new_err(format!("{name} must be an array of encoder counts or angles"))
     })?;
     let kind: String = a.getattr(intern!(py, "dtype"))?.getattr(intern!(py, "kind"))?.extract()?;
+    if kind == "f" {
+        let f = floats(&a, name)?;
+        check(&f, Need::Finite)?;
+        return Ok((Angles::Real(f.slice()?.to_vec()), f.shape().to_vec()));
+    }
     if kind != "i" && kind != "u" {
         return Err(PyTypeError::new_err(format!(
-            "{name} must hold integer encoder counts, got an array of dtype {}",
+            "{name} must hold integer encoder counts or real angles, got an array of dtype {}",
             a.getattr(intern!(py, "dtype"))?.str()?
         )));
     }
@@ -134,7 +156,7 @@ fn counts(ob: &Bound<'_, PyAny>, name: &'static str) -> PyResult<(Vec<i64>, Vec<
     let r = c.readonly();
     let shape = r.shape().to_vec();
     let v = r.as_slice().map_err(|e| PyValueError::new_err(format!("{name}: {e}")))?.to_vec();
-    Ok((v, shape))
+    Ok((Angles::Counts(v), shape))
 }
 
 /// Per-window results of a batched fit, as arrays (one entry per row).
@@ -261,7 +283,8 @@ impl BatchEstimate {
         self.variance_source.clone()
     }
 
-    /// The encoder's angle at each window's mean time (rad from the window's first count);
+    /// The encoder's angle at each window's mean time (rad from the window's first count or
+    /// angle);
     /// `None` for the other sensors.
     #[getter]
     fn offset<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
@@ -270,6 +293,62 @@ impl BatchEstimate {
 
     fn __len__(&self) -> usize {
         self.rate.len()
+    }
+
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let py = slf.py();
+        let b = slf.get();
+        let state = (
+            b.rate.clone().into_pyarray(py),
+            b.std_err.clone().into_pyarray(py),
+            b.sigma.clone().into_pyarray(py),
+            b.loglike.clone().into_pyarray(py),
+            b.converged.clone().into_pyarray(py),
+            b.iterations.clone().into_pyarray(py),
+            b.scale_collapsed.clone().into_pyarray(py),
+            b.not_identifiable.clone().into_pyarray(py),
+            b.scale_fixed.clone().into_pyarray(py),
+            b.variance_source.clone(),
+            b.offset.clone().map(|v| v.into_pyarray(py)),
+        );
+        pickle::reduce(slf.as_any(), state.into_pyobject(py)?.into_any())
+    }
+
+    #[staticmethod]
+    #[allow(clippy::type_complexity)]
+    fn _from_state(
+        state: (
+            Bound<'_, PyAny>,
+            Bound<'_, PyAny>,
+            Bound<'_, PyAny>,
+            Bound<'_, PyAny>,
+            Bound<'_, PyAny>,
+            Bound<'_, PyAny>,
+            Bound<'_, PyAny>,
+            Bound<'_, PyAny>,
+            Bound<'_, PyAny>,
+            Vec<String>,
+            Option<Bound<'_, PyAny>>,
+        ),
+    ) -> PyResult<Self> {
+        let (rate, std_err, sigma, loglike, conv, iters, collapsed, not_id, fixed, sources, off) =
+            state;
+        Ok(Self {
+            rate: pickle::floats_of(&rate)?,
+            std_err: pickle::floats_of(&std_err)?,
+            sigma: pickle::floats_of(&sigma)?,
+            loglike: pickle::floats_of(&loglike)?,
+            converged: pickle::bools_of(&conv)?,
+            iterations: pickle::ints_of(&iters)?,
+            scale_collapsed: pickle::bools_of(&collapsed)?,
+            not_identifiable: pickle::bools_of(&not_id)?,
+            scale_fixed: pickle::bools_of(&fixed)?,
+            variance_source: sources
+                .iter()
+                .map(|s| pickle::source_static(s))
+                .collect::<PyResult<_>>()?,
+            offset: off.map(|o| pickle::floats_of(&o)).transpose()?,
+        })
     }
 
     fn __repr__(&self) -> String {
@@ -287,7 +366,8 @@ pub(crate) struct EncoderEstimate {
 
 #[pymethods]
 impl EncoderEstimate {
-    /// The angle (rad, from the window's first count) at the window's mean time `time`.
+    /// The angle (rad, from the window's first count or float angle) at the window's mean time
+    /// `time`.
     #[getter]
     fn offset(&self) -> f64 {
         self.inner.angle
@@ -311,7 +391,8 @@ impl EncoderEstimate {
         self.inner.time
     }
 
-    /// The window's first count.
+    /// The window's first count (0 for float angles, whose `offset` is counted from the first
+    /// angle).
     #[getter]
     fn first_count(&self) -> i64 {
         self.inner.first_count
@@ -321,6 +402,37 @@ impl EncoderEstimate {
     #[getter]
     fn ls_rate(&self) -> f64 {
         self.inner.ls_rate
+    }
+
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let py = slf.py();
+        let e = &slf.get().inner;
+        let state = (
+            slf.as_super().get().state(),
+            pickle::estimate_state(&e.rate),
+            (e.angle, e.angle_variance, e.time, e.first_count, e.ls_rate, e.ls_angle),
+        );
+        pickle::reduce(slf.as_any(), state.into_pyobject(py)?.into_any())
+    }
+
+    #[staticmethod]
+    fn _from_state(
+        py: Python<'_>,
+        state: (RateState, EstimateState, (f64, f64, f64, i64, f64, f64)),
+    ) -> PyResult<Py<Self>> {
+        let (base, rate, (angle, angle_variance, time, first_count, ls_rate, ls_angle)) = state;
+        let inner = CoreEncoderEstimate {
+            rate: pickle::estimate_of(rate)?,
+            angle,
+            angle_variance,
+            time,
+            first_count,
+            ls_rate,
+            ls_angle,
+        };
+        let init = PyClassInitializer::from(RateEstimate::of_state(&base)?)
+            .add_subclass(EncoderEstimate { inner });
+        Py::new(py, init)
     }
 
     fn __repr__(&self) -> String {
@@ -358,6 +470,22 @@ impl CentripetalEstimate {
     #[getter]
     fn acceleration_std_err(&self) -> f64 {
         self.acceleration_std_err
+    }
+
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let py = slf.py();
+        let c = slf.get();
+        let state = (slf.as_super().get().state(), c.acceleration, c.acceleration_std_err)
+            .into_pyobject(py)?;
+        pickle::reduce(slf.as_any(), state.into_any())
+    }
+
+    #[staticmethod]
+    fn _from_state(py: Python<'_>, state: (RateState, f64, f64)) -> PyResult<Py<Self>> {
+        let (base, acceleration, acceleration_std_err) = state;
+        let init = PyClassInitializer::from(RateEstimate::of_state(&base)?)
+            .add_subclass(CentripetalEstimate { acceleration, acceleration_std_err });
+        Py::new(py, init)
     }
 }
 
@@ -461,8 +589,20 @@ fn encoder_result(py: Python<'_>, e: CoreEncoderEstimate<f64>) -> PyResult<Py<En
 }
 
 /// The encoder's rate (rad/s) by maximum likelihood: a straight line through the window's
-/// integer `angles` (encoder counts) against `times` (s, strictly increasing), the errors from
-/// the calibrated `mixture` (in counts) scaled by `lambda`.
+/// `angles` against `times` (s, strictly increasing), the errors from the calibrated `mixture`
+/// (in the angles' unit) scaled by `lambda`.
+///
+/// `angles`: integer encoder counts (any integer dtype: fitted exactly, the first count
+/// subtracted in integer arithmetic), or real angles (any float dtype) in any unit, such as
+/// interpolated or logged angles; the mixture is then in that unit too. `counts_per_rad`: the
+/// angles' units per radian (counts per radian for counts; the default 1 reads float angles as
+/// radians; 180/pi for degrees). Float angles are taken relative to the first one before any
+/// scaling (a large absolute angle costs only that subtraction's rounding) and fitted by the
+/// core's real-valued encoder (`Encoder::estimate_real`, solved in a power-of-two unit near
+/// the mixture's spread, so their unit does not matter); whole numbers passed as floats give
+/// the integer path's answer (bit for bit for a mixture of standard deviation 1/16 to 16, and
+/// when no least-squares fallback made the estimate). A NaN or infinite angle is a
+/// `ValueError`, an array of another dtype (bool, complex, str, object) a `TypeError`.
 ///
 /// `scale`: the calibrated `lambda` (default 1), used when the joint fit collapses (`None`:
 /// estimated only); with `fix_scale=True` it is taken as known.
@@ -482,7 +622,7 @@ pub(crate) fn fit_encoder(
 ) -> PyResult<Py<EncoderEstimate>> {
     let t = vector(times, "times")?;
     check(&t, Need::Finite)?;
-    let (c, shape) = counts(angles, "angles")?;
+    let (c, shape) = self::angles(angles, "angles")?;
     if shape.len() != 1 {
         return Err(PyValueError::new_err(format!(
             "angles must be 1-D, got shape {}",
@@ -498,12 +638,17 @@ pub(crate) fn fit_encoder(
     }
     let enc = encoder(mixture, counts_per_rad, scale, fix_scale)?;
     let tv = t.slice()?;
-    let e = py.detach(|| enc.estimate(tv, &c, None)).map_err(|e| err(e, "times"))?;
+    let e = py
+        .detach(|| match &c {
+            Angles::Counts(c) => enc.estimate(tv, c, None),
+            Angles::Real(a) => enc.estimate_real(tv, a, None),
+        })
+        .map_err(|e| err(e, encoder_data(&e)))?;
     encoder_result(py, e)
 }
 
-/// `fit_encoder` over one window per row of the 2-D integer `angles`; `times` is 2-D of the same
-/// shape, or 1-D and shared by every row. With `warm_start` each window starts from the previous
+/// `fit_encoder` over one window per row of the 2-D `angles` (integer counts or float angles, as
+/// `fit_encoder`); `times` is 2-D of the same shape, or 1-D and shared by every row. With `warm_start` each window starts from the previous
 /// one's estimate.
 #[pyfunction]
 #[pyo3(
@@ -520,7 +665,7 @@ pub(crate) fn fit_encoder_batch(
     fix_scale: bool,
     warm_start: bool,
 ) -> PyResult<BatchEstimate> {
-    let (c, shape) = counts(angles, "angles")?;
+    let (c, shape) = self::angles(angles, "angles")?;
     let &[rows, cols] = shape.as_slice() else {
         return Err(PyValueError::new_err(format!(
             "angles must be 2-D (one window per row), got shape {}",
@@ -551,10 +696,14 @@ pub(crate) fn fit_encoder_batch(
     let out = py.detach(|| {
         let mut out = BatchEstimate::with_capacity(rows, true);
         let mut prev: Option<CoreEncoderEstimate<f64>> = None;
-        for (r, row) in c.chunks_exact(cols).enumerate() {
+        for r in 0..rows {
             let tr = if shared { tv } else { &tv[r * cols..(r + 1) * cols] };
             let warm = if warm_start { prev.as_ref() } else { None };
-            let e = enc.estimate(tr, row, warm).map_err(|e| (r, e))?;
+            let e = match &c {
+                Angles::Counts(c) => enc.estimate(tr, &c[r * cols..(r + 1) * cols], warm),
+                Angles::Real(a) => enc.estimate_real(tr, &a[r * cols..(r + 1) * cols], warm),
+            }
+            .map_err(|e| (r, e))?;
             out.push(&e.rate);
             if let Some(o) = out.offset.as_mut() {
                 o.push(e.angle);
@@ -563,7 +712,16 @@ pub(crate) fn fit_encoder_batch(
         }
         Ok(out)
     });
-    out.map_err(|(r, e)| err(e, &format!("times[{r}]")))
+    out.map_err(|(r, e)| err(e, &format!("{}[{r}]", encoder_data(&e))))
+}
+
+/// The argument an encoder error is about: `angles` for float angles whose differences
+/// overflow, else `times` (the window's samples).
+fn encoder_data(e: &CoreError) -> &'static str {
+    match e {
+        CoreError::Degenerate { what } if what.starts_with("angle") => "angles",
+        _ => "times",
+    }
 }
 
 /// The rate from a centripetal accelerometer at `radius` (m): `y = scale * omega**2 R + bias + e`.
