@@ -65,15 +65,6 @@ fn cst<T: Real>(x: f64) -> T {
     T::cst(x)
 }
 
-/// The solver's tolerance on the squared Newton decrement (the squared distance to the optimum
-/// in standard errors): the core's default `1e-6` in `f64`; `1e-4` (0.01 standard errors) in
-/// `f32`, whose rounding of a 128-term log-likelihood sum leaves a decrement floor of a few
-/// `1e-6` on some windows (the solver then runs to its iteration limit: 219 passes, 36 M
-/// instructions, for an answer already within 0.002 standard errors).
-pub fn tol_decrement<T: Real>() -> f64 {
-    if T::EPS.to_f64() > 1e-10 { 1e-4 } else { 1e-6 }
-}
-
 /// The stream's configuration in `T`, built the way the host's `Pipeline::new` builds its
 /// estimators (calibrated noise scales, the core's default fit options, the encoder's count
 /// floor, the policy with the calibration's budgets).
@@ -82,7 +73,7 @@ pub fn tol_decrement<T: Real>() -> f64 {
 /// The core's error for an invalid constant.
 pub fn config<T: Real>(c: &Constants) -> Result<StreamConfig<T, R>, Error> {
     let opts = FitOptions::<T>::new()
-        .with_solver(Options::new().with_tol_decrement(cst(tol_decrement::<T>()))?);
+        .with_solver(Options::new().with_tol_decrement(Options::<T>::default_tol_decrement())?);
     let ug = |u: &Ug| (cst::<T>(u.half_width), cst::<T>(u.scale_factor), cst::<T>(u.bias));
     let (d, m, b) = ug(&c.gyro);
     let gyro = Gyro::new(d, m, b)?

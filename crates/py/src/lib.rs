@@ -19,6 +19,7 @@ mod estimate;
 mod estimators;
 mod laws;
 mod sim;
+mod stream;
 mod study;
 
 /// The extension module.
@@ -66,5 +67,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<study::Verdict>()?;
     m.add_class::<study::Study>()?;
     m.add_function(wrap_pyfunction!(study::reproduce, m)?)?;
+    m.add_class::<stream::Stream>()?;
+    m.add_class::<stream::StreamTick>()?;
     Ok(())
 }

@@ -441,28 +441,7 @@ pub(crate) fn estimate<'py>(
             )));
         }
     }
-    let cal = if let Some(c) = calibration.filter(|c| !c.is_none()) {
-        if let Ok(c) = c.cast::<Calibration>() {
-            c.get().inner.clone()
-        } else {
-            let path: PathBuf = c.extract().map_err(|_| {
-                PyTypeError::new_err(
-                    "calibration must be a Calibration or the path of a calibration TOML file",
-                )
-            })?;
-            py.detach(|| SimCalibration::load(&path)).map_err(|e| config_err(&e))?
-        }
-    } else {
-        let profile = load_stand(stand.as_deref())?;
-        py.detach(|| {
-            ratefuse_sim::experiment::study_calibration(
-                &profile,
-                ratefuse_sim::Scenario::WithSystematic,
-                1,
-            )
-        })
-        .map_err(PyValueError::new_err)?
-    };
+    let cal = resolve_calibration(py, calibration, stand)?;
     let pipe =
         Pipeline::new(&cal).map_err(|e| PyValueError::new_err(format!("calibration: {e}")))?;
     let cols = py.detach(|| estimate_columns(rec, &pipe, window));
@@ -471,6 +450,36 @@ pub(crate) fn estimate<'py>(
         out.set_item(name, col.into_pyarray(py))?;
     }
     Ok(out)
+}
+
+/// The calibration a `calibration=` argument names: a `Calibration`, the path of a calibration
+/// TOML file, or `None` for the study calibration of `stand` (the default stand when `None`)
+/// in the systematic scenario.
+pub(crate) fn resolve_calibration(
+    py: Python<'_>,
+    calibration: Option<&Bound<'_, PyAny>>,
+    stand: Option<PathBuf>,
+) -> PyResult<SimCalibration> {
+    if let Some(c) = calibration.filter(|c| !c.is_none()) {
+        if let Ok(c) = c.cast::<Calibration>() {
+            return Ok(c.get().inner.clone());
+        }
+        let path: PathBuf = c.extract().map_err(|_| {
+            PyTypeError::new_err(
+                "calibration must be a Calibration or the path of a calibration TOML file",
+            )
+        })?;
+        return py.detach(|| SimCalibration::load(&path)).map_err(|e| config_err(&e));
+    }
+    let profile = load_stand(stand.as_deref())?;
+    py.detach(|| {
+        ratefuse_sim::experiment::study_calibration(
+            &profile,
+            ratefuse_sim::Scenario::WithSystematic,
+            1,
+        )
+    })
+    .map_err(PyValueError::new_err)
 }
 
 /// A numpy array of strings.

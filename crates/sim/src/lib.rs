@@ -64,6 +64,7 @@ pub mod pipeline;
 pub mod plot;
 pub mod profile;
 pub mod recording;
+pub mod replay;
 pub mod report;
 pub mod rng;
 mod simulate;

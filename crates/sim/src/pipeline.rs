@@ -41,7 +41,7 @@ use nalgebra::Matrix2;
 use ratefuse_core::baselines::{ls_slope, mean, sample_mean_rate, two_point_rate};
 use ratefuse_core::centripetal::Centripetal;
 use ratefuse_core::encoder::Encoder;
-use ratefuse_core::estimate::{FitOptions, NoiseScale};
+use ratefuse_core::estimate::FitOptions;
 use ratefuse_core::fusion::{Checked, Consistency, fuse_checked};
 use ratefuse_core::gyro::Gyro;
 use ratefuse_core::policy::{Candidates, Fusion, Offer, Offers, Policy, window_duration};
@@ -51,6 +51,7 @@ use ratefuse_core::{Error as CoreError, KalmanCv, PerSensor};
 
 use crate::calibration::Calibration;
 use crate::recording::Recording;
+use crate::replay::{Estimators, estimators};
 
 /// Process noise of the Kalman baseline: white angular acceleration PSD, rad^2/s^3. A
 /// constant-rate table has none; this allows 1e-4 rad/s of drift over a second.
@@ -353,18 +354,8 @@ impl Pipeline {
     /// The core's error for invalid calibrated parameters.
     pub fn with_options(cal: &Calibration, opts: FitOptions<f64>) -> Result<Self, CoreError> {
         let g = &cal.gyro;
-        let gyro = Gyro::new(g.half_width, g.scale_factor, g.bias)?
-            .with_noise(NoiseScale::Calibrated(g.sigma))?
-            .with_options(opts);
+        let Estimators { gyro, encoder, centripetal, tangential } = estimators(cal, opts)?;
         let mixture = cal.encoder_mixture()?;
-        let encoder = Encoder::new(mixture, cal.counts_per_rad())?
-            .with_noise(NoiseScale::Calibrated(1.0))?
-            .with_options(opts)
-            .with_count_information(cal.encoder_count_information())?;
-        let c = &cal.centripetal;
-        let centripetal = Centripetal::new(c.half_width, c.scale_factor, c.bias, cal.radius)?
-            .with_noise(NoiseScale::Calibrated(c.sigma))?
-            .with_options(opts);
         let k = cal.counts_per_rad();
         let encoder_angle_var = mixture.variance() / (k * k);
         let gyro_var = (g.sigma * g.sigma + g.half_width * g.half_width / 3.0)
@@ -375,10 +366,6 @@ impl Pipeline {
             .zip(mixture.sigmas())
             .map(|(m, s)| m.abs() + 8.0 * s)
             .fold(0.0, f64::max);
-        let t = &cal.tangential;
-        let tangential = Tangential::new(t.half_width, t.scale_factor, t.bias, cal.radius)?
-            .with_noise(NoiseScale::Calibrated(t.sigma))?
-            .with_options(opts);
         Ok(Self {
             cal: cal.clone(),
             gyro,

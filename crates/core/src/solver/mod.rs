@@ -179,6 +179,15 @@ impl<T: Real> Options<T> {
         }
     }
 
+    /// The tolerance on the squared Newton decrement for `T`'s precision: the default `1e-6`
+    /// (1e-3 standard errors) in `f64`; `1e-4` (0.01 standard errors) in `f32`, whose rounding
+    /// of a sum of a hundred log-likelihood terms leaves a decrement floor of a few `1e-6` on
+    /// some windows (a solver held to `1e-6` there runs to its iteration limit: 219 passes for
+    /// an answer already within 0.002 standard errors, measured on the firmware).
+    pub fn default_tol_decrement() -> T {
+        if T::EPS.to_f64() > 1e-10 { T::cst(1e-4) } else { T::cst(DEFAULT_TOL_DECREMENT) }
+    }
+
     /// Iteration limit (at least 1).
     ///
     /// # Errors
