@@ -347,15 +347,14 @@ impl Stream {
         check_scalar("control_hz", control_hz, Need::Positive)?;
         check_scalar("encoder_tick_period", encoder_tick_period, Need::Positive)?;
         let rec = &recording.get().inner;
-        let tan_period = match tangential_period {
-            Some(t) => check_scalar("tangential_period", t, Need::Positive)?,
-            None => {
-                let t = rec.tangential.times();
-                if t.len() >= 2 {
-                    (t[t.len() - 1] - t[0]) / (t.len() - 1) as f64
-                } else {
-                    1.0 / control_hz
-                }
+        let tan_period = if let Some(t) = tangential_period {
+            check_scalar("tangential_period", t, Need::Positive)?
+        } else {
+            let t = rec.tangential.times();
+            if t.len() >= 2 {
+                (t[t.len() - 1] - t[0]) / (t.len() - 1) as f64
+            } else {
+                1.0 / control_hz
             }
         };
         let cal = resolve_calibration(py, calibration, stand)?;

@@ -329,6 +329,9 @@ pub struct Timing {
     pub encoder_tick_period: f64,
 }
 
+/// A replayed tick: its time (its end, s) and the stream's result.
+pub type TickAt = (f64, Result<Tick, CoreError>);
+
 /// The control tick of a sample at `t` seconds.
 fn tick_of(t: f64, hz: f64) -> i64 {
     (t * hz + 1e-9).floor() as i64
@@ -346,7 +349,7 @@ pub fn replay(
     rec: &Recording,
     stream: &mut DynStream,
     timing: Timing,
-) -> Result<Vec<(f64, Result<Tick, CoreError>)>, String> {
+) -> Result<Vec<TickAt>, String> {
     let Timing { control_hz: hz, encoder_tick_period: period } = timing;
     if !(hz.is_finite() && hz > 0.0) {
         return Err(format!("control_hz must be positive and finite, got {hz}"));
