@@ -102,7 +102,28 @@ INSTANCES: list[tuple[str, Callable[[], Any]]] = [
     ("EncoderCalibration", lambda: rf.study_calibration().encoder),
     ("Study", study),
     ("Verdict", lambda: study().verdicts[0]),
+    ("StreamTick", lambda: stream_tick()),
 ]
+
+# live state, not a result: a Stream's windows and warm starts (build one from its calibration)
+NOT_PICKLED = {"Stream"}
+
+
+def stream_tick() -> Any:
+    rec = rf.simulate(rate=0.2, duration=0.1, seed=4)
+    s = rf.Stream(window=16)
+    k = np.floor(rec.gyro_times * 1000.0 + 1e-9)
+    ke = np.floor(rec.encoder_times * 1000.0 + 1e-9)
+    kc = np.floor(rec.centripetal_times * 1000.0 + 1e-9)
+    ticks = np.round(rec.encoder_times / 1e-8).astype(np.int64)
+    tick = None
+    for i in range(60):
+        s.push_gyro(rec.gyro[k == i])
+        s.push_encoder(ticks[ke == i], rec.encoder_counts[ke == i])
+        s.push_centripetal(rec.centripetal[kc == i])
+        tick = s.update() or tick
+    assert tick is not None
+    return tick
 
 
 def public_classes() -> set[str]:
@@ -114,7 +135,7 @@ def public_classes() -> set[str]:
 
 
 def test_every_public_class_is_covered() -> None:
-    assert {name for name, _ in INSTANCES} == public_classes()
+    assert {name for name, _ in INSTANCES} | NOT_PICKLED == public_classes()
     assert public_classes() <= set(rf.__all__)
 
 
@@ -233,3 +254,8 @@ def test_a_pickled_state_is_checked() -> None:
         rf.RateEstimate._from_state((1.0, 0.1, 1.0, 0.0, True, 3, (False,) * 5, "guessed"))  # type: ignore[attr-defined]
     with pytest.raises(ValueError, match="weights"):
         rf.GaussMixture._from_state((np.array([0.5]), np.array([0.0]), np.array([1.0])))  # type: ignore[attr-defined]
+
+
+def test_a_live_stream_is_not_picklable() -> None:
+    with pytest.raises(TypeError):
+        pickle.dumps(rf.Stream(window=8))

@@ -1,4 +1,4 @@
-"""ratefuse.Stream: the MCU's streaming fusion from Python, tick by tick or a recording at a time."""
+"""ratefuse.Stream: the MCU's streaming fusion from Python, tick by tick or a recording at once."""
 
 from __future__ import annotations
 
@@ -33,7 +33,8 @@ def test_replay_gives_a_fused_rate_every_tick_once_the_windows_fill(
     assert all(len(v) == n for v in out.values())
     ok = out["ok"] == 1.0
     # the accelerometers sample at 500 Hz: their 64-sample windows fill after 128 ticks
-    assert ok[70:].all() and not ok[:60].any()
+    assert ok[70:].all()
+    assert not ok[:60].any()
     z = np.abs(out["rate"][ok] - RATE) / np.sqrt(out["variance"][ok])
     assert z.max() < 5.0, z.max()
     w = out["w_gyro"] + out["w_encoder"] + out["w_centripetal"] + out["w_tangential"]
@@ -62,12 +63,14 @@ def test_pushing_by_hand_is_the_replay(cal: rf.Calibration, rec: rf.Recording) -
     assert len(got) == int(out["ok"].sum())
     for i, t in got:
         # the same stream, the same pushes: the same bits
-        assert t.rate == out["rate"][i] and t.variance == out["variance"][i]
+        assert t.rate == out["rate"][i]
+        assert t.variance == out["variance"][i]
         assert t.weights["encoder"] == out["w_encoder"][i]
         assert t.to_dict()["gyro_rate"] == out["gyro_rate"][i]
         assert t.std_err == math.sqrt(t.variance)
     last = got[-1][1]
-    assert last.sensors["gyro"] is not None and last.sensors["tangential"] is None
+    assert last.sensors["gyro"] is not None
+    assert last.sensors["tangential"] is None
     assert set(last.solved) == {"gyro", "encoder", "centripetal", "tangential"}
 
 
@@ -113,7 +116,7 @@ def test_bad_input_is_refused_by_name(cal: rf.Calibration) -> None:
     with pytest.raises(ValueError, match="y"):
         s.push_gyro(float("nan"))
     s.push_encoder(10, 0)
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="time"):
         s.push_encoder(10, 1)
     with pytest.raises(TypeError, match="tick"):
         s.push_encoder(11.5, 1)

@@ -108,6 +108,11 @@ pub struct Report {
     pub compared: u32,
     /// The first push or configuration error.
     pub error: Option<Error>,
+    /// Digest of every tick's results ([`setup::digest`]), to compare with the same stream's
+    /// on the host in f32 ([`data::HOST_F32_DIGEST`]). Reported, not checked: the host's
+    /// uniform + Gaussian pass runs four samples a lane (64-bit hosts only) and sums in
+    /// another order than the MCU's one-sample pass, so the last bits may differ.
+    pub digest: u64,
     /// Per regime ([`data::PHASES`]): instructions of `update` and of each stage (as
     /// [`Report::stage`]).
     pub phase: [[Stats; 7]; 3],
@@ -190,6 +195,7 @@ impl Report {
 #[inline(never)]
 pub fn run(stream: &mut Stream<f32>, now: &impl Fn() -> u32, rep: &mut Report) {
     *rep = Report::default();
+    rep.digest = setup::DIGEST_SEED;
     if let Err(e) = setup::begin(stream) {
         rep.error = Some(e);
         return;
@@ -222,6 +228,7 @@ fn account(
     r: &[f64; REF_FIELDS],
 ) {
     let elapsed = |from: u32, to: u32| from.wrapping_sub(to) & 0x00FF_FFFF;
+    rep.digest = setup::digest(rep.digest, &setup::record(&result));
     rep.ticks += 1;
     let cost = elapsed(t1, t2) * INSTRUCTIONS_PER_TICK;
     rep.fused_all.add(cost);

@@ -83,6 +83,12 @@ fn print(rep: &Report, stack_bytes: usize, update_stack: usize) {
             );
         }
     }
+    hprintln!(
+        "f32_digest_mcu={:#018x} f32_digest_host={:#018x} bitwise_host_f32={}",
+        rep.digest,
+        data::HOST_F32_DIGEST,
+        if rep.digest == data::HOST_F32_DIGEST { "equal" } else { "differs" }
+    );
     hprintln!("stack_high_water_bytes={}", stack_bytes);
     hprintln!("update_stack_bytes={}", update_stack);
     hprintln!(

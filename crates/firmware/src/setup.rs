@@ -238,6 +238,22 @@ pub fn record<T: Real>(r: &Result<&ratefuse_core::StreamEstimate<T>, Error>) -> 
     out
 }
 
+/// The seed of [`digest`] (FNV-1a's offset basis).
+pub const DIGEST_SEED: u64 = 0xcbf2_9ce4_8422_2325;
+
+/// Folds one tick's record into a running digest: FNV-1a over the bits of every field. Two
+/// runs with equal digests gave the same bits on every tick (up to a 64-bit collision).
+pub fn digest(h: u64, rec: &[f64; REF_FIELDS]) -> u64 {
+    let mut h = h;
+    for x in rec {
+        for b in x.to_bits().to_le_bytes() {
+            h ^= u64::from(b);
+            h = h.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    }
+    h
+}
+
 /// The known start of the tangential integration: the table is at rest when the recording
 /// begins (rate 0, exactly).
 pub const INTEGRATION_START: (f64, f64) = (0.0, 0.0);

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use numpy::IntoPyArray;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyDict, PyList, PyTuple};
 use ratefuse_core::{Error as CoreError, PerSensor};
 use ratefuse_sim::replay::{DynStream, Precision, Tick, Timing, replay};
 
@@ -104,6 +104,17 @@ pub(crate) struct StreamTick {
 
 #[pymethods]
 impl StreamTick {
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let state = PyList::new(slf.py(), slf.get().v)?;
+        crate::pickle::reduce(slf.as_any(), state.into_any())
+    }
+
+    #[staticmethod]
+    fn _from_state(state: Vec<f64>) -> PyResult<Self> {
+        let v: [f64; 22] = state.try_into().map_err(|_| crate::pickle::bad_state("StreamTick"))?;
+        Ok(Self { v })
+    }
+
     /// The tick as a dict of floats (the keys of `Stream.replay`'s columns).
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
@@ -206,7 +217,8 @@ impl StreamTick {
 /// `calibration`: a `Calibration`, the path of a calibration TOML file, or `None` for the
 /// study calibration of `stand` (the default stand when `None`), as `ratefuse.estimate`
 /// takes it. Encoder timestamps are in ticks of `encoder_tick_period` seconds; the tangential
-/// accelerometer's samples are `tangential_period` seconds apart.
+/// accelerometer's samples are `tangential_period` seconds apart. A stream is live state (its
+/// windows and its solvers' warm starts) and is not picklable: build one from its calibration.
 #[pyclass(module = "ratefuse._native")]
 pub(crate) struct Stream {
     inner: DynStream,
