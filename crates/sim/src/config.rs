@@ -95,6 +95,33 @@ impl std::error::Error for ConfigError {
     }
 }
 
+impl ConfigError {
+    /// A file that could not be read.
+    pub fn io_error(source_name: &str, error: io::Error) -> Self {
+        Self {
+            source_name: source_name.to_owned(),
+            line: None,
+            field: None,
+            message: error.to_string(),
+            kind: ConfigErrorKind::Io,
+            io: Some(error),
+        }
+    }
+
+    /// A field of the TOML `text` that failed a check made after parsing: the error names its
+    /// line (where the field is in the text).
+    pub fn invalid(text: &str, source_name: &str, error: FieldError) -> Self {
+        Self {
+            source_name: source_name.to_owned(),
+            line: line_of_field(text, &error.field),
+            field: Some(error.field),
+            message: error.message,
+            kind: ConfigErrorKind::Invalid,
+            io: None,
+        }
+    }
+}
+
 /// The 1-based line of byte offset `offset` in `text`.
 pub fn line_of_offset(text: &str, offset: usize) -> usize {
     let end = offset.min(text.len());
@@ -224,14 +251,7 @@ where
             io: None,
         }
     })?;
-    validate(&value).map_err(|e| ConfigError {
-        source_name: source_name.to_owned(),
-        line: line_of_field(text, &e.field),
-        field: Some(e.field),
-        message: e.message,
-        kind: ConfigErrorKind::Invalid,
-        io: None,
-    })?;
+    validate(&value).map_err(|e| ConfigError::invalid(text, source_name, e))?;
     Ok(value)
 }
 
@@ -242,14 +262,7 @@ where
     V: FnOnce(&T) -> Result<(), FieldError>,
 {
     let name = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| ConfigError {
-        source_name: name.clone(),
-        line: None,
-        field: None,
-        message: e.to_string(),
-        kind: ConfigErrorKind::Io,
-        io: Some(e),
-    })?;
+    let text = std::fs::read_to_string(path).map_err(|e| ConfigError::io_error(&name, e))?;
     from_toml_str(&text, &name, validate)
 }
 

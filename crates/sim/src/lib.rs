@@ -19,7 +19,9 @@
 //!   file, line and field.
 //! - [`stand`]: [`Scenario`] and [`StandInstance`]; [`simulate()`] and [`Simulator`]: runs and
 //!   Monte Carlo windows; [`rng`]: the seed derivation.
-//! - [`recording`]: [`Recording`] and its CSV format (`crates/sim/RECORDING.md`).
+//! - [`recording`]: [`Recording`] and its CSV format (`crates/sim/RECORDING.md`); [`wide`]:
+//!   wide logs (a row per tick, a column per sensor, in the logger's units) read through a
+//!   column map.
 //!
 //! Units are SI throughout: rad, rad/s, rad/s^2, m, m/s^2, s (encoder errors in the profile in
 //! arcsec, as their field names say).
@@ -70,6 +72,7 @@ mod simulate;
 pub mod stand;
 pub mod summary;
 pub mod table;
+pub mod wide;
 
 pub use config::{ConfigError, FieldError};
 pub use motion::{Motion, Trajectory};

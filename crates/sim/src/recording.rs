@@ -62,7 +62,7 @@ impl Sensor {
         }
     }
 
-    const fn index(self) -> usize {
+    pub(crate) const fn index(self) -> usize {
         match self {
             Self::Encoder => 0,
             Self::Gyro => 1,
@@ -192,7 +192,12 @@ pub struct RecordingError {
 }
 
 impl RecordingError {
-    fn at(source_name: &str, line: Option<u64>, field: Option<&str>, message: String) -> Self {
+    pub(crate) fn at(
+        source_name: &str,
+        line: Option<u64>,
+        field: Option<&str>,
+        message: String,
+    ) -> Self {
         Self {
             source_name: source_name.to_owned(),
             line,
@@ -202,7 +207,7 @@ impl RecordingError {
         }
     }
 
-    fn io(source_name: &str, error: io::Error) -> Self {
+    pub(crate) fn io(source_name: &str, error: io::Error) -> Self {
         Self {
             source_name: source_name.to_owned(),
             line: None,
@@ -234,7 +239,7 @@ impl std::error::Error for RecordingError {
 }
 
 /// Parses a finite float, or says why not.
-fn parse_finite(text: &str) -> Result<f64, String> {
+pub(crate) fn parse_finite(text: &str) -> Result<f64, String> {
     match text.parse::<f64>() {
         Ok(v) if v.is_finite() => Ok(v),
         Ok(v) => Err(format!("must be finite, got {v}")),
@@ -263,6 +268,62 @@ fn skipped_lines(bytes: &[u8]) -> u64 {
             _ => return lines,
         }
         lines += 1;
+    }
+}
+
+/// Reads the CSV rows of `body` (whose first byte is on line `first_line` of the file) with
+/// `delimiter`, skipping blank lines and lines beginning with `#`, and hands each row to `row`
+/// with its exact 1-based line number in the file. `column_name(i)` names the `i`-th field in
+/// errors (a cell that is not UTF-8).
+///
+/// The csv crate reports where each read began; the blank and comment lines it skipped before
+/// the row are counted here, so the line is that of the row itself.
+pub(crate) fn csv_rows(
+    body: &[u8],
+    first_line: u64,
+    delimiter: u8,
+    source_name: &str,
+    column_name: impl Fn(usize) -> Option<String>,
+    mut row: impl FnMut(u64, &csv::StringRecord) -> Result<(), RecordingError>,
+) -> Result<(), RecordingError> {
+    let mut rows = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .flexible(true)
+        .delimiter(delimiter)
+        .trim(csv::Trim::All)
+        .comment(Some(b'#'))
+        .from_reader(body);
+    let mut record = csv::StringRecord::new();
+    let mut scanned = 0usize; // bytes of the body whose newlines are counted
+    let mut scanned_line = first_line; // the line at byte `scanned`
+    loop {
+        let start = (rows.position().byte() as usize).min(body.len());
+        scanned_line += newlines(&body[scanned..start]);
+        scanned = start;
+        let more = rows.read_record(&mut record).map_err(|e| {
+            let line = e.position().map_or(scanned_line, |p| {
+                let at = (p.byte() as usize).clamp(scanned, body.len());
+                scanned_line + newlines(&body[scanned..at])
+            });
+            // the message without the csv crate's own position (its record and line numbers
+            // count from the first row, not from the file's first line)
+            let (field, message) = match e.kind() {
+                csv::ErrorKind::Utf8 { err, .. } => (
+                    column_name(err.field()),
+                    format!(
+                        "not valid UTF-8 (after {} valid bytes of the cell)",
+                        err.valid_up_to()
+                    ),
+                ),
+                csv::ErrorKind::Io(io) => (None, format!("read error: {io}")),
+                _ => (None, e.to_string()),
+            };
+            RecordingError::at(source_name, Some(line), field.as_deref(), message)
+        })?;
+        if !more {
+            return Ok(());
+        }
+        row(scanned_line + skipped_lines(&body[start..]), &record)?;
     }
 }
 
@@ -459,44 +520,9 @@ impl Recording {
         // it skipped before the row are counted here.
         let mut body = Vec::new();
         reader.read_to_end(&mut body).map_err(|e| RecordingError::io(source_name, e))?;
-        let mut rows = csv::ReaderBuilder::new()
-            .has_headers(false)
-            .flexible(true)
-            .trim(csv::Trim::All)
-            .comment(Some(b'#'))
-            .from_reader(body.as_slice());
-        let mut record = csv::StringRecord::new();
         let mut last: [Option<(f64, u64)>; 4] = [None; 4];
-        let mut scanned = 0usize; // bytes of the body whose newlines are counted
-        let mut scanned_line = header_line + 1; // the line at byte `scanned`
-        loop {
-            let start = (rows.position().byte() as usize).min(body.len());
-            scanned_line += newlines(&body[scanned..start]);
-            scanned = start;
-            let more = rows.read_record(&mut record).map_err(|e| {
-                let line = e.position().map_or(scanned_line, |p| {
-                    let at = (p.byte() as usize).clamp(scanned, body.len());
-                    scanned_line + newlines(&body[scanned..at])
-                });
-                // the message without the csv crate's own position (its record and line numbers
-                // count from the first row, not from the file's first line)
-                let (field, message) = match e.kind() {
-                    csv::ErrorKind::Utf8 { err, .. } => (
-                        ["time_s", "sensor", "value"].get(err.field()).copied(),
-                        format!(
-                            "not valid UTF-8 (after {} valid bytes of the cell)",
-                            err.valid_up_to()
-                        ),
-                    ),
-                    csv::ErrorKind::Io(io) => (None, format!("read error: {io}")),
-                    _ => (None, e.to_string()),
-                };
-                RecordingError::at(source_name, Some(line), field, message)
-            })?;
-            if !more {
-                break;
-            }
-            let line = scanned_line + skipped_lines(&body[start..]);
+        let column_name = |i: usize| ["time_s", "sensor", "value"].get(i).map(|s| (*s).to_owned());
+        csv_rows(&body, header_line + 1, b',', source_name, column_name, |line, record| {
             if record.len() != 3 {
                 return Err(err(
                     line,
@@ -547,7 +573,8 @@ impl Recording {
                     Sensor::Tangential | Sensor::Encoder => recording.tangential.push(t, v),
                 }
             }
-        }
+            Ok(())
+        })?;
         Ok(recording)
     }
 

@@ -1,0 +1,1180 @@
+//! Wide logs: a row per tick, a column per sensor, in the logger's own units, read into a
+//! [`Recording`] through a column map (`crates/sim/RECORDING.md`, "Wide logs").
+//!
+//! ```text
+//! # log.csv                                  # columns.toml
+//! t_ms,enc_deg,gyro_code,acc_c_g,acc_t_g     counts_per_revolution = 8388608
+//! 0,92280.04,0,0.0001,-0.00003               radius_m = 0.25
+//! 1,92280.05,1,,                             [columns]
+//! 2,92280.06,1,0.0001,0.00001                time = "t_ms"
+//!                                            encoder = "enc_deg"
+//!                                            gyro = "gyro_code"
+//!                                            centripetal = "acc_c_g"
+//!                                            tangential = "acc_t_g"
+//!                                            [units]
+//!                                            time = "ms"
+//!                                            encoder = "deg"
+//!                                            gyro = "code"
+//!                                            centripetal = "g"
+//!                                            tangential = "g"
+//!                                            [steps]
+//!                                            gyro = 1.2e-4      # rad/s per code
+//! ```
+//!
+//! Every reading is converted to the recording's units, SI (s, rad/s, m/s^2) and encoder counts:
+//!
+//! | quantity | units | to the recording |
+//! |---|---|---|
+//! | time | `s`, `ms`, `us`, `tick` | `x`, `x / 1000`, `x / 10^6`, `x * step` |
+//! | encoder | `counts`, `deg`, `rad`, `rev` | `x` (an integer), `round(x * N / 360)`, `round(x * N / 2 pi)`, `round(x * N)` (N counts per revolution) |
+//! | gyro | `rad/s`, `deg/s`, `deg/h`, `code` | `x`, `x pi / 180`, `x pi / 648000`, `x * step` |
+//! | accelerometers | `m/s^2`, `g`, `mg`, `code` | `x`, `x g0`, `x g0 / 1000`, `x * step` (g0 = `gravity_m_s2`, by default 9.80665) |
+//!
+//! An empty cell is no sample of that sensor in that row (loggers sample sensors at different
+//! rates); a row whose cells are all empty is skipped. Columns the map does not name are
+//! ignored. The map is checked when it is built ([`ColumnMap::from_spec`]): unknown keys and
+//! units, a step missing or given where none is meant, a column named twice; its errors name
+//! the map's file, line and key. The log's errors name the log's file, line and column.
+
+use std::collections::BTreeMap;
+use std::fmt;
+use std::fs::File;
+use std::io::{BufReader, Read};
+use std::path::Path;
+
+use serde::de::{self, Deserializer, Visitor};
+use serde::{Deserialize, Serialize};
+
+use crate::config::{self, ConfigError, FieldError};
+use crate::recording::{Recording, RecordingError, Sensor, csv_rows, parse_finite};
+
+/// Standard gravity, m/s^2: the `g` of the accelerometer units unless the map's
+/// `gravity_m_s2` says otherwise.
+pub const STANDARD_GRAVITY: f64 = 9.80665;
+
+/// The largest integer below which every integer is an `f64`: encoder counts written as
+/// decimals (`2150405346.0`) are taken up to it.
+const EXACT_INTEGERS: f64 = 9_007_199_254_740_992.0;
+
+/// The column map as written: the TOML file's keys, or the same keys as Python dicts.
+///
+/// Checked and resolved by [`ColumnMap::from_spec`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Spec {
+    /// Which column holds what (`[columns]`).
+    pub columns: ColumnNames,
+    /// Their units (`[units]`); SI and counts where absent.
+    #[serde(default)]
+    pub units: UnitNames,
+    /// The size of one step of a `tick` or `code` unit (`[steps]`).
+    #[serde(default)]
+    pub steps: Steps,
+    /// Encoder counts per revolution (the recording's resolution for an angle column).
+    pub counts_per_revolution: u64,
+    /// Radius of the accelerometers from the axis, m.
+    pub radius_m: f64,
+    /// Name of the stand profile.
+    #[serde(default)]
+    pub profile: String,
+    /// The `g` of the `g` and `mg` units, m/s^2 (default [`STANDARD_GRAVITY`]).
+    #[serde(default)]
+    pub gravity_m_s2: Option<f64>,
+    /// The field separator, one character (default `,`; `"\t"` for tab-separated logs).
+    #[serde(default)]
+    pub delimiter: Option<String>,
+    /// Free metadata of the recording (`[metadata]`: the date, the operator...).
+    #[serde(default)]
+    pub metadata: BTreeMap<String, String>,
+}
+
+/// The `[columns]` table: column names of the log's header. Only `time` is required.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ColumnNames {
+    /// The timestamp column.
+    pub time: String,
+    /// The encoder column.
+    pub encoder: Option<String>,
+    /// The gyro column.
+    pub gyro: Option<String>,
+    /// The centripetal accelerometer column.
+    #[serde(alias = "acc_centripetal")]
+    pub centripetal: Option<String>,
+    /// The tangential accelerometer column.
+    #[serde(alias = "acc_tangential")]
+    pub tangential: Option<String>,
+}
+
+/// The `[units]` table: unit names (see the module doc), SI and counts where absent.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct UnitNames {
+    /// `s`, `ms`, `us` or `tick`.
+    pub time: Option<String>,
+    /// `counts`, `deg`, `rad` or `rev`.
+    pub encoder: Option<String>,
+    /// `rad/s`, `deg/s`, `deg/h` or `code`.
+    pub gyro: Option<String>,
+    /// `m/s^2`, `g`, `mg` or `code`.
+    #[serde(alias = "acc_centripetal")]
+    pub centripetal: Option<String>,
+    /// `m/s^2`, `g`, `mg` or `code`.
+    #[serde(alias = "acc_tangential")]
+    pub tangential: Option<String>,
+}
+
+/// The `[steps]` table: what one tick or one output code is worth.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Steps {
+    /// One tick, for `units.time = "tick"`.
+    pub time: Option<Step>,
+    /// One code, for `units.gyro = "code"`.
+    pub gyro: Option<Step>,
+    /// One code, for `units.centripetal = "code"`.
+    #[serde(alias = "acc_centripetal")]
+    pub centripetal: Option<Step>,
+    /// One code, for `units.tangential = "code"`.
+    #[serde(alias = "acc_tangential")]
+    pub tangential: Option<Step>,
+}
+
+/// A step: a number in the quantity's SI unit (s, rad/s, m/s^2), or a number with one of its
+/// units, `"0.0069 deg/s"`, `"1 ms"`, `"0.01 mg"`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum Step {
+    /// In the SI unit.
+    Si(f64),
+    /// `"<number> <unit>"`.
+    WithUnit(String),
+}
+
+impl<'de> Deserialize<'de> for Step {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct StepVisitor;
+        impl Visitor<'_> for StepVisitor {
+            type Value = Step;
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str("a number (in s, rad/s or m/s^2) or a number with a unit (\"1 ms\")")
+            }
+            fn visit_f64<E: de::Error>(self, v: f64) -> Result<Step, E> {
+                Ok(Step::Si(v))
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<Step, E> {
+                Ok(Step::Si(v as f64))
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<Step, E> {
+                Ok(Step::Si(v as f64))
+            }
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<Step, E> {
+                Ok(Step::WithUnit(v.to_owned()))
+            }
+        }
+        deserializer.deserialize_any(StepVisitor)
+    }
+}
+
+/// A linear conversion to the recording's unit.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Scale {
+    /// `x` (already in the recording's unit).
+    One,
+    /// `x * factor`.
+    Times(f64),
+    /// `x / divisor` (exact for integers: `ms / 1000` gives the bits of `k / 1000.0`).
+    Over(f64),
+}
+
+impl Scale {
+    fn apply(self, x: f64) -> f64 {
+        match self {
+            Self::One => x,
+            Self::Times(f) => x * f,
+            Self::Over(d) => x / d,
+        }
+    }
+}
+
+/// What kind of quantity a column holds (for its units).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Quantity {
+    Time,
+    Angle,
+    Rate,
+    Acceleration,
+}
+
+impl Quantity {
+    /// The units of the quantity, as `(names, scale)`; `None` for the stepped unit (`tick`,
+    /// `code`), whose scale is its step.
+    fn units(self, gravity: f64) -> Vec<(&'static [&'static str], Option<Scale>)> {
+        use core::f64::consts::PI;
+        match self {
+            Self::Time => vec![
+                (&["s"], Some(Scale::One)),
+                (&["ms"], Some(Scale::Over(1e3))),
+                (&["us", "µs"], Some(Scale::Over(1e6))),
+                (&["tick", "ticks"], None),
+            ],
+            // the encoder's scale is in revolutions (counts = round(scale(x) * N))
+            Self::Angle => vec![
+                (&["counts", "count"], Some(Scale::One)),
+                (&["deg"], Some(Scale::Over(360.0))),
+                (&["rad"], Some(Scale::Over(core::f64::consts::TAU))),
+                (&["rev"], Some(Scale::One)),
+            ],
+            Self::Rate => vec![
+                (&["rad/s"], Some(Scale::One)),
+                (&["deg/s"], Some(Scale::Times(PI / 180.0))),
+                (&["deg/h"], Some(Scale::Times(PI / 648_000.0))),
+                (&["code", "codes", "lsb"], None),
+            ],
+            Self::Acceleration => vec![
+                (&["m/s^2", "m/s2"], Some(Scale::One)),
+                (&["g"], Some(Scale::Times(gravity))),
+                (&["mg"], Some(Scale::Times(gravity / 1e3))),
+                (&["code", "codes", "lsb"], None),
+            ],
+        }
+    }
+
+    /// The unit's scale (`Ok(None)`: the stepped unit), or the list of the known units.
+    fn parse(self, name: &str, gravity: f64) -> Result<Option<Scale>, String> {
+        let units = self.units(gravity);
+        for (names, scale) in &units {
+            if names.contains(&name) {
+                return Ok(*scale);
+            }
+        }
+        let known: Vec<&str> = units.iter().map(|(n, _)| n[0]).collect();
+        Err(format!("unknown unit `{name}` (expected {})", known.join(", ")))
+    }
+}
+
+/// One mapped column and how to convert it.
+#[derive(Debug, Clone, PartialEq)]
+struct Channel {
+    /// The column's name in the log's header.
+    column: String,
+    /// To the recording's unit (for the encoder: to revolutions, unless `counts`).
+    scale: Scale,
+    /// The encoder column holds integer counts.
+    counts: bool,
+    /// The map's line of `columns.<key>`, where the map came from a file.
+    map_line: Option<usize>,
+}
+
+/// A checked column map: which column holds what, in which unit, and the recording's
+/// metadata. Reads wide CSV logs ([`ColumnMap::read_csv`]) and tables of arrays
+/// ([`ColumnMap::from_columns`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ColumnMap {
+    /// Where the map came from (its file, or `column map`).
+    source_name: String,
+    time: Channel,
+    /// Encoder, gyro, centripetal, tangential (the order of [`Sensor::ALL`]).
+    sensors: [Option<Channel>; 4],
+    delimiter: u8,
+    /// An empty recording with the map's metadata.
+    template: Recording,
+}
+
+/// One cell of a wide table.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Cell<'a> {
+    /// No sample (an empty CSV cell, a NaN of a float array).
+    Empty,
+    /// A CSV cell, trimmed.
+    Text(&'a str),
+    /// An integer.
+    Int(i64),
+    /// A float (NaN: empty).
+    Float(f64),
+}
+
+/// A column of a table of arrays ([`ColumnMap::from_columns`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Column<'a> {
+    /// Floats; NaN marks a row without a sample.
+    Floats(&'a [f64]),
+    /// Integers (every row has a sample).
+    Ints(&'a [i64]),
+}
+
+impl Column<'_> {
+    fn len(&self) -> usize {
+        match self {
+            Self::Floats(v) => v.len(),
+            Self::Ints(v) => v.len(),
+        }
+    }
+
+    fn cell(&self, i: usize) -> Cell<'static> {
+        match self {
+            Self::Floats(v) => Cell::Float(v[i]),
+            Self::Ints(v) => Cell::Int(v[i]),
+        }
+    }
+}
+
+impl Cell<'_> {
+    fn is_empty(&self) -> bool {
+        match self {
+            Self::Empty => true,
+            Self::Text(s) => s.is_empty(),
+            Self::Float(x) => x.is_nan(),
+            Self::Int(_) => false,
+        }
+    }
+
+    /// The cell as a finite number.
+    fn number(&self) -> Result<f64, String> {
+        match *self {
+            Self::Text(s) => parse_finite(s),
+            Self::Int(i) => Ok(i as f64),
+            Self::Float(x) if x.is_finite() => Ok(x),
+            Self::Float(x) => Err(format!("must be finite, got {x}")),
+            Self::Empty => Err("empty".to_owned()),
+        }
+    }
+
+    /// The cell as an integer count (decimals with no fraction, `12.0`, up to 2^53).
+    fn count(&self) -> Result<i64, String> {
+        match *self {
+            Self::Int(i) => return Ok(i),
+            Self::Text(s) => {
+                if let Ok(c) = s.parse::<i64>() {
+                    return Ok(c);
+                }
+                if s.parse::<f64>().is_err() {
+                    return Err(format!("not an integer count: `{s}`"));
+                }
+            }
+            Self::Float(_) | Self::Empty => {}
+        }
+        let x = self.number()?;
+        if x.fract() == 0.0 && x.abs() <= EXACT_INTEGERS {
+            Ok(x as i64)
+        } else {
+            let shown = if let Self::Text(s) = *self { s.to_owned() } else { x.to_string() };
+            Err(format!("encoder count must be an integer, got `{shown}`"))
+        }
+    }
+}
+
+/// The map key of a sensor (`[columns]`, `[units]`, `[steps]`).
+const fn key(sensor: Sensor) -> &'static str {
+    match sensor {
+        Sensor::Encoder => "encoder",
+        Sensor::Gyro => "gyro",
+        Sensor::Centripetal => "centripetal",
+        Sensor::Tangential => "tangential",
+    }
+}
+
+/// A step in its quantity's SI unit (revolutions for none: the encoder has no step).
+fn step_value(
+    step: &Step,
+    quantity: Quantity,
+    gravity: f64,
+    field: &str,
+) -> Result<f64, FieldError> {
+    let value = match step {
+        Step::Si(x) => *x,
+        Step::WithUnit(text) => {
+            let (number, unit) = text.trim().split_once(char::is_whitespace).ok_or_else(|| {
+                FieldError::new(
+                    field,
+                    format!("expected a number and a unit, e.g. \"0.0069 deg/s\", got {text:?}"),
+                )
+            })?;
+            let x = parse_finite(number).map_err(|m| FieldError::new(field, m))?;
+            match quantity.parse(unit.trim(), gravity) {
+                Ok(Some(scale)) => scale.apply(x),
+                Ok(None) => {
+                    return Err(FieldError::new(
+                        field,
+                        format!("a step is given in a physical unit, not in `{}`", unit.trim()),
+                    ));
+                }
+                Err(m) => return Err(FieldError::new(field, m)),
+            }
+        }
+    };
+    config::check::positive(field, value)?;
+    Ok(value)
+}
+
+impl ColumnMap {
+    /// Loads a column map from a TOML file.
+    ///
+    /// # Errors
+    ///
+    /// The file cannot be read, is not valid TOML, has an unknown key or a value of the wrong
+    /// type, or fails the checks of [`ColumnMap::from_spec`]: the error names the file, the
+    /// line and the key.
+    pub fn load(path: impl AsRef<Path>) -> Result<Self, ConfigError> {
+        let path = path.as_ref();
+        let name = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| ConfigError::io_error(&name, e))?;
+        Self::from_toml_str(&text, &name)
+    }
+
+    /// A column map from TOML text; `source_name` names it in errors.
+    pub fn from_toml_str(text: &str, source_name: &str) -> Result<Self, ConfigError> {
+        let spec: Spec = config::from_toml_str(text, source_name, |_| Ok(()))?;
+        let mut map = Self::from_spec(&spec, source_name)
+            .map_err(|e| ConfigError::invalid(text, source_name, e))?;
+        map.time.map_line = config::line_of_field(text, "columns.time");
+        for sensor in Sensor::ALL {
+            if let Some(channel) = &mut map.sensors[sensor.index()] {
+                channel.map_line = config::line_of_field(text, &format!("columns.{}", key(sensor)));
+            }
+        }
+        Ok(map)
+    }
+
+    /// Checks a map and resolves its units; `source_name` is where it came from (named when a
+    /// log lacks one of its columns).
+    ///
+    /// # Errors
+    ///
+    /// A unit unknown for its quantity, a unit or step for a column the map does not name, a
+    /// `tick` or `code` unit without its step or a step for another unit, a step or gravity
+    /// that is not positive, an empty column name or one named twice, a delimiter that is not
+    /// one character, a count per revolution of 0 or a radius that is not positive, or
+    /// metadata that is reserved or not on one line. The error's field is the map's key
+    /// (`units.gyro`, `steps.time`, `metadata.operator`).
+    pub fn from_spec(spec: &Spec, source_name: &str) -> Result<Self, FieldError> {
+        let gravity = spec.gravity_m_s2.unwrap_or(STANDARD_GRAVITY);
+        config::check::positive("gravity_m_s2", gravity)?;
+        if spec.counts_per_revolution == 0 {
+            return Err(FieldError::new("counts_per_revolution", "must be positive, got 0"));
+        }
+        config::check::positive("radius_m", spec.radius_m)?;
+        let delimiter = match spec.delimiter.as_deref() {
+            None => b',',
+            Some(d) => match d.as_bytes() {
+                [b] if b.is_ascii() && !matches!(b, b'"' | b'#' | b'\n' | b'\r') => *b,
+                _ => {
+                    return Err(FieldError::new(
+                        "delimiter",
+                        format!(
+                            "must be one ASCII character other than `\"`, `#` or a line end, got {d:?}"
+                        ),
+                    ));
+                }
+            },
+        };
+
+        let c = &spec.columns;
+        let u = &spec.units;
+        let s = &spec.steps;
+        let columns = [&c.encoder, &c.gyro, &c.centripetal, &c.tangential];
+        let units = [&u.encoder, &u.gyro, &u.centripetal, &u.tangential];
+        let steps = [&None, &s.gyro, &s.centripetal, &s.tangential];
+        let quantities =
+            [Quantity::Angle, Quantity::Rate, Quantity::Acceleration, Quantity::Acceleration];
+
+        let channel = |key: &str,
+                       column: &str,
+                       unit: Option<&str>,
+                       step: Option<&Step>,
+                       quantity: Quantity|
+         -> Result<Channel, FieldError> {
+            if column.is_empty() {
+                return Err(FieldError::new(format!("columns.{key}"), "must not be empty"));
+            }
+            let default = match quantity {
+                Quantity::Time => "s",
+                Quantity::Angle => "counts",
+                Quantity::Rate => "rad/s",
+                Quantity::Acceleration => "m/s^2",
+            };
+            let unit = unit.unwrap_or(default);
+            let unit_field = format!("units.{key}");
+            let step_field = format!("steps.{key}");
+            let scale = match (
+                quantity.parse(unit, gravity).map_err(|m| FieldError::new(&unit_field, m))?,
+                step,
+            ) {
+                (Some(scale), None) => scale,
+                (None, Some(step)) => {
+                    Scale::Times(step_value(step, quantity, gravity, &step_field)?)
+                }
+                (None, None) => {
+                    return Err(FieldError::new(
+                        &unit_field,
+                        format!(
+                            "`{unit}` needs its step: `{step_field}` (what one {unit} is worth)"
+                        ),
+                    ));
+                }
+                (Some(_), Some(_)) => {
+                    return Err(FieldError::new(
+                        &step_field,
+                        format!(
+                            "a step is for a `tick` or `code` unit, but {unit_field} is `{unit}`"
+                        ),
+                    ));
+                }
+            };
+            let counts = quantity == Quantity::Angle && matches!(unit, "counts" | "count");
+            Ok(Channel { column: column.to_owned(), scale, counts, map_line: None })
+        };
+
+        let time = channel("time", &c.time, u.time.as_deref(), s.time.as_ref(), Quantity::Time)?;
+        let mut sensors: [Option<Channel>; 4] = [None, None, None, None];
+        let mut seen: Vec<(&str, String)> = vec![("time", c.time.clone())];
+        for sensor in Sensor::ALL {
+            let i = sensor.index();
+            let key = key(sensor);
+            match columns[i] {
+                Some(column) => {
+                    if let Some((other, _)) = seen.iter().find(|(_, name)| name == column) {
+                        return Err(FieldError::new(
+                            format!("columns.{key}"),
+                            format!("column `{column}` is also columns.{other}"),
+                        ));
+                    }
+                    seen.push((key, column.clone()));
+                    sensors[i] = Some(channel(
+                        key,
+                        column,
+                        units[i].as_deref(),
+                        steps[i].as_ref(),
+                        quantities[i],
+                    )?);
+                }
+                None => {
+                    let orphan = if units[i].is_some() {
+                        Some("units")
+                    } else if steps[i].is_some() {
+                        Some("steps")
+                    } else {
+                        None
+                    };
+                    if let Some(table) = orphan {
+                        return Err(FieldError::new(
+                            format!("{table}.{key}"),
+                            format!("given, but the map names no {key} column (columns.{key})"),
+                        ));
+                    }
+                }
+            }
+        }
+
+        let mut template =
+            Recording::new(spec.profile.clone(), spec.counts_per_revolution, spec.radius_m);
+        template.metadata.clone_from(&spec.metadata);
+        template.check(source_name).map_err(|e| {
+            let field = e.field.unwrap_or_default();
+            let field = if spec.metadata.contains_key(&field) {
+                format!("metadata.{field}")
+            } else {
+                field
+            };
+            FieldError::new(field, e.message)
+        })?;
+        Ok(Self { source_name: source_name.to_owned(), time, sensors, delimiter, template })
+    }
+
+    /// Reads a wide CSV log (format in `crates/sim/RECORDING.md`, "Wide logs").
+    ///
+    /// # Errors
+    ///
+    /// The file cannot be read, its header lacks a column of the map, or a row is malformed:
+    /// the error names the file, the line and the column.
+    pub fn read_csv(&self, path: impl AsRef<Path>) -> Result<Recording, RecordingError> {
+        let path = path.as_ref();
+        let name = path.display().to_string();
+        let file = File::open(path).map_err(|e| RecordingError::io(&name, e))?;
+        self.from_csv_reader(BufReader::new(file), &name)
+    }
+
+    /// Reads a wide CSV log from any reader; `source_name` is used in errors.
+    pub fn from_csv_reader<R: Read>(
+        &self,
+        mut reader: R,
+        source_name: &str,
+    ) -> Result<Recording, RecordingError> {
+        let mut body = Vec::new();
+        reader.read_to_end(&mut body).map_err(|e| RecordingError::io(source_name, e))?;
+        let err = |line: u64, field: Option<&str>, message: String| {
+            RecordingError::at(source_name, Some(line), field, message)
+        };
+        let mut header: Option<(u64, Vec<String>)> = None;
+        // column indices of time and the sensors
+        let mut index = [0usize; 5];
+        let mut builder = Builder::new(self, "line");
+        let column_name = |i: usize| header_names(&body, self.delimiter, i);
+        csv_rows(&body, 1, self.delimiter, source_name, column_name, |line, record| {
+            let Some((header_line, names)) = &header else {
+                let names: Vec<String> = record.iter().map(str::to_owned).collect();
+                for (k, channel) in self.channels() {
+                    let Some(channel) = channel else { continue };
+                    let found: Vec<usize> = names
+                        .iter()
+                        .enumerate()
+                        .filter(|(_, n)| **n == channel.column)
+                        .map(|(i, _)| i)
+                        .collect();
+                    match found.as_slice() {
+                        [i] => index[k] = *i,
+                        [] => {
+                            return Err(err(
+                                line,
+                                Some(&channel.column),
+                                format!(
+                                    "no such column in the header (named by columns.{} of {}); \
+                                     the header has {}",
+                                    channel_key(k),
+                                    self.map_place(channel),
+                                    names.join(", ")
+                                ),
+                            ));
+                        }
+                        _ => {
+                            return Err(err(
+                                line,
+                                Some(&channel.column),
+                                format!("the header has {} columns of this name", found.len()),
+                            ));
+                        }
+                    }
+                }
+                header = Some((line, names));
+                return Ok(());
+            };
+            if record.len() != names.len() {
+                return Err(err(
+                    line,
+                    None,
+                    format!(
+                        "expected {} columns (as the header on line {header_line}), got {}",
+                        names.len(),
+                        record.len()
+                    ),
+                ));
+            }
+            let cell = |k: usize| {
+                if self.channel(k).is_some() { Cell::Text(&record[index[k]]) } else { Cell::Empty }
+            };
+            builder.row(line, cell(0), [cell(1), cell(2), cell(3), cell(4)]).map_err(
+                |(k, message)| {
+                    let column = self.channel(k).map(|c| c.column.as_str());
+                    err(line, column, message)
+                },
+            )
+        })?;
+        if header.is_none() {
+            return Err(RecordingError::at(
+                source_name,
+                None,
+                None,
+                format!("no header line (expected one naming the column `{}`)", self.time.column),
+            ));
+        }
+        Ok(builder.finish())
+    }
+
+    /// A recording from a table of arrays (a pandas DataFrame's columns, a dict of numpy
+    /// arrays): `columns` by name, each with one entry per row. `source_name` is used in errors,
+    /// which name the column and the row (`DataFrame: gyro_code[17]: must be finite`).
+    ///
+    /// # Errors
+    ///
+    /// A column of the map is missing, the columns differ in length, or a value is malformed.
+    pub fn from_columns(
+        &self,
+        columns: &[(&str, Column<'_>)],
+        source_name: &str,
+    ) -> Result<Recording, RecordingError> {
+        let bad = |field: Option<&str>, message: String| {
+            RecordingError::at(source_name, None, field, message)
+        };
+        let names: Vec<&str> = columns.iter().map(|(n, _)| *n).collect();
+        let mut found: [Option<Column<'_>>; 5] = [None; 5];
+        let mut rows: Option<(usize, &str)> = None;
+        for (k, channel) in self.channels() {
+            let Some(channel) = channel else { continue };
+            let Some((_, column)) = columns.iter().find(|(n, _)| *n == channel.column) else {
+                return Err(bad(
+                    Some(&channel.column),
+                    format!(
+                        "no such column (named by columns.{} of {}); the columns are {}",
+                        channel_key(k),
+                        self.map_place(channel),
+                        names.join(", ")
+                    ),
+                ));
+            };
+            match rows {
+                Some((n, first)) if n != column.len() => {
+                    return Err(bad(
+                        Some(&channel.column),
+                        format!("has {} rows but {first} has {n}", column.len()),
+                    ));
+                }
+                Some(_) => {}
+                None => rows = Some((column.len(), &channel.column)),
+            }
+            found[k] = Some(*column);
+        }
+        let n = rows.map_or(0, |(n, _)| n);
+        let mut builder = Builder::new(self, "row");
+        let get = |k: usize, i: usize| found[k].map_or(Cell::Empty, |c| c.cell(i));
+        for i in 0..n {
+            builder
+                .row(i as u64, get(0, i), [get(1, i), get(2, i), get(3, i), get(4, i)])
+                .map_err(|(k, message)| {
+                    let column = self.channel(k).map_or("", |c| c.column.as_str());
+                    bad(Some(&format!("{column}[{i}]")), message)
+                })?;
+        }
+        Ok(builder.finish())
+    }
+
+    /// The time channel (0) and the sensors' (1-4, the order of [`Sensor::ALL`]).
+    fn channels(&self) -> impl Iterator<Item = (usize, Option<&Channel>)> {
+        core::iter::once((0, Some(&self.time)))
+            .chain(self.sensors.iter().enumerate().map(|(i, c)| (i + 1, c.as_ref())))
+    }
+
+    fn channel(&self, k: usize) -> Option<&Channel> {
+        if k == 0 { Some(&self.time) } else { self.sensors[k - 1].as_ref() }
+    }
+
+    /// `map.toml:4` or `the column map`.
+    fn map_place(&self, channel: &Channel) -> String {
+        match channel.map_line {
+            Some(line) => format!("{}:{line}", self.source_name),
+            None => self.source_name.clone(),
+        }
+    }
+}
+
+/// The map key of channel `k` (0: time).
+fn channel_key(k: usize) -> &'static str {
+    if k == 0 { "time" } else { key(Sensor::ALL[k - 1]) }
+}
+
+/// The name of the `i`-th column of the header (the first row of `body`), for errors.
+fn header_names(body: &[u8], delimiter: u8, i: usize) -> Option<String> {
+    let mut rows = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .flexible(true)
+        .delimiter(delimiter)
+        .trim(csv::Trim::All)
+        .comment(Some(b'#'))
+        .from_reader(body);
+    let mut record = csv::StringRecord::new();
+    match rows.read_record(&mut record) {
+        Ok(true) => record.get(i).map(str::to_owned),
+        _ => None,
+    }
+}
+
+/// Converts rows into a recording, checking times per sensor.
+struct Builder<'m> {
+    map: &'m ColumnMap,
+    recording: Recording,
+    /// Per sensor, the last time and its row.
+    last: [Option<(f64, u64)>; 4],
+    /// `line` or `row`, for the messages.
+    row_word: &'static str,
+}
+
+impl<'m> Builder<'m> {
+    fn new(map: &'m ColumnMap, row_word: &'static str) -> Self {
+        Self { map, recording: map.template.clone(), last: [None; 4], row_word }
+    }
+
+    /// Adds one row; an error is the channel at fault (0: time, 1-4: the sensors) and why.
+    fn row(
+        &mut self,
+        at: u64,
+        time: Cell<'_>,
+        cells: [Cell<'_>; 4],
+    ) -> Result<(), (usize, String)> {
+        if time.is_empty() {
+            return match cells.iter().position(|c| !c.is_empty()) {
+                None => Ok(()),
+                Some(k) => {
+                    Err((0, format!("empty, but the row has a {} sample", key(Sensor::ALL[k]))))
+                }
+            };
+        }
+        let t = self.map.time.scale.apply(time.number().map_err(|m| (0, m))?);
+        if !t.is_finite() {
+            return Err((0, format!("{t} s is not a finite time")));
+        }
+        let cpr = self.map.template.counts_per_revolution as f64;
+        for sensor in Sensor::ALL {
+            let i = sensor.index();
+            let (cell, Some(channel)) = (cells[i], &self.map.sensors[i]) else { continue };
+            if cell.is_empty() {
+                continue;
+            }
+            if let Some((previous, previous_at)) = self.last[i]
+                && t < previous
+            {
+                return Err((
+                    0,
+                    format!(
+                        "time goes back for {}: {t} s after {previous} s ({} {previous_at})",
+                        key(sensor),
+                        self.row_word
+                    ),
+                ));
+            }
+            self.last[i] = Some((t, at));
+            let r = &mut self.recording;
+            if sensor == Sensor::Encoder {
+                let count = if channel.counts {
+                    cell.count()
+                } else {
+                    cell.number().and_then(|x| {
+                        let c = (channel.scale.apply(x) * cpr).round();
+                        if c.abs() < 9.2e18 {
+                            Ok(c as i64)
+                        } else {
+                            Err(format!("the angle {x} is {c:e} counts, beyond the range of i64"))
+                        }
+                    })
+                };
+                r.encoder.push(t, count.map_err(|m| (i + 1, m))?);
+            } else {
+                let v = channel.scale.apply(cell.number().map_err(|m| (i + 1, m))?);
+                if !v.is_finite() {
+                    return Err((i + 1, format!("{v} after the unit conversion")));
+                }
+                match sensor {
+                    Sensor::Gyro => r.gyro.push(t, v),
+                    Sensor::Centripetal => r.centripetal.push(t, v),
+                    Sensor::Tangential | Sensor::Encoder => r.tangential.push(t, v),
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn finish(self) -> Recording {
+        self.recording
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const MAP: &str = "counts_per_revolution = 3600\nradius_m = 0.25\n[columns]\ntime = \"t\"\n";
+
+    /// A map of `MAP` plus `extra` (TOML lines), or its error as text.
+    fn map(extra: &str) -> Result<ColumnMap, String> {
+        ColumnMap::from_toml_str(&format!("{MAP}{extra}"), "map.toml").map_err(|e| e.to_string())
+    }
+
+    fn read(map: &ColumnMap, csv: &str) -> Result<Recording, String> {
+        map.from_csv_reader(csv.as_bytes(), "log.csv").map_err(|e| e.to_string())
+    }
+
+    /// The one value a column-map-and-log pair gives for `sensor` (and its time).
+    fn one(extra: &str, csv: &str, sensor: Sensor) -> (f64, f64) {
+        let rec = read(&map(extra).unwrap(), csv).unwrap();
+        let (times, value) = match sensor {
+            Sensor::Encoder => (rec.encoder.times().to_vec(), rec.encoder.values()[0] as f64),
+            Sensor::Gyro => (rec.gyro.times().to_vec(), rec.gyro.values()[0]),
+            Sensor::Centripetal => (rec.centripetal.times().to_vec(), rec.centripetal.values()[0]),
+            Sensor::Tangential => (rec.tangential.times().to_vec(), rec.tangential.values()[0]),
+        };
+        assert_eq!(times.len(), 1);
+        (times[0], value)
+    }
+
+    #[test]
+    fn time_units_convert_to_seconds() {
+        for (unit, step, cell, want) in [
+            ("s", "", "1.5", 1.5),
+            ("ms", "", "1500", 1.5),
+            ("ms", "", "3", 0.003),
+            ("us", "", "1500000", 1.5),
+            ("tick", "time = 0.002", "750", 1.5),
+            ("tick", "time = \"2 ms\"", "750", 1.5),
+            ("tick", "time = \"500 us\"", "3000", 1.5),
+        ] {
+            let extra = format!("gyro = \"g\"\n[units]\ntime = \"{unit}\"\n[steps]\n{step}\n");
+            let (t, _) = one(&extra, &format!("t,g\n{cell},1.0\n"), Sensor::Gyro);
+            assert_eq!(t, want, "{unit} {step}");
+        }
+        // milliseconds divide: the bits of k / 1000, as the simulator's times are
+        let (t, _) = one("gyro = \"g\"\n[units]\ntime = \"ms\"\n", "t,g\n7,1\n", Sensor::Gyro);
+        assert_eq!(t.to_bits(), (7.0f64 / 1000.0).to_bits());
+    }
+
+    #[test]
+    fn sensor_units_convert_to_si_and_counts() {
+        use core::f64::consts::PI;
+        let g0 = STANDARD_GRAVITY;
+        let cases: [(&str, &str, &str, &str, Sensor, f64); 17] = [
+            ("encoder", "counts", "", "-12", Sensor::Encoder, -12.0),
+            ("encoder", "counts", "", "2150405346.0", Sensor::Encoder, 2150405346.0),
+            ("encoder", "deg", "", "36.0", Sensor::Encoder, 360.0),
+            ("encoder", "deg", "", "0.14", Sensor::Encoder, 1.0), // rounded to the count
+            ("encoder", "rad", "", "6.283185307179586", Sensor::Encoder, 3600.0),
+            ("encoder", "rev", "", "-2.5", Sensor::Encoder, -9000.0),
+            ("gyro", "rad/s", "", "0.5", Sensor::Gyro, 0.5),
+            ("gyro", "deg/s", "", "180", Sensor::Gyro, PI),
+            ("gyro", "deg/h", "", "648000", Sensor::Gyro, PI),
+            ("gyro", "code", "gyro = 1.2e-4", "-3", Sensor::Gyro, -3.0 * 1.2e-4),
+            (
+                "gyro",
+                "code",
+                "gyro = \"0.01 deg/s\"",
+                "100",
+                Sensor::Gyro,
+                100.0 * (0.01 * PI / 180.0),
+            ),
+            ("centripetal", "m/s^2", "", "2.5", Sensor::Centripetal, 2.5),
+            ("centripetal", "g", "", "2", Sensor::Centripetal, 2.0 * g0),
+            ("tangential", "mg", "", "500", Sensor::Tangential, 500.0 * (g0 / 1e3)),
+            ("tangential", "code", "tangential = 1e-4", "7", Sensor::Tangential, 7e-4),
+            (
+                "tangential",
+                "code",
+                "tangential = \"0.01 mg\"",
+                "3",
+                Sensor::Tangential,
+                3.0 * (0.01 * (g0 / 1e3)),
+            ),
+            ("acc_tangential", "m/s2", "", "1", Sensor::Tangential, 1.0),
+        ];
+        for (key, unit, step, cell, sensor, want) in cases {
+            let extra = format!("{key} = \"x\"\n[units]\n{key} = \"{unit}\"\n[steps]\n{step}\n");
+            let (t, v) = one(&extra, &format!("t,x\n0.25,{cell}\n"), sensor);
+            assert_eq!((t, v), (0.25, want), "{key} {unit} {step} {cell}");
+        }
+        // a local g
+        let text = "counts_per_revolution = 10\nradius_m = 1\ngravity_m_s2 = 9.81\n[columns]\n\
+                    time = \"t\"\ncentripetal = \"a\"\n[units]\ncentripetal = \"g\"\n";
+        let m = ColumnMap::from_toml_str(text, "m.toml").unwrap();
+        assert_eq!(read(&m, "t,a\n0,2\n").unwrap().centripetal.values(), [2.0 * 9.81]);
+    }
+
+    #[test]
+    fn empty_cells_are_missing_samples_and_other_columns_are_ignored() {
+        let m = map("encoder = \"e\"\ngyro = \"g\"\ncentripetal = \"c\"\n").unwrap();
+        let csv = "# a logger's preamble\n\nt, e ,g,c,temp\n0.0,10,0.1,1.0,20\n0.001,11,0.2,,20\n\n\
+                   # a comment between rows\n0.002,,0.3,1.1,21\n,,,,22\n0.003,12,,,\n";
+        let rec = read(&m, csv).unwrap();
+        assert_eq!(rec.encoder.times(), [0.0, 0.001, 0.003]);
+        assert_eq!(rec.encoder.values(), [10, 11, 12]);
+        assert_eq!(rec.gyro.times(), [0.0, 0.001, 0.002]);
+        assert_eq!(rec.centripetal.values(), [1.0, 1.1]);
+        assert!(rec.tangential.is_empty());
+        assert_eq!((rec.counts_per_revolution, rec.radius), (3600, 0.25));
+        // tab-separated, metadata and profile from the map
+        let text = "counts_per_revolution = 10\nradius_m = 1\nprofile = \"bench 2\"\n\
+                    delimiter = \"\\t\"\n[columns]\ntime = \"t\"\ngyro = \"g\"\n\
+                    [metadata]\noperator = \"A. N. Other\"\n";
+        let m = ColumnMap::from_toml_str(text, "m.toml").unwrap();
+        let rec = read(&m, "t\tg\n1\t2\n").unwrap();
+        assert_eq!((rec.gyro.times(), rec.gyro.values()), (&[1.0][..], &[2.0][..]));
+        assert_eq!(rec.profile, "bench 2");
+        assert_eq!(rec.metadata["operator"], "A. N. Other");
+    }
+
+    #[test]
+    fn map_errors_name_the_file_the_line_and_the_key() {
+        // (the map's extra lines, the error's start after `map.toml:`)
+        for (extra, want) in [
+            ("gyroo = \"g\"\n", "5: columns.gyroo: unknown field `gyroo`"),
+            (
+                "gyro = \"g\"\n[units]\ngyro = \"dps\"\n",
+                "7: units.gyro: unknown unit `dps` (expected rad/s, deg/s, deg/h, code)",
+            ),
+            (
+                "[units]\ntime = \"min\"\n",
+                "6: units.time: unknown unit `min` (expected s, ms, us, tick)",
+            ),
+            (
+                "encoder = \"e\"\n[units]\nencoder = \"grad\"\n",
+                "7: units.encoder: unknown unit `grad` (expected counts, deg, rad, rev)",
+            ),
+            (
+                "gyro = \"g\"\n[units]\ngyro = \"code\"\n",
+                "7: units.gyro: `code` needs its step: `steps.gyro`",
+            ),
+            ("[units]\ntime = \"tick\"\n", "6: units.time: `tick` needs its step: `steps.time`"),
+            (
+                "gyro = \"g\"\n[steps]\ngyro = 1e-4\n",
+                "7: steps.gyro: a step is for a `tick` or `code` unit, but units.gyro is `rad/s`",
+            ),
+            (
+                "gyro = \"g\"\n[units]\ngyro = \"code\"\n[steps]\ngyro = -1e-4\n",
+                "9: steps.gyro: must be positive, got -0.0001",
+            ),
+            (
+                "gyro = \"g\"\n[units]\ngyro = \"code\"\n[steps]\ngyro = \"1e-4\"\n",
+                "9: steps.gyro: expected a number and a unit",
+            ),
+            (
+                "gyro = \"g\"\n[units]\ngyro = \"code\"\n[steps]\ngyro = \"1 furlong/s\"\n",
+                "9: steps.gyro: unknown unit `furlong/s`",
+            ),
+            (
+                "gyro = \"g\"\n[units]\ngyro = \"code\"\n[steps]\ngyro = \"1 code\"\n",
+                "9: steps.gyro: a step is given in a physical unit",
+            ),
+            (
+                "gyro = \"g\"\n[units]\ngyro = \"code\"\n[steps]\ngyro = true\n",
+                "9: steps.gyro: invalid type: boolean `true`, expected a number",
+            ),
+            (
+                "[units]\ngyro = \"deg/s\"\n",
+                "6: units.gyro: given, but the map names no gyro column (columns.gyro)",
+            ),
+            ("[steps]\ngyro = 1\n", "6: steps.gyro: given, but the map names no gyro column"),
+            ("gyro = \"t\"\n", "5: columns.gyro: column `t` is also columns.time"),
+            (
+                "gyro = \"a\"\ntangential = \"a\"\n",
+                "6: columns.tangential: column `a` is also columns.gyro",
+            ),
+            ("gyro = \"\"\n", "5: columns.gyro: must not be empty"),
+            ("[metadata]\nradius_m = \"1\"\n", "6: metadata.radius_m: is reserved"),
+            (
+                "[metadata]\nnote = \"a\\nb\"\n",
+                "6: metadata.note: metadata value must be one trimmed line",
+            ),
+            ("[colums]\n", "5: colums: unknown field `colums`"),
+        ] {
+            let e = map(extra).unwrap_err();
+            assert!(e.starts_with(&format!("map.toml:{want}")), "{extra:?}: {e}");
+        }
+        for (text, want) in [
+            (
+                "counts_per_revolution = 0\nradius_m = 0.25\n[columns]\ntime = \"t\"\n",
+                "map.toml:1: counts_per_revolution: must be positive, got 0",
+            ),
+            (
+                "counts_per_revolution = 10\nradius_m = -1\n[columns]\ntime = \"t\"\n",
+                "map.toml:2: radius_m: must be positive, got -1",
+            ),
+            (
+                "counts_per_revolution = 10\nradius_m = 1\ndelimiter = \";;\"\n[columns]\ntime = \"t\"\n",
+                "map.toml:3: delimiter: must be one ASCII character",
+            ),
+            (
+                "counts_per_revolution = 10\nradius_m = 1\ngravity_m_s2 = 0\n[columns]\ntime = \"t\"\n",
+                "map.toml:3: gravity_m_s2: must be positive, got 0",
+            ),
+            (
+                "counts_per_revolution = 10\nradius_m = 1\n[columns]\ngyro = \"g\"\n",
+                "map.toml:3: columns: missing field `time`",
+            ),
+            (
+                "radius_m = 1\n[columns]\ntime = \"t\"\n",
+                "map.toml: missing field `counts_per_revolution` at the top level",
+            ),
+            (
+                "counts_per_revolution = -5\nradius_m = 1\n[columns]\ntime = \"t\"\n",
+                "map.toml:1: counts_per_revolution: invalid value: integer `-5`",
+            ),
+        ] {
+            let e = ColumnMap::from_toml_str(text, "map.toml").unwrap_err().to_string();
+            assert!(e.starts_with(want), "{text:?}: {e}");
+        }
+    }
+
+    #[test]
+    fn log_errors_name_the_file_the_line_and_the_column() {
+        let m = map("encoder = \"enc\"\ngyro = \"rate\"\n").unwrap();
+        let head = "# preamble\nt,enc,rate,temp\n0.0,1,0.5,20\n";
+        for (rows, want) in [
+            ("0.1,2,abc,20\n", "log.csv:4: rate: not a number: `abc`"),
+            ("0.1,2,NaN,20\n", "log.csv:4: rate: must be finite, got NaN"),
+            ("0.1,2.5,0.5,20\n", "log.csv:4: enc: encoder count must be an integer, got `2.5`"),
+            ("0.1,two,0.5,20\n", "log.csv:4: enc: not an integer count: `two`"),
+            ("0.1,1e300,0.5,20\n", "log.csv:4: enc: encoder count must be an integer, got `1e300`"),
+            ("0.1,2,0.5\n", "log.csv:4: expected 4 columns (as the header on line 2), got 3"),
+            (
+                "\n# c\n-0.1,,0.5,20\n",
+                "log.csv:6: t: time goes back for gyro: -0.1 s after 0 s (line 3)",
+            ),
+            ("x,2,0.5,20\n", "log.csv:4: t: not a number: `x`"),
+            (",2,,20\n", "log.csv:4: t: empty, but the row has a encoder sample"),
+            ("0.1,\"2,0.5,20\n", "log.csv:4: "),
+        ] {
+            let e = read(&m, &format!("{head}{rows}")).unwrap_err();
+            assert!(e.starts_with(want), "{rows:?}: {e}");
+        }
+        // the header: a mapped column missing (naming the map's line), or twice
+        let e = read(&m, "t,encoder,rate\n").unwrap_err();
+        assert_eq!(
+            e,
+            "log.csv:1: enc: no such column in the header (named by columns.encoder of \
+             map.toml:5); the header has t, encoder, rate"
+        );
+        let e = read(&m, "\n# x\nt,enc,rate,enc\n").unwrap_err();
+        assert_eq!(e, "log.csv:3: enc: the header has 2 columns of this name");
+        let e = read(&m, "# only comments\n").unwrap_err();
+        assert_eq!(e, "log.csv: no header line (expected one naming the column `t`)");
+        // a cell that is not UTF-8 names its column
+        let mut bytes = b"t,enc,rate,temp\n0,1,0.5,".to_vec();
+        bytes.extend_from_slice(&[0xff, b'\n']);
+        let e = m.from_csv_reader(bytes.as_slice(), "log.csv").unwrap_err().to_string();
+        assert!(e.starts_with("log.csv:2: temp: not valid UTF-8"), "{e}");
+        // an angle beyond i64 counts
+        let m = map("encoder = \"a\"\n[units]\nencoder = \"rev\"\n").unwrap();
+        let e = read(&m, "t,a\n0,1e16\n").unwrap_err();
+        assert!(e.starts_with("log.csv:2: a: the angle 10000000000000000 is 3.6e19 counts"), "{e}");
+    }
+
+    #[test]
+    fn tables_of_arrays_read_like_csv() {
+        let m = map("encoder = \"e\"\ngyro = \"g\"\n[units]\ntime = \"ms\"\ngyro = \"deg/s\"\n")
+            .unwrap();
+        let t = [0i64, 1, 2];
+        let e = [5.0, f64::NAN, 7.0];
+        let g = [1.0, 2.0, f64::NAN];
+        let cols = [("t", Column::Ints(&t)), ("e", Column::Floats(&e)), ("g", Column::Floats(&g))];
+        let rec = m.from_columns(&cols, "DataFrame").unwrap();
+        let csv = read(&m, "t,e,g\n0,5,1\n1,,2\n2,7,\n").unwrap();
+        assert!(rec.same_bits(&csv));
+        assert_eq!(rec.encoder.times(), [0.0, 0.002]);
+        let g_bad = [1.0, f64::INFINITY, 3.0];
+        let cols =
+            [("t", Column::Ints(&t)), ("e", Column::Floats(&e)), ("g", Column::Floats(&g_bad))];
+        let err = m.from_columns(&cols, "DataFrame").unwrap_err().to_string();
+        assert_eq!(err, "DataFrame: g[1]: must be finite, got inf");
+        let e_bad = [5.0, 6.5, 7.0];
+        let cols =
+            [("t", Column::Ints(&t)), ("e", Column::Floats(&e_bad)), ("g", Column::Floats(&g))];
+        let err = m.from_columns(&cols, "DataFrame").unwrap_err().to_string();
+        assert_eq!(err, "DataFrame: e[1]: encoder count must be an integer, got `6.5`");
+        let t_back = [0i64, 2, 1];
+        let e_full = [5.0, 6.0, 7.0];
+        let cols = [("t", Column::Ints(&t_back)), ("e", Column::Floats(&e_full))];
+        let err = m.from_columns(&cols, "DataFrame").unwrap_err().to_string();
+        assert!(err.starts_with("DataFrame: g: no such column"), "{err}");
+        let cols = [
+            ("t", Column::Ints(&t_back)),
+            ("e", Column::Floats(&e_full)),
+            ("g", Column::Floats(&g)),
+        ];
+        let err = m.from_columns(&cols, "DataFrame").unwrap_err().to_string();
+        assert_eq!(
+            err,
+            "DataFrame: t[2]: time goes back for encoder: 0.001 s after 0.002 s (row 1)"
+        );
+        let cols = [("t", Column::Ints(&t)), ("e", Column::Floats(&e))];
+        let err = m.from_columns(&cols, "DataFrame").unwrap_err().to_string();
+        assert!(err.starts_with("DataFrame: g: no such column (named by columns.gyro of map.toml:6); the columns are t, e"), "{err}");
+        let cols =
+            [("t", Column::Ints(&t)), ("e", Column::Floats(&e)), ("g", Column::Floats(&g[..2]))];
+        let err = m.from_columns(&cols, "DataFrame").unwrap_err().to_string();
+        assert_eq!(err, "DataFrame: g: has 2 rows but t has 3");
+    }
+}
