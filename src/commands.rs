@@ -9,6 +9,7 @@ use ratefuse_sim::calibration::Calibration;
 use ratefuse_sim::experiment::{DEG, study_calibration};
 use ratefuse_sim::pipeline::{Pipeline, check_samples};
 use ratefuse_sim::table::{ESTIMATE_COLUMNS, estimate_row};
+use ratefuse_sim::wide::ColumnMap;
 use ratefuse_sim::{Motion, Recording, Scenario, simulate};
 
 use crate::load_profile;
@@ -43,8 +44,13 @@ pub enum Other {
     },
     /// Run the windowed estimators and fusion over a recording; one CSV row per window.
     Estimate {
-        /// The recording (CSV).
+        /// The recording (CSV): ratefuse's own format, or with --columns a wide log (a row per
+        /// tick, a column per sensor).
         recording: PathBuf,
+        /// Column map of a wide log (TOML: `[columns]`, `[units]`, `[steps]`, the counts per
+        /// revolution and the radius; see crates/sim/RECORDING.md, "Wide logs").
+        #[arg(long, value_name = "MAP.toml")]
+        columns: Option<PathBuf>,
         /// Output table (CSV).
         #[arg(long)]
         out: PathBuf,
@@ -78,6 +84,10 @@ pub enum Other {
         /// Stand profile (the budgets, and output steps where the data show none).
         #[arg(long)]
         stand: Option<PathBuf>,
+        /// Column map of wide logs (TOML, as for `estimate`): the static and rotation
+        /// recordings are then all wide logs of that layout.
+        #[arg(long, value_name = "MAP.toml")]
+        columns: Option<PathBuf>,
     },
 }
 
@@ -123,11 +133,11 @@ pub fn run(o: &Other) -> Result<(), String> {
             );
             Ok(())
         }
-        Other::Estimate { recording, out, calibration, stand, window } => {
+        Other::Estimate { recording, columns, out, calibration, stand, window } => {
             if !(window.is_finite() && *window > 0.0) {
                 return Err(format!("--window must be a positive number of seconds, got {window}"));
             }
-            let rec = Recording::read_csv(recording).map_err(|e| e.to_string())?;
+            let rec = read_recording(recording, columns.as_deref())?;
             check_samples(&rec)
                 .map_err(|why| format!("{}: the recording {why}", recording.display()))?;
             let cal = match calibration {
@@ -146,9 +156,9 @@ pub fn run(o: &Other) -> Result<(), String> {
             );
             Ok(())
         }
-        Other::Calibrate { rest, rotations, out, report, stand } => {
+        Other::Calibrate { rest, rotations, out, report, stand, columns } => {
             let profile = load_profile(stand.as_ref())?;
-            let rest_rec = Recording::read_csv(rest).map_err(|e| e.to_string())?;
+            let rest_rec = read_recording(rest, columns.as_deref())?;
             let mut rots = Vec::new();
             for r in rotations {
                 let (path, rate) = r
@@ -159,7 +169,7 @@ pub fn run(o: &Other) -> Result<(), String> {
                     .ok()
                     .filter(|x: &f64| x.is_finite())
                     .ok_or_else(|| format!("--rotation {r}: rate {rate:?} is not a number"))?;
-                let recording = Recording::read_csv(path).map_err(|e| e.to_string())?;
+                let recording = read_recording(Path::new(path), columns.as_deref())?;
                 rots.push(Rotation { recording, rate: rate / DEG, name: path.to_owned() });
             }
             let result = calibrate(&profile, &rest_rec, &rots)?;
@@ -169,6 +179,17 @@ pub fn run(o: &Other) -> Result<(), String> {
             write_atomic(&report_path, &result.markdown)?;
             println!("wrote {} and {}", out.display(), report_path.display());
             Ok(())
+        }
+    }
+}
+
+/// A recording: the long format, or a wide log through the column map at `columns`.
+fn read_recording(path: &Path, columns: Option<&Path>) -> Result<Recording, String> {
+    match columns {
+        None => Recording::read_csv(path).map_err(|e| e.to_string()),
+        Some(map) => {
+            let map = ColumnMap::load(map).map_err(|e| e.to_string())?;
+            map.read_csv(path).map_err(|e| e.to_string())
         }
     }
 }

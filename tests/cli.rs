@@ -487,3 +487,127 @@ fn a_huge_gyro_reading_gets_no_weight() {
     }
     assert!(num("w_gyro").iter().all(|&w| w == 0.0), "{table}");
 }
+
+/// The README's wide-log command, run as written on the committed example (`stands/wide/`),
+/// gives the same table as the run it was logged from in ratefuse's own format (the
+/// `ratefuse simulate` command named in the log's header).
+#[test]
+fn the_readme_wide_log_command_gives_the_long_formats_estimates() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let readme = std::fs::read_to_string(root.join("README.md")).unwrap();
+    let command = readme
+        .lines()
+        .find(|l| l.starts_with("ratefuse estimate stands/wide/"))
+        .expect("README: the wide-log command");
+    let args: Vec<&str> = command.split_whitespace().collect();
+    let out = args[args.iter().position(|a| *a == "--out").unwrap() + 1];
+    // the repository's files, in a scratch directory that the command writes into
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::create_dir_all(dir.path().join("stands/wide")).unwrap();
+    for name in ["log.csv", "columns.toml"] {
+        std::fs::copy(
+            root.join("stands/wide").join(name),
+            dir.path().join("stands/wide").join(name),
+        )
+        .unwrap();
+    }
+    let st = ratefuse().args(&args[1..]).current_dir(dir.path()).output().unwrap();
+    assert!(st.status.success(), "{}", String::from_utf8_lossy(&st.stderr));
+    let wide = std::fs::read_to_string(dir.path().join(out)).unwrap();
+
+    let log = std::fs::read_to_string(root.join("stands/wide/log.csv")).unwrap();
+    let simulate = log
+        .lines()
+        .take_while(|l| l.starts_with('#'))
+        .find_map(|l| l.split('`').find(|part| part.starts_with("ratefuse simulate ")))
+        .expect("the log's header names its run");
+    let long = dir.path().join("long.csv");
+    let st = ratefuse()
+        .args(simulate.split_whitespace().skip(1))
+        .arg("--out")
+        .arg(&long)
+        .output()
+        .unwrap();
+    assert!(st.status.success(), "{}", String::from_utf8_lossy(&st.stderr));
+    let long_table = dir.path().join("long-windows.csv");
+    let st = estimate(&long, &long_table, &[]);
+    assert!(st.status.success(), "{}", String::from_utf8_lossy(&st.stderr));
+    let long = std::fs::read_to_string(long_table).unwrap();
+    assert_eq!(wide, long, "the wide log's estimates differ from the long format's");
+    let fused = column(&wide, "ml_fusion_deg_s");
+    let se = column(&wide, "ml_fusion_se");
+    assert_eq!(fused.len(), 5);
+    for (f, s) in fused.iter().zip(&se) {
+        let (f, s): (f64, f64) = (f.parse().unwrap(), s.parse().unwrap());
+        assert!((f - 10.0).abs() < 5.0 * s, "{f} +- {s}");
+    }
+}
+
+/// A wide log's errors name the file, the line and the column (or the map's key), and no
+/// table is written.
+#[test]
+fn malformed_wide_logs_and_maps_name_the_line_and_write_nothing() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("stands/wide");
+    let dir = tempfile::tempdir().unwrap();
+    let (log, map) = (dir.path().join("log.csv"), dir.path().join("map.toml"));
+    let good_map = std::fs::read_to_string(root.join("columns.toml")).unwrap();
+    let out = dir.path().join("est.csv");
+    let run = || {
+        ratefuse()
+            .arg("estimate")
+            .arg(&log)
+            .arg("--columns")
+            .arg(&map)
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .unwrap()
+    };
+    std::fs::copy(root.join("log.csv"), &log).unwrap();
+    let header = first_line(&log, "t_ms,");
+    // a cell that is not a number, a row short of cells
+    for (line, edit, message) in [
+        (
+            header + 3,
+            "2,737403.173904419,1455,0.00084636,oops,23.500",
+            "acc_t_g: not a number: `oops`",
+        ),
+        (header + 5, "4,737403.19,1456", "expected 6 columns (as the header on line 4), got 3"),
+    ] {
+        std::fs::copy(root.join("log.csv"), &log).unwrap();
+        rewrite(&log, |n, l| Some(if n == line { edit.to_owned() } else { l.to_owned() }));
+        std::fs::write(&map, &good_map).unwrap();
+        failed_with(&run(), &[&format!("log.csv:{line}: {message}")]);
+        assert!(!out.exists());
+    }
+    // the map: an unknown unit, an unknown key, a column the header lacks
+    std::fs::copy(root.join("log.csv"), &log).unwrap();
+    let line_of =
+        |text: &str, needle: &str| text[..text.find(needle).unwrap()].matches('\n').count() + 1;
+    for (old, new, message) in [
+        ("gyro = \"code\"", "gyro = \"dps\"", "units.gyro: unknown unit `dps`"),
+        (
+            "time = \"t_ms\"",
+            "time = \"t_ms\"\ngyroo = \"x\"",
+            "columns.gyroo: unknown field `gyroo`",
+        ),
+    ] {
+        let bad = good_map.replacen(old, new, 1);
+        std::fs::write(&map, &bad).unwrap();
+        let at = line_of(&bad, new.lines().last().unwrap());
+        failed_with(&run(), &[&format!("map.toml:{at}: {message}")]);
+        assert!(!out.exists());
+    }
+    let bad = good_map.replacen("\"acc_t_g\"", "\"acc_tan\"", 1);
+    std::fs::write(&map, &bad).unwrap();
+    let at = line_of(&bad, "tangential = \"acc_tan\"");
+    failed_with(
+        &run(),
+        &[&format!(
+            "log.csv:{header}: acc_tan: no such column in the header (named by columns.tangential \
+             of {}:{at})",
+            map.display()
+        )],
+    );
+    assert!(!out.exists());
+}

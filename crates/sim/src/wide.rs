@@ -531,39 +531,31 @@ impl ColumnMap {
         for sensor in Sensor::ALL {
             let i = sensor.index();
             let key = key(sensor);
-            match columns[i] {
-                Some(column) => {
-                    if let Some((other, _)) = seen.iter().find(|(_, name)| name == column) {
-                        return Err(FieldError::new(
-                            format!("columns.{key}"),
-                            format!("column `{column}` is also columns.{other}"),
-                        ));
-                    }
-                    seen.push((key, column.clone()));
-                    sensors[i] = Some(channel(
-                        key,
-                        column,
-                        units[i].as_deref(),
-                        steps[i].as_ref(),
-                        quantities[i],
-                    )?);
+            let Some(column) = columns[i] else {
+                let orphan = if units[i].is_some() {
+                    Some("units")
+                } else if steps[i].is_some() {
+                    Some("steps")
+                } else {
+                    None
+                };
+                if let Some(table) = orphan {
+                    return Err(FieldError::new(
+                        format!("{table}.{key}"),
+                        format!("given, but the map names no {key} column (columns.{key})"),
+                    ));
                 }
-                None => {
-                    let orphan = if units[i].is_some() {
-                        Some("units")
-                    } else if steps[i].is_some() {
-                        Some("steps")
-                    } else {
-                        None
-                    };
-                    if let Some(table) = orphan {
-                        return Err(FieldError::new(
-                            format!("{table}.{key}"),
-                            format!("given, but the map names no {key} column (columns.{key})"),
-                        ));
-                    }
-                }
+                continue;
+            };
+            if let Some((other, _)) = seen.iter().find(|(_, name)| name == column) {
+                return Err(FieldError::new(
+                    format!("columns.{key}"),
+                    format!("column `{column}` is also columns.{other}"),
+                ));
             }
+            seen.push((key, column.clone()));
+            sensors[i] =
+                Some(channel(key, column, units[i].as_deref(), steps[i].as_ref(), quantities[i])?);
         }
 
         let mut template =
@@ -681,7 +673,8 @@ impl ColumnMap {
     }
 
     /// A recording from a table of arrays (a pandas DataFrame's columns, a dict of numpy
-    /// arrays): `columns` by name, each with one entry per row. `source_name` is used in errors,
+    /// arrays): `columns` by name, each with one entry per row. Columns the map does not name
+    /// are not read (they may be given empty, to be listed when one the map names is missing). `source_name` is used in errors,
     /// which name the column and the row (`DataFrame: gyro_code[17]: must be finite`).
     ///
     /// # Errors
@@ -735,6 +728,11 @@ impl ColumnMap {
                 })?;
         }
         Ok(builder.finish())
+    }
+
+    /// The log's columns the map names (time first, then the sensors present).
+    pub fn column_names(&self) -> Vec<&str> {
+        self.channels().filter_map(|(_, c)| c.map(|c| c.column.as_str())).collect()
     }
 
     /// The time channel (0) and the sensors' (1-4, the order of [`Sensor::ALL`]).
@@ -975,6 +973,9 @@ mod tests {
         assert_eq!(rec.centripetal.values(), [1.0, 1.1]);
         assert!(rec.tangential.is_empty());
         assert_eq!((rec.counts_per_revolution, rec.radius), (3600, 0.25));
+        // a byte-order mark (spreadsheet exports) and CRLF line ends
+        let rec = read(&m, "\u{feff}t,e,g,c\r\n0,1,2,3\r\n").unwrap();
+        assert_eq!((rec.encoder.values(), rec.centripetal.values()), (&[1][..], &[3.0][..]));
         // tab-separated, metadata and profile from the map
         let text = "counts_per_revolution = 10\nradius_m = 1\nprofile = \"bench 2\"\n\
                     delimiter = \"\\t\"\n[columns]\ntime = \"t\"\ngyro = \"g\"\n\
