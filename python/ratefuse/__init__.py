@@ -13,6 +13,11 @@ over consecutive windows of a recording; :func:`reproduce` redoes the paper's st
 draw. Units: rates passed in are rad/s (the simulator is SI); the tables that come out have the
 columns of the command line's CSV files, in deg/s as their names say (``rate_deg_s``, ...).
 
+Wide logs (a stand logger's row per tick and column per sensor, in its own units) are read
+through a column map (``crates/sim/RECORDING.md``, "Wide logs"): ``read_recording(path,
+columns=...)`` from a CSV file, :func:`recording_from_columns` from a dict of arrays and
+:func:`recording_from_dataframe` from a pandas DataFrame.
+
 Errors: ``ValueError`` (naming the argument) for values outside a function's domain — NaN or
 infinite data, empty arrays, mismatched lengths, non-positive scales, or (naming the file, the
 line and the field) a malformed recording, stand profile or calibration; ``TypeError`` for what
@@ -20,6 +25,7 @@ cannot be converted to real numbers (strings, objects, complex or boolean arrays
 for a file that cannot be read or written.
 """
 
+from ratefuse._frames import recording_from_dataframe
 from ratefuse._native import (
     MAX_COMPONENTS,
     MAX_SENSORS,
@@ -58,6 +64,7 @@ from ratefuse._native import (
     fuse,
     ls_slope,
     read_recording,
+    recording_from_columns,
     reproduce,
     sample_mean_rate,
     scale_asymmetry,
@@ -103,6 +110,8 @@ __all__ = [
     "fuse",
     "ls_slope",
     "read_recording",
+    "recording_from_columns",
+    "recording_from_dataframe",
     "reproduce",
     "sample_mean_rate",
     "scale_asymmetry",

@@ -48,6 +48,7 @@ __all__ = [
     "fuse",
     "ls_slope",
     "read_recording",
+    "recording_from_columns",
     "reproduce",
     "sample_mean_rate",
     "scale_asymmetry",
@@ -482,7 +483,35 @@ class Recording:
     def __ne__(self, value: object, /) -> bool: ...
     __hash__: ClassVar[None]  # type: ignore[assignment]
 
-def read_recording(path: _Path) -> Recording: ...
+_ColumnMap: TypeAlias = Mapping[str, str] | _Path
+
+def read_recording(
+    path: _Path,
+    columns: _ColumnMap | None = None,
+    units: Mapping[str, str] | None = None,
+    steps: Mapping[str, float | str] | None = None,
+    *,
+    counts_per_revolution: int | None = None,
+    radius_m: float | None = None,
+    profile: str | None = None,
+    gravity_m_s2: float | None = None,
+    delimiter: str | None = None,
+    metadata: Mapping[str, str] | None = None,
+) -> Recording: ...
+def recording_from_columns(
+    data: Mapping[str, ArrayLike],
+    columns: _ColumnMap,
+    units: Mapping[str, str] | None = None,
+    steps: Mapping[str, float | str] | None = None,
+    *,
+    counts_per_revolution: int | None = None,
+    radius_m: float | None = None,
+    profile: str | None = None,
+    gravity_m_s2: float | None = None,
+    delimiter: str | None = None,
+    metadata: Mapping[str, str] | None = None,
+    name: str = "data",
+) -> Recording: ...
 def simulate(
     rate: float | None = None,
     duration: float | None = None,

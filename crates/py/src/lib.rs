@@ -20,6 +20,7 @@ mod estimators;
 mod laws;
 mod sim;
 mod study;
+mod wide;
 
 /// The extension module.
 #[pymodule]
@@ -57,6 +58,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<sim::Recording>()?;
     m.add_function(wrap_pyfunction!(sim::read_recording, m)?)?;
     m.add_function(wrap_pyfunction!(sim::simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(wide::recording_from_columns, m)?)?;
     m.add_class::<study::SensorCalibration>()?;
     m.add_class::<study::EncoderCalibration>()?;
     m.add_class::<study::Calibration>()?;

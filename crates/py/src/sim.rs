@@ -75,7 +75,7 @@ pub(crate) fn scenario_arg(name: &str) -> PyResult<Scenario> {
     name.parse().map_err(|e: String| PyValueError::new_err(format!("scenario: {e}")))
 }
 
-fn type_name(ob: &Bound<'_, PyAny>) -> String {
+pub(crate) fn type_name(ob: &Bound<'_, PyAny>) -> String {
     ob.get_type().name().map_or_else(|_| "object".to_owned(), |n| n.to_string())
 }
 
@@ -101,7 +101,7 @@ pub(crate) fn non_negative_int(ob: &Bound<'_, PyAny>, name: &str) -> PyResult<u6
 
 /// A Python value as JSON for serde (mappings with string keys, lists, tuples, strings, finite
 /// numbers, booleans, None); `at` is its path in errors, e.g. `motion["segments"][0]`.
-fn to_json(ob: &Bound<'_, PyAny>, at: &str) -> PyResult<Value> {
+pub(crate) fn to_json(ob: &Bound<'_, PyAny>, at: &str) -> PyResult<Value> {
     if ob.is_none() {
         return Ok(Value::Null);
     }
@@ -434,8 +434,51 @@ impl Recording {
 /// Reads a recording from a CSV file (crates/sim/RECORDING.md). A malformed file is a
 /// `ValueError` naming the file, the line and the field (`log.csv:5: value: not a number:
 /// `abc``); a file that cannot be read is an `OSError` (`FileNotFoundError`, ...).
+///
+/// With `columns`, the file is a wide log (a row per tick, a column per sensor; RECORDING.md,
+/// "Wide logs") read through a column map: `columns` the path of its TOML file, or the map's
+/// keys as arguments (`columns`, `units`, `steps` dicts of its tables, and the top-level keys),
+/// so `read_recording(path, **tomllib.load(f))` reads what the file says.
 #[pyfunction]
-pub(crate) fn read_recording(py: Python<'_>, path: PathBuf) -> PyResult<Recording> {
+#[pyo3(signature = (
+    path,
+    columns = None,
+    units = None,
+    steps = None,
+    *,
+    counts_per_revolution = None,
+    radius_m = None,
+    profile = None,
+    gravity_m_s2 = None,
+    delimiter = None,
+    metadata = None,
+))]
+pub(crate) fn read_recording(
+    py: Python<'_>,
+    path: PathBuf,
+    columns: Option<&Bound<'_, PyAny>>,
+    units: Option<&Bound<'_, PyAny>>,
+    steps: Option<&Bound<'_, PyAny>>,
+    counts_per_revolution: Option<&Bound<'_, PyAny>>,
+    radius_m: Option<f64>,
+    profile: Option<String>,
+    gravity_m_s2: Option<f64>,
+    delimiter: Option<String>,
+    metadata: Option<std::collections::BTreeMap<String, String>>,
+) -> PyResult<Recording> {
+    let keys = crate::wide::MapKeys {
+        units,
+        steps,
+        counts_per_revolution,
+        radius_m,
+        profile,
+        gravity_m_s2,
+        delimiter,
+        metadata,
+    };
+    if let Some(map) = crate::wide::column_map(columns, &keys)? {
+        return crate::wide::read_wide(py, &map, path);
+    }
     let inner = py.detach(|| SimRecording::read_csv(&path)).map_err(|e| recording_err(&e))?;
     Ok(Recording { inner })
 }

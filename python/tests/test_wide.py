@@ -1,0 +1,192 @@
+"""Wide logs (a row per tick, a column per sensor, in the logger's units) read through a column
+map given as the TOML file, as dicts with its keys, or from a pandas DataFrame; the committed
+example (stands/wide/) against the simulated run it was logged from."""
+
+from __future__ import annotations
+
+import math
+import sys
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+import ratefuse as rf
+
+WIDE = Path(__file__).resolve().parents[2] / "stands" / "wide"
+LOG = WIDE / "log.csv"
+MAP = WIDE / "columns.toml"
+
+# the map of stands/wide/columns.toml, as the dicts of its tables and its top-level keys
+COLUMNS = {
+    "time": "t_ms",
+    "encoder": "enc_deg",
+    "gyro": "gyro_code",
+    "centripetal": "acc_c_g",
+    "tangential": "acc_t_g",
+}
+UNITS = {"time": "ms", "encoder": "deg", "gyro": "code", "centripetal": "g", "tangential": "g"}
+KEYS: dict[str, Any] = {
+    "steps": {"gyro": 1.2e-4},
+    "counts_per_revolution": 2**20,
+    "radius_m": 0.25,
+    "profile": "default",
+}
+
+
+def _same_run(rec: rf.Recording) -> None:
+    """`rec` is the run of `ratefuse simulate --rate 10 --duration 0.5 --seed 18`."""
+    sim = rf.simulate(rate=10.0 * math.pi / 180.0, duration=0.5, seed=18)
+    assert (rec.counts_per_revolution, rec.radius, rec.profile) == (2**20, 0.25, "default")
+    np.testing.assert_array_equal(rec.encoder_times, sim.encoder_times)
+    np.testing.assert_array_equal(rec.encoder_counts, sim.encoder_counts)
+    np.testing.assert_array_equal(rec.gyro_times, sim.gyro_times)
+    np.testing.assert_array_equal(rec.gyro, sim.gyro)
+    for got, want in [(rec.centripetal, sim.centripetal), (rec.tangential, sim.tangential)]:
+        assert got.shape == (250,)
+        np.testing.assert_allclose(got, want, rtol=5e-16, atol=0.0)
+    np.testing.assert_array_equal(rec.centripetal_times, sim.centripetal_times)
+
+
+def test_the_map_file_and_the_same_map_as_dicts_read_the_example_alike() -> None:
+    from_file = rf.read_recording(LOG, columns=MAP)
+    _same_run(from_file)
+    from_dicts = rf.read_recording(str(LOG), columns=COLUMNS, units=UNITS, **KEYS)
+    assert from_dicts.gyro_times.tolist() == from_file.gyro_times.tolist()
+    # the file's [metadata] is the only difference
+    assert from_file.metadata["source"].startswith("simulated")
+    assert from_dicts.metadata == {}
+    for name in ["encoder_times", "encoder_counts", "gyro", "centripetal", "tangential_times"]:
+        assert getattr(from_dicts, name).tolist() == getattr(from_file, name).tolist()
+    # without a map: the long format, as before (the wide header is not its header)
+    with pytest.raises(ValueError, match=r"log\.csv:4: expected the header `time_s,sensor,value`"):
+        rf.read_recording(LOG)
+
+
+@pytest.mark.skipif(sys.version_info < (3, 11), reason="tomllib is Python 3.11's")
+def test_the_toml_keys_are_the_arguments() -> None:
+    import tomllib
+
+    with MAP.open("rb") as f:
+        spec = tomllib.load(f)
+    assert rf.read_recording(LOG, **spec) == rf.read_recording(LOG, columns=MAP)
+
+
+def test_units_convert_and_empty_cells_are_missing_samples(tmp_path: Path) -> None:
+    log = tmp_path / "log.csv"
+    log.write_text("tick,rate_dps,acc_mg,note\n10,180,,a\n11,,1000,b\n12,-90,500,c\n")
+    rec = rf.read_recording(
+        log,
+        columns={"time": "tick", "gyro": "rate_dps", "centripetal": "acc_mg"},
+        units={"time": "tick", "gyro": "deg/s", "centripetal": "mg"},
+        steps={"time": "2 ms"},
+        counts_per_revolution=4096,
+        radius_m=0.1,
+    )
+    assert rec.gyro_times.tolist() == [0.02, 0.024]
+    assert rec.gyro.tolist() == [math.pi, -90.0 * (math.pi / 180.0)]
+    assert rec.centripetal_times.tolist() == [0.022, 0.024]
+    assert rec.centripetal.tolist() == [9.80665, 500.0 * (9.80665 / 1000.0)]
+    assert len(rec.encoder_counts) == 0
+
+
+@pytest.mark.parametrize(
+    ("change", "error", "message"),
+    [
+        ({"units": {"gyro": "dps"}}, ValueError, r"units\.gyro: unknown unit `dps` \(expected"),
+        ({"units": {"gyroo": "deg/s"}}, ValueError, r"units: unknown field `gyroo`"),
+        (
+            {"columns": {"time": "t_ms", "gyro": "rate"}, "units": {}, "steps": {}},
+            ValueError,
+            r"log\.csv:4: rate: no such column in the header \(named by columns\.gyro of the",
+        ),
+        ({"steps": {}}, ValueError, r"units\.gyro: `code` needs its step: `steps\.gyro`"),
+        ({"radius_m": None}, ValueError, "radius_m is required"),
+        ({"counts_per_revolution": -1}, ValueError, "counts_per_revolution must not be negative"),
+        ({"columns": ["t_ms"]}, TypeError, "columns must be a dict"),
+        ({"units": "ms"}, TypeError, "units must be a dict"),
+        ({"metadata": {"radius_m": "1"}}, ValueError, r"metadata\.radius_m: is reserved"),
+    ],
+)
+def test_bad_maps_name_the_key(change: dict[str, Any], error: type, message: str) -> None:
+    args: dict[str, Any] = {"columns": COLUMNS, "units": UNITS, **KEYS, **change}
+    args = {k: v for k, v in args.items() if v is not None}
+    with pytest.raises(error, match=message):
+        rf.read_recording(LOG, **args)
+
+
+def test_a_map_file_takes_no_other_keys_and_keys_need_a_map() -> None:
+    with pytest.raises(ValueError, match=r"units is given with a column map file"):
+        rf.read_recording(LOG, columns=MAP, units=UNITS)
+    with pytest.raises(ValueError, match=r"radius_m is given without columns"):
+        rf.read_recording(LOG, radius_m=0.25)
+
+
+def test_bad_cells_name_the_file_the_line_and_the_column(tmp_path: Path) -> None:
+    lines = LOG.read_text().splitlines()
+    lines[6] = "2,737403.173904419,1455,0.00084636,oops,23.500"
+    log = tmp_path / "log.csv"
+    log.write_text("\n".join(lines) + "\n")
+    with pytest.raises(ValueError, match=r"log\.csv:7: acc_t_g: not a number: `oops`"):
+        rf.read_recording(log, columns=MAP)
+
+
+def test_a_dict_of_arrays() -> None:
+    data = {
+        "t": np.array([0, 1, 2]),
+        "enc": np.array([5.0, np.nan, 7.0]),
+        "other": np.array(["a", "b", "c"]),
+    }
+    cols = {"time": "t", "encoder": "enc"}
+    rec = rf.recording_from_columns(
+        data, cols, {"time": "ms"}, counts_per_revolution=100, radius_m=1.0
+    )
+    assert rec.encoder_times.tolist() == [0.0, 0.002]
+    assert rec.encoder_counts.tolist() == [5, 7]
+    data["enc"] = np.array([5.0, 6.5, 7.0])
+    with pytest.raises(ValueError, match=r"^data: enc\[1\]: encoder count must be an integer"):
+        rf.recording_from_columns(data, cols, counts_per_revolution=100, radius_m=1.0)
+    with pytest.raises(ValueError, match=r"^data: gyro: no such column .* the columns are t, enc"):
+        rf.recording_from_columns(
+            data, {**cols, "gyro": "gyro"}, counts_per_revolution=100, radius_m=1.0
+        )
+    data["enc"] = np.array(["5", "6", "7"])
+    with pytest.raises(TypeError, match=r'column "enc" must hold numbers .* dtype <U1'):
+        rf.recording_from_columns(data, cols, counts_per_revolution=100, radius_m=1.0)
+
+
+def test_a_pandas_dataframe_gives_the_csv_files_recording() -> None:
+    pd = pytest.importorskip("pandas")
+    # pandas 3 parses floats exactly by default (and deprecates the option)
+    exact = {"float_precision": "round_trip"} if int(pd.__version__.split(".")[0]) < 3 else {}
+    df = pd.read_csv(LOG, comment="#", **exact)
+    assert df["acc_c_g"].isna().sum() == 250  # the 500 Hz accelerometers: every other row
+    rec = rf.recording_from_dataframe(df, COLUMNS, UNITS, **KEYS)
+    csv = rf.read_recording(LOG, columns=COLUMNS, units=UNITS, **KEYS)
+    assert rec == csv
+    _same_run(rec)
+    # the map's file works too, and a nullable integer column with a gap
+    assert rf.recording_from_dataframe(df, MAP) == rf.read_recording(LOG, columns=MAP)
+    small = pd.DataFrame(
+        {"t": [0, 1, 2], "code": pd.array([3, None, -2], dtype="Int64"), "x": ["a", "b", "c"]}
+    )
+    rec = rf.recording_from_dataframe(
+        small,
+        {"time": "t", "gyro": "code"},
+        {"time": "ms", "gyro": "code"},
+        {"gyro": 0.5},
+        counts_per_revolution=100,
+        radius_m=1.0,
+    )
+    assert (rec.gyro_times.tolist(), rec.gyro.tolist()) == ([0.0, 0.002], [1.5, -1.0])
+    small["t"] = [2, 1, 0]
+    with pytest.raises(ValueError, match=r"^DataFrame: t\[2\]: time goes back for gyro"):
+        rf.recording_from_dataframe(
+            small,
+            {"time": "t", "gyro": "code"},
+            {"time": "ms", "gyro": "code"},
+            {"gyro": 0.5},
+            counts_per_revolution=100,
+            radius_m=1.0,
+        )
