@@ -611,3 +611,64 @@ fn malformed_wide_logs_and_maps_name_the_line_and_write_nothing() {
     );
     assert!(!out.exists());
 }
+
+/// `calibrate --columns`: the same recordings as wide logs (SI units, the map's defaults) give
+/// the same calibration as in the long format.
+#[test]
+fn calibrate_reads_wide_logs_through_the_map() {
+    let dir = tempfile::tempdir().unwrap();
+    // a long recording pivoted to a row per time stamp and a column per sensor
+    let widen = |long: &Path| {
+        let text = std::fs::read_to_string(long).unwrap();
+        let mut rows: Vec<(String, [String; 4])> = Vec::new();
+        for line in text.lines().filter(|l| !l.starts_with('#') && !l.starts_with("time_s")) {
+            let c: Vec<&str> = line.split(',').collect();
+            let k = ["encoder", "gyro", "acc_centripetal", "acc_tangential"]
+                .iter()
+                .position(|s| *s == c[1])
+                .unwrap();
+            if rows.last().is_none_or(|(t, _)| t != c[0]) {
+                rows.push((c[0].to_owned(), Default::default()));
+            }
+            rows.last_mut().unwrap().1[k] = c[2].to_owned();
+        }
+        let mut wide = String::from("time,enc,rate,acc_c,acc_t\n");
+        for (t, cells) in rows {
+            wide.extend([t.as_str(), ",", &cells.join(","), "\n"]);
+        }
+        let path = long.with_extension("wide.csv");
+        std::fs::write(&path, wide).unwrap();
+        path
+    };
+    let map = dir.path().join("si.toml");
+    std::fs::write(
+        &map,
+        "counts_per_revolution = 1048576\nradius_m = 0.25\n[columns]\ntime = \"time\"\n\
+         encoder = \"enc\"\ngyro = \"rate\"\ncentripetal = \"acc_c\"\ntangential = \"acc_t\"\n",
+    )
+    .unwrap();
+    let rest = simulated(dir.path(), "rest.csv", &["--rate", "0", "--scenario", "random_only"]);
+    let rates = ["-20", "5", "20"];
+    let rotations: Vec<_> = rates
+        .iter()
+        .enumerate()
+        .map(|(i, r)| simulated(dir.path(), &format!("r{i}.csv"), &["--rate", r]))
+        .collect();
+    let calibrate = |rest: &Path, rotations: &[std::path::PathBuf], out: &str, extra: &[&Path]| {
+        let mut cmd = ratefuse();
+        cmd.arg("calibrate").arg("--static").arg(rest);
+        for (p, r) in rotations.iter().zip(rates) {
+            cmd.arg("--rotation").arg(format!("{}={r}", p.display()));
+        }
+        if let Some(m) = extra.first() {
+            cmd.arg("--columns").arg(m);
+        }
+        let st = cmd.arg("--out").arg(dir.path().join(out)).output().unwrap();
+        assert!(st.status.success(), "{}", String::from_utf8_lossy(&st.stderr));
+        std::fs::read_to_string(dir.path().join(out)).unwrap()
+    };
+    let long = calibrate(&rest, &rotations, "long.toml", &[]);
+    let wide_rotations: Vec<_> = rotations.iter().map(|p| widen(p)).collect();
+    let wide = calibrate(&widen(&rest), &wide_rotations, "wide.toml", &[&map]);
+    assert_eq!(wide, long);
+}

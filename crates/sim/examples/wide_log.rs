@@ -14,6 +14,7 @@
 //! conversion gives back the simulated `f64` bit for bit (the program checks it); the
 //! accelerometers' `a / 9.80665` g come back within a rounding or two of the conversion.
 
+use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
 use ratefuse_sim::experiment::DEG;
@@ -40,7 +41,7 @@ fn main() {
         assert_eq!((k as f64 / 1e3).to_bits(), t.to_bits(), "{t} s is not a whole ms");
         k
     };
-    let mut rows: std::collections::BTreeMap<i64, [String; 4]> = Default::default();
+    let mut rows: BTreeMap<i64, [String; 4]> = BTreeMap::new();
     for (t, c) in rec.encoder.iter() {
         let deg = c as f64 * 360.0 / cpr;
         assert_eq!((deg / 360.0 * cpr).round() as i64, c, "count {c}");
