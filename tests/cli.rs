@@ -487,3 +487,188 @@ fn a_huge_gyro_reading_gets_no_weight() {
     }
     assert!(num("w_gyro").iter().all(|&w| w == 0.0), "{table}");
 }
+
+/// The README's wide-log command, run as written on the committed example (`stands/wide/`),
+/// gives the same table as the run it was logged from in ratefuse's own format (the
+/// `ratefuse simulate` command named in the log's header).
+#[test]
+fn the_readme_wide_log_command_gives_the_long_formats_estimates() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let readme = std::fs::read_to_string(root.join("README.md")).unwrap();
+    let command = readme
+        .lines()
+        .find(|l| l.starts_with("ratefuse estimate stands/wide/"))
+        .expect("README: the wide-log command");
+    let args: Vec<&str> = command.split_whitespace().collect();
+    let out = args[args.iter().position(|a| *a == "--out").unwrap() + 1];
+    // the repository's files, in a scratch directory that the command writes into
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::create_dir_all(dir.path().join("stands/wide")).unwrap();
+    for name in ["log.csv", "columns.toml"] {
+        std::fs::copy(
+            root.join("stands/wide").join(name),
+            dir.path().join("stands/wide").join(name),
+        )
+        .unwrap();
+    }
+    let st = ratefuse().args(&args[1..]).current_dir(dir.path()).output().unwrap();
+    assert!(st.status.success(), "{}", String::from_utf8_lossy(&st.stderr));
+    let wide = std::fs::read_to_string(dir.path().join(out)).unwrap();
+
+    let log = std::fs::read_to_string(root.join("stands/wide/log.csv")).unwrap();
+    let simulate = log
+        .lines()
+        .take_while(|l| l.starts_with('#'))
+        .find_map(|l| l.split('`').find(|part| part.starts_with("ratefuse simulate ")))
+        .expect("the log's header names its run");
+    let long = dir.path().join("long.csv");
+    let st = ratefuse()
+        .args(simulate.split_whitespace().skip(1))
+        .arg("--out")
+        .arg(&long)
+        .output()
+        .unwrap();
+    assert!(st.status.success(), "{}", String::from_utf8_lossy(&st.stderr));
+    let long_table = dir.path().join("long-windows.csv");
+    let st = estimate(&long, &long_table, &[]);
+    assert!(st.status.success(), "{}", String::from_utf8_lossy(&st.stderr));
+    let long = std::fs::read_to_string(long_table).unwrap();
+    assert_eq!(wide, long, "the wide log's estimates differ from the long format's");
+    let fused = column(&wide, "ml_fusion_deg_s");
+    let se = column(&wide, "ml_fusion_se");
+    assert_eq!(fused.len(), 5);
+    for (f, s) in fused.iter().zip(&se) {
+        let (f, s): (f64, f64) = (f.parse().unwrap(), s.parse().unwrap());
+        assert!((f - 10.0).abs() < 5.0 * s, "{f} +- {s}");
+    }
+}
+
+/// A wide log's errors name the file, the line and the column (or the map's key), and no
+/// table is written.
+#[test]
+fn malformed_wide_logs_and_maps_name_the_line_and_write_nothing() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("stands/wide");
+    let dir = tempfile::tempdir().unwrap();
+    let (log, map) = (dir.path().join("log.csv"), dir.path().join("map.toml"));
+    let good_map = std::fs::read_to_string(root.join("columns.toml")).unwrap();
+    let out = dir.path().join("est.csv");
+    let run = || {
+        ratefuse()
+            .arg("estimate")
+            .arg(&log)
+            .arg("--columns")
+            .arg(&map)
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .unwrap()
+    };
+    std::fs::copy(root.join("log.csv"), &log).unwrap();
+    let header = first_line(&log, "t_ms,");
+    // a cell that is not a number, a row short of cells
+    for (line, edit, message) in [
+        (
+            header + 3,
+            "2,737403.173904419,1455,0.00084636,oops,23.500",
+            "acc_t_g: not a number: `oops`",
+        ),
+        (header + 5, "4,737403.19,1456", "expected 6 columns (as the header on line 4), got 3"),
+    ] {
+        std::fs::copy(root.join("log.csv"), &log).unwrap();
+        rewrite(&log, |n, l| Some(if n == line { edit.to_owned() } else { l.to_owned() }));
+        std::fs::write(&map, &good_map).unwrap();
+        failed_with(&run(), &[&format!("log.csv:{line}: {message}")]);
+        assert!(!out.exists());
+    }
+    // the map: an unknown unit, an unknown key, a column the header lacks
+    std::fs::copy(root.join("log.csv"), &log).unwrap();
+    let line_of =
+        |text: &str, needle: &str| text[..text.find(needle).unwrap()].matches('\n').count() + 1;
+    for (old, new, message) in [
+        ("gyro = \"code\"", "gyro = \"dps\"", "units.gyro: unknown unit `dps`"),
+        (
+            "time = \"t_ms\"",
+            "time = \"t_ms\"\ngyroo = \"x\"",
+            "columns.gyroo: unknown field `gyroo`",
+        ),
+    ] {
+        let bad = good_map.replacen(old, new, 1);
+        std::fs::write(&map, &bad).unwrap();
+        let at = line_of(&bad, new.lines().last().unwrap());
+        failed_with(&run(), &[&format!("map.toml:{at}: {message}")]);
+        assert!(!out.exists());
+    }
+    let bad = good_map.replacen("\"acc_t_g\"", "\"acc_tan\"", 1);
+    std::fs::write(&map, &bad).unwrap();
+    let at = line_of(&bad, "tangential = \"acc_tan\"");
+    failed_with(
+        &run(),
+        &[&format!(
+            "log.csv:{header}: acc_tan: no such column in the header (named by columns.tangential \
+             of {}:{at})",
+            map.display()
+        )],
+    );
+    assert!(!out.exists());
+}
+
+/// `calibrate --columns`: the same recordings as wide logs (SI units, the map's defaults) give
+/// the same calibration as in the long format.
+#[test]
+fn calibrate_reads_wide_logs_through_the_map() {
+    let dir = tempfile::tempdir().unwrap();
+    // a long recording pivoted to a row per time stamp and a column per sensor
+    let widen = |long: &Path| {
+        let text = std::fs::read_to_string(long).unwrap();
+        let mut rows: Vec<(String, [String; 4])> = Vec::new();
+        for line in text.lines().filter(|l| !l.starts_with('#') && !l.starts_with("time_s")) {
+            let c: Vec<&str> = line.split(',').collect();
+            let k = ["encoder", "gyro", "acc_centripetal", "acc_tangential"]
+                .iter()
+                .position(|s| *s == c[1])
+                .unwrap();
+            if rows.last().is_none_or(|(t, _)| t != c[0]) {
+                rows.push((c[0].to_owned(), Default::default()));
+            }
+            rows.last_mut().unwrap().1[k] = c[2].to_owned();
+        }
+        let mut wide = String::from("time,enc,rate,acc_c,acc_t\n");
+        for (t, cells) in rows {
+            wide.extend([t.as_str(), ",", &cells.join(","), "\n"]);
+        }
+        let path = long.with_extension("wide.csv");
+        std::fs::write(&path, wide).unwrap();
+        path
+    };
+    let map = dir.path().join("si.toml");
+    std::fs::write(
+        &map,
+        "counts_per_revolution = 1048576\nradius_m = 0.25\n[columns]\ntime = \"time\"\n\
+         encoder = \"enc\"\ngyro = \"rate\"\ncentripetal = \"acc_c\"\ntangential = \"acc_t\"\n",
+    )
+    .unwrap();
+    let rest = simulated(dir.path(), "rest.csv", &["--rate", "0", "--scenario", "random_only"]);
+    let rates = ["-20", "5", "20"];
+    let rotations: Vec<_> = rates
+        .iter()
+        .enumerate()
+        .map(|(i, r)| simulated(dir.path(), &format!("r{i}.csv"), &["--rate", r]))
+        .collect();
+    let calibrate = |rest: &Path, rotations: &[std::path::PathBuf], out: &str, extra: &[&Path]| {
+        let mut cmd = ratefuse();
+        cmd.arg("calibrate").arg("--static").arg(rest);
+        for (p, r) in rotations.iter().zip(rates) {
+            cmd.arg("--rotation").arg(format!("{}={r}", p.display()));
+        }
+        if let Some(m) = extra.first() {
+            cmd.arg("--columns").arg(m);
+        }
+        let st = cmd.arg("--out").arg(dir.path().join(out)).output().unwrap();
+        assert!(st.status.success(), "{}", String::from_utf8_lossy(&st.stderr));
+        std::fs::read_to_string(dir.path().join(out)).unwrap()
+    };
+    let long = calibrate(&rest, &rotations, "long.toml", &[]);
+    let wide_rotations: Vec<_> = rotations.iter().map(|p| widen(p)).collect();
+    let wide = calibrate(&widen(&rest), &wide_rotations, "wide.toml", &[&map]);
+    assert_eq!(wide, long);
+}

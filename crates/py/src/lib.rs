@@ -22,6 +22,7 @@ mod pickle;
 mod sim;
 mod stream;
 mod study;
+mod wide;
 
 /// The extension module.
 #[pymodule]
@@ -59,6 +60,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<sim::Recording>()?;
     m.add_function(wrap_pyfunction!(sim::read_recording, m)?)?;
     m.add_function(wrap_pyfunction!(sim::simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(wide::recording_from_columns, m)?)?;
     m.add_class::<study::SensorCalibration>()?;
     m.add_class::<study::EncoderCalibration>()?;
     m.add_class::<study::Calibration>()?;
