@@ -113,6 +113,8 @@ pub struct Report {
     /// uniform + Gaussian pass runs four samples a lane (64-bit hosts only) and sums in
     /// another order than the MCU's one-sample pass, so the last bits may differ.
     pub digest: u64,
+    /// The first tick whose result's bits differ from the host's f32 run, and its record.
+    pub first_differing: Option<(usize, [f64; REF_FIELDS])>,
     /// Per regime ([`data::PHASES`]): instructions of `update` and of each stage (as
     /// [`Report::stage`]).
     pub phase: [[Stats; 7]; 3],
@@ -228,7 +230,14 @@ fn account(
     r: &[f64; REF_FIELDS],
 ) {
     let elapsed = |from: u32, to: u32| from.wrapping_sub(to) & 0x00FF_FFFF;
-    rep.digest = setup::digest(rep.digest, &setup::record(&result));
+    let record = setup::record(&result);
+    rep.digest = setup::digest(rep.digest, &record);
+    let host = data::HOST_F32_TICK.get(k).copied();
+    if rep.first_differing.is_none()
+        && host != Some(setup::digest(setup::DIGEST_SEED, &record) as u32)
+    {
+        rep.first_differing = Some((k, record));
+    }
     rep.ticks += 1;
     let cost = elapsed(t1, t2) * INSTRUCTIONS_PER_TICK;
     rep.fused_all.add(cost);

@@ -89,6 +89,12 @@ fn print(rep: &Report, stack_bytes: usize, update_stack: usize) {
         data::HOST_F32_DIGEST,
         if rep.digest == data::HOST_F32_DIGEST { "equal" } else { "differs" }
     );
+    if let Some((k, r)) = rep.first_differing {
+        hprintln!("f32_first_differing_tick={}", k);
+        for (i, x) in r.iter().enumerate() {
+            hprintln!("f32_first_differing_field{}={:016x}", i, x.to_bits());
+        }
+    }
     hprintln!("stack_high_water_bytes={}", stack_bytes);
     hprintln!("update_stack_bytes={}", update_stack);
     hprintln!(
