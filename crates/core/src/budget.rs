@@ -26,7 +26,7 @@
 
 use crate::Real;
 use crate::affine::nonzero;
-use crate::error::{Error, Reason, finite, positive};
+use crate::error::{Error, Reason, non_negative, positive};
 
 /// A sensor's systematic error budget, in rate units.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -38,12 +38,6 @@ pub struct Systematic<T> {
     /// Coefficient of a `1/omega` term, rad^2/s^2 (a centripetal sensor's residual bias
     /// `b` at radius `R` gives `b / (2R)`).
     pub inv_rate: T,
-}
-
-/// Checks a budget term: finite and not negative.
-fn non_negative<T: Real>(name: &'static str, v: T) -> Result<T, Error> {
-    finite(name, v)?;
-    if v < T::zero() { Err(Error::invalid(name, Reason::Negative)) } else { Ok(v) }
 }
 
 impl<T: Real> Systematic<T> {

@@ -418,6 +418,20 @@ fn validate<T: Real, C>(
     Ok(())
 }
 
+/// `t - t0` for the `i`-th timestamp: `NonFiniteSample` for a non-finite `t`, `Degenerate`
+/// when the difference is not representable.
+fn rel_time<T: Real>(i: usize, t: T, t0: T) -> Result<T, Error> {
+    if !t.finite() {
+        return Err(Error::NonFiniteSample { index: i });
+    }
+    let tr = t - t0;
+    if tr.finite() {
+        Ok(tr)
+    } else {
+        Err(Error::Degenerate { what: "the time span is not representable" })
+    }
+}
+
 fn rel_count(c: i64, c0: i64) -> Result<i64, Error> {
     c.checked_sub(c0).ok_or(Error::Degenerate { what: "count differences overflow i64" })
 }
@@ -491,11 +505,7 @@ impl<T: Real, const R: usize> Encoder<T, R> {
     /// `InvalidParameter { name: "count_information" }` for a negative or non-finite value
     /// (`+inf`, a noiseless reading, is refused too: it floors nothing, so pass 0).
     pub fn with_count_information(mut self, information: T) -> Result<Self, Error> {
-        let i = crate::error::finite("count_information", information)?;
-        if i < T::zero() {
-            return Err(Error::invalid("count_information", crate::error::Reason::Negative));
-        }
-        self.count_information = i;
+        self.count_information = crate::error::non_negative("count_information", information)?;
         Ok(self)
     }
 
@@ -545,16 +555,11 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         let (Some(&t0), Some(&c0)) = (times.first(), counts.first()) else {
             return Err(Error::TooFewSamples { needed: self.needed(), got: 0 });
         };
-        let pairs = times.iter().zip(counts).enumerate().map(|(i, (&t, &c))| {
-            if !t.finite() {
-                return Err(Error::NonFiniteSample { index: i });
-            }
-            let tr = t - t0;
-            if !tr.finite() {
-                return Err(Error::Degenerate { what: "the time span is not representable" });
-            }
-            rel_count(c, c0).map(|cr| (tr, cr))
-        });
+        let pairs = times
+            .iter()
+            .zip(counts)
+            .enumerate()
+            .map(|(i, (&t, &c))| Ok((rel_time(i, t, t0)?, rel_count(c, c0)?)));
         validate(n, self.needed(), pairs)?;
         let data = || {
             times
@@ -579,16 +584,10 @@ impl<T: Real, const R: usize> Encoder<T, R> {
             return Err(Error::TooFewSamples { needed: self.needed(), got: 0 });
         };
         let (t0, c0) = (first.time, first.count);
-        let pairs = samples.iter().enumerate().map(|(i, s)| {
-            if !s.time.finite() {
-                return Err(Error::NonFiniteSample { index: i });
-            }
-            let tr = s.time - t0;
-            if !tr.finite() {
-                return Err(Error::Degenerate { what: "the time span is not representable" });
-            }
-            rel_count(s.count, c0).map(|cr| (tr, cr))
-        });
+        let pairs = samples
+            .iter()
+            .enumerate()
+            .map(|(i, s)| Ok((rel_time(i, s.time, t0)?, rel_count(s.count, c0)?)));
         validate(n, self.needed(), pairs)?;
         let data = || {
             samples.iter().map(move |s| (s.time - t0, count_to_real::<T>(s.count.wrapping_sub(c0))))
@@ -631,13 +630,10 @@ impl<T: Real, const R: usize> Encoder<T, R> {
             return Err(Error::TooFewSamples { needed: self.needed(), got: 0 });
         };
         let pairs = times.iter().zip(angles).enumerate().map(|(i, (&t, &a))| {
-            if !(t.finite() && a.finite()) {
+            if !a.finite() {
                 return Err(Error::NonFiniteSample { index: i });
             }
-            let (tr, ar) = (t - t0, a - a0);
-            if !tr.finite() {
-                return Err(Error::Degenerate { what: "the time span is not representable" });
-            }
+            let (tr, ar) = (rel_time(i, t, t0)?, a - a0);
             if !ar.finite() {
                 return Err(Error::Degenerate { what: "angle differences are not representable" });
             }

@@ -129,6 +129,13 @@ pub(crate) fn positive<T: crate::Real>(name: &'static str, x: T) -> Result<T, Er
     }
 }
 
+/// Checks that `x` is finite and not negative.
+#[inline]
+pub(crate) fn non_negative<T: crate::Real>(name: &'static str, x: T) -> Result<T, Error> {
+    finite(name, x)?;
+    if x < T::zero() { Err(Error::invalid(name, Reason::Negative)) } else { Ok(x) }
+}
+
 /// Checks that `x` is finite.
 #[inline]
 pub(crate) fn finite<T: crate::Real>(name: &'static str, x: T) -> Result<T, Error> {

@@ -72,8 +72,7 @@ fn cst<T: Real>(x: f64) -> T {
 /// # Errors
 /// The core's error for an invalid constant.
 pub fn config<T: Real>(c: &Constants) -> Result<StreamConfig<T, R>, Error> {
-    let opts = FitOptions::<T>::new()
-        .with_solver(Options::new().with_tol_decrement(Options::<T>::default_tol_decrement())?);
+    let opts = FitOptions::<T>::new().with_solver(Options::for_precision());
     let ug = |u: &Ug| (cst::<T>(u.half_width), cst::<T>(u.scale_factor), cst::<T>(u.bias));
     let (d, m, b) = ug(&c.gyro);
     let gyro = Gyro::new(d, m, b)?

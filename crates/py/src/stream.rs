@@ -8,7 +8,7 @@ use numpy::IntoPyArray;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple};
-use ratefuse_core::{Error as CoreError, PerSensor};
+use ratefuse_core::{Error as CoreError, PerSensor, Sensor};
 use ratefuse_sim::replay::{DynStream, Precision, Tick, Timing, replay};
 
 use crate::convert::{Need, check_scalar, core_err, floats, integers};
@@ -164,8 +164,7 @@ impl StreamTick {
     #[getter]
     fn weights<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
-        for (name, &w) in ["gyro", "encoder", "centripetal", "tangential"].iter().zip(&self.v[5..9])
-        {
+        for (name, &w) in Sensor::ALL.map(Sensor::name).iter().zip(&self.v[5..9]) {
             d.set_item(name, w)?;
         }
         Ok(d)
@@ -175,7 +174,7 @@ impl StreamTick {
     #[getter]
     fn sensors<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
-        for (i, name) in ["gyro", "encoder", "centripetal", "tangential"].iter().enumerate() {
+        for (i, name) in Sensor::ALL.map(Sensor::name).iter().enumerate() {
             let (r, v) = (self.v[9 + 2 * i], self.v[10 + 2 * i]);
             if r.is_nan() {
                 d.set_item(name, py.None())?;
@@ -190,9 +189,7 @@ impl StreamTick {
     #[getter]
     fn solved<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
-        for (name, &s) in
-            ["gyro", "encoder", "centripetal", "tangential"].iter().zip(&self.v[17..21])
-        {
+        for (name, &s) in Sensor::ALL.map(Sensor::name).iter().zip(&self.v[17..21]) {
             d.set_item(name, s > 0.0)?;
         }
         Ok(d)

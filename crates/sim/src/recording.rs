@@ -271,6 +271,18 @@ fn skipped_lines(bytes: &[u8]) -> u64 {
     }
 }
 
+/// The CSV reader of the recording formats: no header row (the caller reads it), rows of any
+/// width, cells trimmed, `#` comment lines skipped.
+pub(crate) fn csv_reader(body: &[u8], delimiter: u8) -> csv::Reader<&[u8]> {
+    csv::ReaderBuilder::new()
+        .has_headers(false)
+        .flexible(true)
+        .delimiter(delimiter)
+        .trim(csv::Trim::All)
+        .comment(Some(b'#'))
+        .from_reader(body)
+}
+
 /// Reads the CSV rows of `body` (whose first byte is on line `first_line` of the file) with
 /// `delimiter`, skipping blank lines and lines beginning with `#`, and hands each row to `row`
 /// with its exact 1-based line number in the file. `column_name(i)` names the `i`-th field in
@@ -286,13 +298,7 @@ pub(crate) fn csv_rows(
     column_name: impl Fn(usize) -> Option<String>,
     mut row: impl FnMut(u64, &csv::StringRecord) -> Result<(), RecordingError>,
 ) -> Result<(), RecordingError> {
-    let mut rows = csv::ReaderBuilder::new()
-        .has_headers(false)
-        .flexible(true)
-        .delimiter(delimiter)
-        .trim(csv::Trim::All)
-        .comment(Some(b'#'))
-        .from_reader(body);
+    let mut rows = csv_reader(body, delimiter);
     let mut record = csv::StringRecord::new();
     let mut scanned = 0usize; // bytes of the body whose newlines are counted
     let mut scanned_line = first_line; // the line at byte `scanned`

@@ -72,11 +72,9 @@ pub fn estimators<T: Real>(
 }
 
 /// The fit options a stream in `T` runs with: the core's defaults and its solver tolerance
-/// for the precision ([`Options::default_tol_decrement`]).
+/// for the precision ([`Options::for_precision`]).
 pub fn stream_options<T: Real>() -> FitOptions<T> {
-    let tol = Options::<T>::default_tol_decrement();
-    let solver = Options::new().with_tol_decrement(tol).unwrap_or_else(|_| Options::new());
-    FitOptions::new().with_solver(solver)
+    FitOptions::new().with_solver(Options::for_precision())
 }
 
 /// The stream configuration of `cal` in `T`: its estimators ([`stream_options`]) and its

@@ -46,7 +46,7 @@ use serde::de::{self, Deserializer, Visitor};
 use serde::{Deserialize, Serialize};
 
 use crate::config::{self, ConfigError, FieldError};
-use crate::recording::{Recording, RecordingError, Sensor, csv_rows, parse_finite};
+use crate::recording::{Recording, RecordingError, Sensor, csv_reader, csv_rows, parse_finite};
 
 /// Standard gravity, m/s^2: the `g` of the accelerometer units unless the map's
 /// `gravity_m_s2` says otherwise.
@@ -761,13 +761,7 @@ fn channel_key(k: usize) -> &'static str {
 
 /// The name of the `i`-th column of the header (the first row of `body`), for errors.
 fn header_names(body: &[u8], delimiter: u8, i: usize) -> Option<String> {
-    let mut rows = csv::ReaderBuilder::new()
-        .has_headers(false)
-        .flexible(true)
-        .delimiter(delimiter)
-        .trim(csv::Trim::All)
-        .comment(Some(b'#'))
-        .from_reader(body);
+    let mut rows = csv_reader(body, delimiter);
     let mut record = csv::StringRecord::new();
     match rows.read_record(&mut record) {
         Ok(true) => record.get(i).map(str::to_owned),

@@ -179,6 +179,12 @@ impl<T: Real> Options<T> {
         }
     }
 
+    /// [`new`](Self::new) with the decrement tolerance for `T`'s precision
+    /// ([`default_tol_decrement`](Self::default_tol_decrement)): what the stream runs with.
+    pub fn for_precision() -> Self {
+        Self { tol_decrement: Self::default_tol_decrement(), ..Self::new() }
+    }
+
     /// The tolerance on the squared Newton decrement for `T`'s precision: the default `1e-6`
     /// (1e-3 standard errors) in `f64`; `1e-4` (0.01 standard errors) in `f32`, whose rounding
     /// of a sum of a hundred log-likelihood terms leaves a decrement floor of a few `1e-6` on
@@ -211,7 +217,7 @@ impl<T: Real> Options<T> {
     /// # Errors
     /// `InvalidParameter { name: "tol_decrement" }` for a negative or non-finite value.
     pub fn with_tol_decrement(mut self, tol: T) -> Result<Self, Error> {
-        self.tol_decrement = non_negative("tol_decrement", tol)?;
+        self.tol_decrement = crate::error::non_negative("tol_decrement", tol)?;
         Ok(self)
     }
 
@@ -220,7 +226,7 @@ impl<T: Real> Options<T> {
     /// # Errors
     /// `InvalidParameter { name: "tol_gradient" }` for a negative or non-finite value.
     pub fn with_tol_gradient(mut self, tol: T) -> Result<Self, Error> {
-        self.tol_gradient = non_negative("tol_gradient", tol)?;
+        self.tol_gradient = crate::error::non_negative("tol_gradient", tol)?;
         Ok(self)
     }
 
@@ -340,10 +346,4 @@ pub(crate) const NON_FINITE_START: Error =
 /// `n`, unless it is 0.
 fn at_least_one(name: &'static str, n: usize) -> Result<usize, Error> {
     if n == 0 { Err(Error::invalid(name, Reason::Zero)) } else { Ok(n) }
-}
-
-/// `x`, unless it is negative or not finite.
-fn non_negative<T: Real>(name: &'static str, x: T) -> Result<T, Error> {
-    crate::error::finite(name, x)?;
-    if x < T::zero() { Err(Error::invalid(name, Reason::Negative)) } else { Ok(x) }
 }
