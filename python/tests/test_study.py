@@ -15,7 +15,16 @@ import pytest
 import ratefuse as rf
 
 TRIALS = 4
-PER_SENSOR = ["scenario", "window_s", "rate_deg_s", "sensor", "estimator", "rms_error_deg_s", "n"]
+PER_SENSOR = [
+    "scenario",
+    "window_s",
+    "rate_deg_s",
+    "sensor",
+    "estimator",
+    "rms_error_deg_s",
+    "n",
+    "coverage95",
+]
 METHODS = ["scenario", "window_s", "rate_deg_s", "method", "rms_error_deg_s", "n", "coverage95"]
 
 

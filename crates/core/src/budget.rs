@@ -7,7 +7,7 @@
 //! gyro         s(omega) = b^2 + (m omega)^2                    b = b_out / |M|, m = sf_res
 //! centripetal  s(omega) = (m omega)^2 + (c / omega)^2          m = sf_res / 2, c = b_out / (|M| 2 R)
 //! tangential   s(omega) = (b_alpha t_int)^2 + (m omega)^2      b_alpha = b_out / (|M| R), m = sf_res
-//! encoder      s(omega) = sum_i (omega A_i k_i / sqrt2)^2 / (1 + x_i^4 / 9)
+//! encoder      s(omega) = sum_i (omega A_i k_i F(x_i))^2 / 2,   F(x) = 3 (sin x - x cos x) / x^3
 //!              k_i = 2 pi / period_i,  x_i = k_i |omega| T_w / 2
 //! ```
 //!
@@ -18,7 +18,7 @@
 //! is `sqrt(a / R)`, so its relative scale error is half the accelerometer's and its bias
 //! enters as `b / (2 R omega)`. The encoder's term is the least-squares slope error of
 //! `A sin(k theta + phi)` over a window spanning `omega T_w`, its rms over the phase, with the
-//! envelope `(1 + x^4 / 9)^(-1/2)` of the exact response `3 (sin x - x cos x) / x^3`.
+//! exact response [`slope_response`] of a least-squares line over a continuous window.
 //!
 //! The host's calibration (`ratefuse_sim::calibration::Calibration::budgets`) builds a
 //! [`Budgets`] with the constructors here; the stream (`StreamingFusion`) and the host's
@@ -115,6 +115,34 @@ impl<T: Real> Systematic<T> {
     }
 }
 
+/// The least-squares slope's response to a sinusoid over a window: the slope error of
+/// `sin(k theta + phi)` fitted over a window of angular span `2 x / k`, relative to its
+/// derivative `k cos(k theta_c + phi)` at the window's centre,
+///
+/// ```text
+/// F(x) = 3 (sin x - x cos x) / x^3
+/// ```
+///
+/// (`F(0) = 1`: a short span sees the error's local slope, a scale-factor-like error; `|F|`
+/// falls like `3 / x^2` for long ones, which average it out). Near 0 the difference cancels:
+/// there the series `1 - x^2/10 + x^4/280 - x^6/15120 + x^8/1330560` (its first omitted term
+/// below `4e-15` for `|x| < 0.25`, within an `f64` ulp of 1; for `f32` the same cut is far
+/// inside its precision). Even in `x`; 0 for a non-finite `x`.
+pub fn slope_response<T: Real>(x: T) -> T {
+    let x = x.abs();
+    if !x.finite() {
+        return T::zero();
+    }
+    if x < T::cst(0.25) {
+        let x2 = x * x;
+        return T::one()
+            - x2 * (T::cst(0.1)
+                - x2 * (T::cst(1.0 / 280.0)
+                    - x2 * (T::cst(1.0 / 15_120.0) - x2 * T::cst(1.0 / 1_330_560.0))));
+    }
+    T::cst(3.0) * (x.sin() - x * x.cos()) / (x * x * x)
+}
+
 /// Most periodic terms an [`EncoderBudget`] holds.
 pub const MAX_PERIODIC: usize = 4;
 
@@ -161,9 +189,7 @@ impl<T: Real> EncoderBudget<T> {
             }
             let k = T::two_pi() / period;
             let x = T::cst(0.5) * k * span;
-            let x2 = x * x;
-            let atten = (T::one() + x2 * x2 / T::cst(9.0)).sqrt().recip();
-            let s = w * amp * k * atten * T::cst(core::f64::consts::FRAC_1_SQRT_2);
+            let s = w * amp * k * slope_response(x).abs() * T::cst(core::f64::consts::FRAC_1_SQRT_2);
             var += s * s;
         }
         let bias = var.sqrt();
@@ -273,11 +299,47 @@ mod tests {
         let s = b.systematic(0.5, 0.128);
         let k = 32768.0;
         let x: f64 = 0.5 * k * 0.5 * 0.128;
-        let expected = 0.5 * amp * k / (1.0 + x.powi(4) / 9.0).sqrt() / 2f64.sqrt();
+        let f = 3.0 * (x.sin() - x * x.cos()) / x.powi(3);
+        let expected = 0.5 * amp * k * f.abs() / 2f64.sqrt();
         assert!((s.bias - expected).abs() < 1e-15 + 1e-12 * expected);
         assert_eq!(EncoderBudget::<f64>::none().systematic(1.0, 1.0).bias, 0.0);
         assert!(EncoderBudget::new(&[(1.0_f64, -1.0)]).is_err());
         assert!(EncoderBudget::new(&[(1.0_f64, 1.0); 5]).is_err());
+    }
+
+    #[test]
+    fn slope_response_is_the_least_squares_slope_of_a_sinusoid() {
+        // the slope of a least-squares line through sin(k theta + phi) sampled densely over a
+        // span 2x/k, against F(x) k cos(k theta_c + phi), for spans from 1e-3 to 60 radians of
+        // phase and several phases
+        for &x in &[1e-3, 0.1, 0.2499, 0.25, 0.7, 1.5, 3.0, 4.4934, 7.0, 20.0, 60.0] {
+            for &phi in &[0.0, 0.4, 1.3, 2.9] {
+                let n = 20_001;
+                let (mut st, mut sy, mut stt, mut sty) = (0.0, 0.0, 0.0, 0.0);
+                for i in 0..n {
+                    // theta in [-x, x] (k = 1, centre 0), midpoint rule
+                    let th = -x + 2.0 * x * (i as f64 + 0.5) / n as f64;
+                    let y = (th + phi).sin();
+                    st += th;
+                    sy += y;
+                    stt += th * th;
+                    sty += th * y;
+                }
+                let nf = n as f64;
+                let slope = (sty - st * sy / nf) / (stt - st * st / nf);
+                let want = slope_response(x) * phi.cos();
+                assert!((slope - want).abs() < 1e-6, "x {x} phi {phi}: {slope} vs {want}");
+            }
+        }
+        // the series and the closed form meet at 0.25, in f64 and f32
+        let below = f64::from_bits(0.25_f64.to_bits() - 1);
+        let (a, b) = (slope_response(below), slope_response(0.25_f64));
+        // truncation of the series (5e-15) and cancellation in the closed form (3 eps / x^2)
+        assert!((a - b).abs() < 3e-14, "{a} {b}");
+        assert!((slope_response(f32::from_bits(0.25_f32.to_bits() - 1)) - slope_response(0.25_f32)).abs() < 1e-6);
+        assert_eq!(slope_response(0.0_f64), 1.0);
+        assert_eq!(slope_response(f64::NAN), 0.0);
+        assert_eq!(slope_response(-3.0_f64), slope_response(3.0));
     }
 
     #[test]

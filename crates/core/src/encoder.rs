@@ -38,6 +38,7 @@ use crate::estimate::{Estimate, FitOptions, Flags, NoiseScale, VarianceSource};
 use crate::location::solve;
 use crate::mixture::GaussMixture;
 use crate::solver::{Problem, Report, Solution, Termination, newton_from};
+use crate::uniform_gauss::UniformGauss;
 
 /// The mixture standard deviations (in the angles' unit) for which
 /// [`Encoder::estimate_real`] solves a window in the angles' own unit.
@@ -65,6 +66,9 @@ pub struct Encoder<T, const R: usize> {
     mixture_sd: T,
     /// Per-sample information of the integer counts about the line (0: no floor).
     count_information: T,
+    /// Whether whole counts are fitted under the count law (the mixture is the continuous
+    /// error, the count its rounding).
+    counting: bool,
 }
 
 /// The encoder's estimate: the rate, and the angle at the window's mean time.
@@ -100,6 +104,9 @@ struct Frame<T> {
     inv_l0: T,
     sum_tau2: T,
     resid_var: T,
+    /// Whether the window's values are whole counts under the count law
+    /// ([`Encoder::with_counting`]).
+    counted: bool,
 }
 
 /// Minus the log-likelihood in `(a', b', l')` (`P = 3`) or `(a', b')` with `l'` fixed (`P = 2`).
@@ -110,6 +117,8 @@ struct Line<'a, T: Real, const R: usize, F> {
     fixed_l: T,
     l_min: T,
     l_max: T,
+    /// The counting cell in the frame's units (half a count), under the count law.
+    cell: Option<UniformGauss<T>>,
 }
 
 #[derive(Default)]
@@ -159,7 +168,11 @@ where
         let mut f = T::zero();
         for (t, c) in (self.data)() {
             let (tau, r) = self.residual(t, c);
-            f -= self.mix.ln_pdf(r - a - b * tau, lam);
+            let e = r - a - b * tau;
+            f -= match &self.cell {
+                Some(cell) => self.mix.count_ln_pdf(e, lam, cell),
+                None => self.mix.ln_pdf(e, lam),
+            };
         }
         f
     }
@@ -177,7 +190,11 @@ where
         let mut s = Sums::default();
         for (t, c) in items {
             let (tau, r) = self.residual(t, c);
-            let d = self.mix.derivs(r - a - b * tau, lam);
+            let e = r - a - b * tau;
+            let d = match &self.cell {
+                Some(cell) => self.mix.count_derivs(e, lam, cell),
+                None => self.mix.derivs(e, lam),
+            };
             s.f -= d.ln_f;
             s.ga += d.d_e;
             s.gb += tau * d.d_e;
@@ -462,6 +479,7 @@ impl<T: Real, const R: usize> Encoder<T, R> {
             mixture_mean: mixture.mean(),
             mixture_sd,
             count_information: T::zero(),
+            counting: false,
         })
     }
 
@@ -507,6 +525,36 @@ impl<T: Real, const R: usize> Encoder<T, R> {
     pub fn with_count_information(mut self, information: T) -> Result<Self, Error> {
         self.count_information = crate::error::non_negative("count_information", information)?;
         Ok(self)
+    }
+
+    /// Fits whole counts under their exact law (METHOD.md section 7): the mixture is taken as
+    /// the continuous error of the reading, in counts, and a count as its rounding to the
+    /// nearest whole number, so that the probability of a count given the line
+    /// `m_i = theta0 + omega t_i` is the interval-censored
+    ///
+    /// ```text
+    /// P(c_i) = sum_j w_j [Phi((c_i + 1/2 - m_i - lambda mu_j) / (lambda s_j))
+    ///                     - Phi((c_i - 1/2 - m_i - lambda mu_j) / (lambda s_j))]
+    /// ```
+    ///
+    /// ([`GaussMixture::count_derivs`]). Where the noise is below a count the counting error
+    /// is a deterministic sawtooth of the angle, not an independent draw, and a window whose
+    /// counts change a few times holds its information in the times of the changes: this
+    /// law, not a mixture fitted to rounded residuals, gives the likelihood and the observed
+    /// information there. The count-quantisation floor
+    /// ([`with_count_information`](Self::with_count_information)) is then not applied: the
+    /// law holds the counting exactly. Off by default (a mixture identified from whole-count
+    /// residuals already holds the rounding); [`estimate_real`](Self::estimate_real), whose
+    /// angles are not counts, never applies it.
+    #[must_use]
+    pub fn with_counting(mut self, counting: bool) -> Self {
+        self.counting = counting;
+        self
+    }
+
+    /// Whether whole counts are fitted under the count law ([`with_counting`](Self::with_counting)).
+    pub fn counting(&self) -> bool {
+        self.counting
     }
 
     /// The mixture.
@@ -854,7 +902,8 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         };
         // the line in the solve's frame: counts from the origin's at times from its tick
         let fo = solved.frame;
-        let own = self.frame(&|| relative(ticks, counts, period, id.first), n).ok()?;
+        let own =
+            self.frame(&|| relative(ticks, counts, period, id.first), n, self.counting).ok()?;
         let l0 = fo.lambda0;
         let slope = (fo.b_ls + l0 * sol.x.y) * fo.inv_th;
         let dt = count_to_real::<T>(id.first.0.wrapping_sub(tk0)) * period;
@@ -876,7 +925,6 @@ impl<T: Real, const R: usize> Encoder<T, R> {
             self.assemble(&own, a, b, var_theta, var_b, lambda, sol.report, flags, id.first.1);
         // the likelihood in the solve's units
         est.rate.log_likelihood = -sol.report.value - T::count(n) * l0.ln();
-        self.floor_small_window(&mut est, &own, self.noise.value());
         self.floor_counts(&mut est, &own);
         Some(EncoderSlide {
             estimate: Self::checked(est).ok()?,
@@ -889,7 +937,7 @@ impl<T: Real, const R: usize> Encoder<T, R> {
     }
 
     /// Least squares on the centred, scaled times: the frame of the ML fit.
-    fn frame<I, F>(&self, data: &F, n: usize) -> Result<Frame<T>, Error>
+    fn frame<I, F>(&self, data: &F, n: usize, counted: bool) -> Result<Frame<T>, Error>
     where
         I: Iterator<Item = (T, T)>,
         F: Fn() -> I,
@@ -926,11 +974,16 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         if !(b_ls.finite() && resid_var.finite() && stt > T::zero()) {
             return Err(Error::Degenerate { what: "the window's counts are not representable" });
         }
-        let lambda0 = if let NoiseScale::Known(l) = self.noise {
-            l
-        } else {
-            let l = resid_var.sqrt() / self.mixture_sd;
-            if l > T::zero() && l.finite() { l } else { self.noise.value().unwrap_or(T::one()) }
+        let lambda0 = match self.noise {
+            NoiseScale::Known(l) => l,
+            // under the count law the residuals hold the rounding too: the calibrated scale
+            // is the better start, and without one the residuals less the rounding's 1/12
+            NoiseScale::Calibrated(l) if counted => l,
+            _ => {
+                let v = if counted { resid_var - T::cst(1.0 / 12.0) } else { resid_var };
+                let l = v.sqrt() / self.mixture_sd;
+                if l > T::zero() && l.finite() { l } else { self.noise.value().unwrap_or(T::one()) }
+            }
         };
         Ok(Frame {
             n,
@@ -943,6 +996,7 @@ impl<T: Real, const R: usize> Encoder<T, R> {
             inv_l0: lambda0.recip(),
             sum_tau2: stt,
             resid_var,
+            counted,
         })
     }
 
@@ -976,7 +1030,7 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         I: Iterator<Item = (T, T)>,
         F: Fn() -> I,
     {
-        let fr = self.frame(data, n)?;
+        let fr = self.frame(data, n, WHOLE && self.counting)?;
         let problem = self.joint_line(data, fr);
         let k = self.counts_per_rad;
         // Warm start: the previous slope and scale; the angle from this window's LS pilot plus
@@ -994,7 +1048,16 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         });
         let flags = Flags { warm_start: warm_start.is_some(), ..Flags::default() };
         let (a0, b0, l0) = warm_start.unwrap_or((-self.mixture_mean, T::zero(), T::zero()));
-        if let NoiseScale::Known(_) = self.noise {
+        // under the count law a calibrated scale is held: below a count the window's counts
+        // say little about lambda (a window whose counts all fit a line inside their cells
+        // drives it to 0), and the rate's information is the law's at the calibrated scale
+        // (and below the small-window size, as for the uniform + Gaussian sensors)
+        let fixed = match self.noise {
+            NoiseScale::Known(_) => true,
+            NoiseScale::Calibrated(_) => fr.counted || n < self.options.small_window,
+            NoiseScale::Estimated => false,
+        };
+        if fixed {
             return self
                 .fit_fixed::<WHOLE, I, F>(
                     &problem,
@@ -1022,7 +1085,6 @@ impl<T: Real, const R: usize> Encoder<T, R> {
                     flags,
                     first_count,
                 );
-                self.floor_small_window(&mut est, &fr, self.noise.value());
                 self.floor_counts(&mut est, &fr);
                 Self::checked(est).map(|e| (e, solved))
             }
@@ -1045,19 +1107,6 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         }
     }
 
-    /// Below the small-window size, with `lambda` calibrated or known: the larger of the
-    /// estimate's variance and the expected one (the observed information understates it).
-    #[inline]
-    fn floor_small_window(&self, est: &mut EncoderEstimate<T>, fr: &Frame<T>, lambda: Option<T>) {
-        if let (Some(lc), true) = (lambda, fr.n < self.options.small_window) {
-            let e = self.expected_slope_variance(fr, lc);
-            if e.finite() && e > est.rate.variance {
-                est.rate.variance = e;
-                est.rate.variance_source = VarianceSource::Expected;
-            }
-        }
-    }
-
     /// The joint problem in `(a', b', l')` over `data` in the frame `fr`.
     #[inline]
     fn joint_line<'a, I, F>(&'a self, data: &'a F, fr: Frame<T>) -> Line<'a, T, R, F>
@@ -1066,7 +1115,9 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         F: Fn() -> I,
     {
         let l_max = self.options.max_scale_ratio.ln();
-        Line { data, mix: &self.mixture, fr, fixed_l: T::zero(), l_min: -l_max, l_max }
+        // half a count in the frame's units (counts over lambda_0)
+        let cell = if fr.counted { UniformGauss::new(T::cst(0.5) * fr.inv_l0).ok() } else { None };
+        Line { data, mix: &self.mixture, fr, fixed_l: T::zero(), l_min: -l_max, l_max, cell }
     }
 
     /// Variance (rad/s)^2 of the slope from the expected information at `lambda`.
@@ -1107,7 +1158,6 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         let (va, vb) = (cov.m11 * l0 * l0, cov.m22 * l0 * l0);
         let mut est =
             self.assemble(&fr, sol.x.x, sol.x.y, va, vb, lambda, sol.report, flags, first_count);
-        self.floor_small_window(&mut est, &fr, Some(lambda));
         self.floor_counts(&mut est, &fr);
         Self::checked(est)
     }
@@ -1197,7 +1247,7 @@ impl<T: Real, const R: usize> Encoder<T, R> {
     /// The count-quantisation floor, in place.
     #[inline]
     fn floor_counts(&self, est: &mut EncoderEstimate<T>, fr: &Frame<T>) {
-        if self.count_information > T::zero() {
+        if self.count_information > T::zero() && !fr.counted {
             let k = self.counts_per_rad;
             let th2 = fr.t_half * fr.t_half;
             let floor = (self.count_information * fr.sum_tau2 * th2).recip() / (k * k);

@@ -151,9 +151,9 @@ impl<T: Real> Estimate<T> {
     }
 }
 
-/// Windows shorter than this (with a calibrated noise scale) take the larger of the observed
-/// and the expected-information variance: the default of [`FitOptions::with_small_window`],
-/// on the MCU and on the host alike.
+/// Windows shorter than this (with a calibrated noise scale) are fitted with the scale held at
+/// its calibrated value: the default of [`FitOptions::with_small_window`], on the MCU and on
+/// the host alike.
 pub const SMALL_WINDOW: usize = 32;
 
 /// Options shared by the estimators, set builder-style.
@@ -206,9 +206,11 @@ impl<T: Real> FitOptions<T> {
         self
     }
 
-    /// Windows shorter than this (with a calibrated scale) report the larger of the observed
-    /// and the expected-information variance: at N = 10 the observed information understates
-    /// the variance (METHOD.md section 6). 0 turns it off.
+    /// Windows shorter than this (with a calibrated scale) are fitted with the scale held at
+    /// its calibrated value and report the observed information of the rate at it: a scale
+    /// fitted to a few samples makes the interval too narrow, and the expected information
+    /// ignores what the window says about the grid's phase (docs/coverage.md). 0 turns it off
+    /// (the joint fit at every size).
     #[must_use]
     pub fn with_small_window(mut self, n: usize) -> Self {
         self.small_window = n;

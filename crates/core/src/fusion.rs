@@ -50,6 +50,13 @@ impl<T: Real> Candidate<T> {
         crate::error::positive("variance", variance)?;
         Ok(Self { rate, variance, systematic })
     }
+
+    /// The variance a single sensor states for its own rate: the random variance plus the
+    /// systematic budget at that rate, `v + s(rate)` (`None` when it is not finite and positive,
+    /// as for a centripetal rate at rest). The fusion takes the budget at its pilot instead.
+    pub fn stated_variance(&self) -> Option<T> {
+        total_variance(self, self.rate)
+    }
 }
 
 /// The fused rate.

@@ -40,9 +40,12 @@
 //!   is summed once per distinct value with its count ([`FitOptions::with_grouping`]); the
 //!   passes evaluate four samples (or values) at a time through
 //!   [`UniformGauss::sum_derivs`]'s straight-line kernel, bitwise equal to one at a time.
-//! - Small windows (below [`FitOptions::with_small_window`]) with a calibrated or known `sigma`
-//!   report the larger of the observed variance and the expected one, `sigma^2 / (N J(d/sigma))`:
-//!   the observed information understates the variance at N = 10.
+//! - Small windows (below [`FitOptions::with_small_window`]) with a calibrated `sigma` are fitted
+//!   with `sigma` held at its calibrated value, and report the observed information of the
+//!   location at it: a scale estimated from ten samples makes the interval too narrow (for a
+//!   nearly Gaussian sensor, by Student's t: 0.88 coverage at N = 5), while the expected
+//!   information, `sigma^2 / (N J(d/sigma))`, ignores what the window's values say about where
+//!   the grid lies (a quantised output at constant rate: 0.99 coverage at N = 10).
 //!
 //! Known limitation: with `sigma` estimated and nothing calibrated, the uniform law's variance of
 //! a collapsed window is honest only when `sigma` is well below the sample spacing `2d/N`; for
@@ -545,7 +548,13 @@ impl<T: Real> UniformGaussLocation<T> {
         let calibrated = self.noise.value().map(|sg| sg * inv_s);
         let flags = Flags { warm_start: warm, ..Flags::default() };
 
-        if let NoiseScale::Known(_) = self.noise {
+        // a known scale, or a calibrated one below the small-window size, is held fixed
+        let hold = match self.noise {
+            NoiseScale::Known(_) => true,
+            NoiseScale::Calibrated(_) => n < self.options.small_window,
+            NoiseScale::Estimated => false,
+        };
+        if hold {
             let m0 = start.map(|s| s.0);
             return Ok(self.fit_fixed(&w, &pilot, calibrated, m0, flags, n, sc.distinct));
         }
@@ -601,15 +610,6 @@ impl<T: Real> UniformGaussLocation<T> {
                     if !(variance <= cap) && cap.finite() {
                         variance = cap;
                         source = VarianceSource::ClosedForm;
-                    }
-                }
-                if let Some(sc) = self.noise.value()
-                    && n < self.options.small_window
-                {
-                    let e = self.expected_variance(sc, n);
-                    if e.finite() && e > variance {
-                        variance = e;
-                        source = VarianceSource::Expected;
                     }
                 }
                 Ok(Estimate {
@@ -737,7 +737,7 @@ impl<T: Real> UniformGaussLocation<T> {
             variance = cap;
             source = VarianceSource::ClosedForm;
         }
-        if n < self.options.small_window || !(variance.finite() && variance > T::zero()) {
+        if !(variance.finite() && variance > T::zero()) {
             let e = self.expected_variance(sigma_abs, n);
             if e.finite() && (e > variance || !variance.finite() || variance <= T::zero()) {
                 variance = e;

@@ -19,6 +19,7 @@
 use crate::Real;
 use crate::error::{Error, Reason, finite, positive};
 use crate::special::{LN_SQRT_2PI, veltkamp_split};
+use crate::uniform_gauss::UniformGauss;
 
 /// A Gaussian mixture with at most `R` components.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -333,6 +334,101 @@ impl<T: Real, const R: usize> GaussMixture<T, R> {
         }
     }
 
+    /// The law of a reading rounded to a cell of half-width `cell.half_width()` (half a count)
+    /// when its continuous error follows this mixture at scale `lambda`: the probability of
+    /// the cell, divided by its width,
+    ///
+    /// ```text
+    /// f(e) = sum_j rho_j [Phi((e + h - lambda mu_j) / (lambda s_j))
+    ///                     - Phi((e - h - lambda mu_j) / (lambda s_j))] / (2 h)
+    ///      = sum_j rho_j u_h(e - lambda mu_j; lambda s_j)
+    /// ```
+    ///
+    /// with `u_h` the uniform(+-h) + Gaussian density ([`UniformGauss`]) and `e` the reading
+    /// minus the line, with its derivatives in `e` and `l = ln lambda` (the cell does not scale
+    /// with `lambda`). Per component, `d/dl` moves the mean (`-lambda mu_j`) and the scale
+    /// (`d ln sigma_j / dl = 1`); the mixture's derivatives are the responsibility-weighted
+    /// ones plus the variance of the components' gradients. All NaN where
+    /// [`derivs`](Self::derivs) is.
+    pub fn count_derivs(&self, e: T, lambda: T, cell: &UniformGauss<T>) -> MixDerivs<T> {
+        if !(lambda > T::zero()) || !lambda.recip().finite() || !lambda.finite() || e.is_nan() {
+            let n = T::NAN;
+            return MixDerivs { ln_f: n, d_e: n, d_l: n, d_ee: n, d_el: n, d_ll: n };
+        }
+        let mut comp = [MixDerivs::default(); R];
+        let mut mx = -T::INF;
+        let parts = self.weights.iter().zip(&self.means).zip(&self.sigmas).take(self.len);
+        for (c, ((&w, &mu), &s)) in comp.iter_mut().zip(parts) {
+            let m = lambda * mu;
+            let u = cell.derivs(e - m, lambda * s);
+            let ln_f = w.ln() + u.ln_f;
+            *c = MixDerivs {
+                ln_f,
+                d_e: u.d_e,
+                d_l: u.d_s - m * u.d_e,
+                d_ee: u.d_ee,
+                d_el: u.d_es - m * u.d_ee,
+                d_ll: u.d_ss - T::cst(2.0) * m * u.d_es + m * m * u.d_ee - m * u.d_e,
+            };
+            if ln_f > mx {
+                mx = ln_f;
+            }
+        }
+        if !mx.finite() {
+            let n = T::NAN;
+            return MixDerivs { ln_f: mx, d_e: n, d_l: n, d_ee: n, d_el: n, d_ll: n };
+        }
+        let mut r = [T::zero(); R];
+        let mut sum = T::zero();
+        for (rj, c) in r.iter_mut().zip(&comp).take(self.len) {
+            *rj = (c.ln_f - mx).exp();
+            sum += *rj;
+        }
+        let inv = sum.recip();
+        let (mut ge, mut gl) = (T::zero(), T::zero());
+        for (rj, c) in r.iter_mut().zip(&comp).take(self.len) {
+            *rj *= inv;
+            if *rj > T::zero() {
+                ge += *rj * c.d_e;
+                gl += *rj * c.d_l;
+            }
+        }
+        let (mut hee, mut hel, mut hll) = (T::zero(), T::zero(), T::zero());
+        for (&rj, c) in r.iter().zip(&comp).take(self.len) {
+            if rj > T::zero() {
+                let (de, dl) = (c.d_e - ge, c.d_l - gl);
+                hee += rj * (c.d_ee + de * de);
+                hel += rj * (c.d_el + de * dl);
+                hll += rj * (c.d_ll + dl * dl);
+            }
+        }
+        MixDerivs { ln_f: mx + sum.ln(), d_e: ge, d_l: gl, d_ee: hee, d_el: hel, d_ll: hll }
+    }
+
+    /// `ln f` of [`count_derivs`](Self::count_derivs) alone.
+    pub fn count_ln_pdf(&self, e: T, lambda: T, cell: &UniformGauss<T>) -> T {
+        if !(lambda > T::zero()) || !lambda.recip().finite() || !lambda.finite() || e.is_nan() {
+            return T::NAN;
+        }
+        let mut terms = [-T::INF; R];
+        let mut mx = -T::INF;
+        let parts = self.weights.iter().zip(&self.means).zip(&self.sigmas).take(self.len);
+        for (t, ((&w, &mu), &s)) in terms.iter_mut().zip(parts) {
+            *t = w.ln() + cell.ln_pdf(e - lambda * mu, lambda * s);
+            if *t > mx {
+                mx = *t;
+            }
+        }
+        if !mx.finite() {
+            return mx;
+        }
+        let mut sum = T::zero();
+        for &t in terms.iter().take(self.len) {
+            sum += (t - mx).exp();
+        }
+        mx + sum.ln()
+    }
+
     /// Fisher information per sample for the location of the unscaled mixture (`lambda = 1`);
     /// divide by `lambda^2` for a scaled one. See [`fisher::mixture_location`](crate::fisher::mixture_location).
     pub fn location_information(&self) -> T {
@@ -398,6 +494,48 @@ mod tests {
         let g = GaussMixture::<f32, 1>::gaussian(9.7e9).unwrap();
         let d = g.derivs(3.7e27, 1.6e8);
         assert!(d.d_ll.is_finite() && d.d_ll < 0.0, "{d:?}");
+    }
+
+    #[test]
+    fn count_law_matches_its_erf_differences_and_finite_differences() {
+        let m = GaussMixture::<f64, 3>::new(&[0.2, 0.5, 0.3], &[-0.3, 0.05, 0.4], &[0.1, 0.2, 0.15])
+            .unwrap();
+        let cell = UniformGauss::new(0.5).unwrap();
+        let phi = |x: f64| 0.5 * libm::erfc(-x / core::f64::consts::SQRT_2);
+        for &lam in &[0.3, 1.0, 2.5] {
+            for &e in &[-1.7, -0.6, -0.1, 0.0, 0.33, 0.8, 2.2] {
+                let want: f64 = (0..3)
+                    .map(|j| {
+                        let (w, mu, s) = (m.weights()[j], m.means()[j], m.sigmas()[j]);
+                        let (a, b) = ((e - 0.5 - lam * mu) / (lam * s), (e + 0.5 - lam * mu) / (lam * s));
+                        w * (phi(b) - phi(a))
+                    })
+                    .sum::<f64>()
+                    .ln();
+                let d = m.count_derivs(e, lam, &cell);
+                // the plain erf differences lose their digits (then underflow) in the far tail
+                if want > -20.0 {
+                    assert!((d.ln_f - want).abs() < 1e-9 * want.abs().max(1.0), "{e} {lam} {d:?}");
+                } else {
+                    assert!(d.ln_f.is_finite() && d.ln_f < -15.0, "{e} {lam} {d:?}");
+                }
+                assert!((m.count_ln_pdf(e, lam, &cell) - d.ln_f).abs() < 1e-12);
+                // finite differences in e and l = ln lambda
+                let h = 1e-5;
+                let f = |e: f64, l: f64| m.count_derivs(e, l.exp(), &cell);
+                let l = lam.ln();
+                let (pe, me) = (f(e + h, l), f(e - h, l));
+                let (pl, ml) = (f(e, l + h), f(e, l - h));
+                let tol = |x: f64| 1e-5 * x.abs().max(1.0);
+                assert!((d.d_e - (pe.ln_f - me.ln_f) / (2.0 * h)).abs() < tol(d.d_e), "d_e {e} {lam}");
+                assert!((d.d_l - (pl.ln_f - ml.ln_f) / (2.0 * h)).abs() < tol(d.d_l), "d_l {e} {lam}");
+                assert!((d.d_ee - (pe.d_e - me.d_e) / (2.0 * h)).abs() < tol(d.d_ee), "d_ee {e} {lam}");
+                assert!((d.d_el - (pl.d_e - ml.d_e) / (2.0 * h)).abs() < tol(d.d_el), "d_el {e} {lam}");
+                assert!((d.d_ll - (pl.d_l - ml.d_l) / (2.0 * h)).abs() < tol(d.d_ll), "d_ll {e} {lam}");
+            }
+        }
+        assert!(m.count_derivs(f64::NAN, 1.0, &cell).d_e.is_nan());
+        assert!(m.count_ln_pdf(0.0, 0.0, &cell).is_nan());
     }
 
     #[test]

@@ -362,13 +362,14 @@ fn encoder_cal_state<'py>(
         e.sigmas.clone().into_pyarray(py),
         e.noise_rad,
         periodic,
+        e.counting,
     );
     Ok(state.into_pyobject(py)?.into_any())
 }
 
 fn encoder_cal_of(state: &Bound<'_, PyAny>) -> PyResult<ratefuse_sim::calibration::EncoderCal> {
     #[allow(clippy::type_complexity)]
-    let (counts_per_revolution, lines, w, m, s, noise_rad, periodic): (
+    let (counts_per_revolution, lines, w, m, s, noise_rad, periodic, counting): (
         u64,
         u64,
         Bound<'_, PyAny>,
@@ -376,6 +377,7 @@ fn encoder_cal_of(state: &Bound<'_, PyAny>) -> PyResult<ratefuse_sim::calibratio
         Bound<'_, PyAny>,
         f64,
         Vec<(f64, f64)>,
+        bool,
     ) = state.extract()?;
     Ok(ratefuse_sim::calibration::EncoderCal {
         counts_per_revolution,
@@ -385,6 +387,7 @@ fn encoder_cal_of(state: &Bound<'_, PyAny>) -> PyResult<ratefuse_sim::calibratio
         sigmas: floats_of(&s)?,
         noise_rad,
         periodic: periodic.into_iter().map(|(a, b)| [a, b]).collect(),
+        counting,
     })
 }
 
@@ -753,7 +756,9 @@ pub(crate) struct Study {
 impl Study {
     /// Fig. 2's table, the CLI's per_sensor.csv: a dict of 1-D arrays `scenario`, `window_s`
     /// (s), `rate_deg_s` (deg/s), `sensor`, `estimator`, `rms_error_deg_s` (deg/s), `n` (trials
-    /// that gave an estimate).
+    /// that gave an estimate), `coverage95` (fraction of trials inside the 95 % interval the
+    /// estimator states alone, its sensor's systematic budget included; NaN for the two-point
+    /// difference and the tangential run-up).
     #[getter]
     fn per_sensor<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let rows = &self.inner.sensors;
@@ -774,6 +779,10 @@ impl Study {
             rows.iter().map(|r| r.rms_error_deg_s).collect::<Vec<_>>().into_pyarray(py),
         )?;
         d.set_item("n", rows.iter().map(|r| r.n as i64).collect::<Vec<_>>().into_pyarray(py))?;
+        d.set_item(
+            "coverage95",
+            rows.iter().map(|r| r.coverage95).collect::<Vec<_>>().into_pyarray(py),
+        )?;
         Ok(d)
     }
 
@@ -899,6 +908,7 @@ impl Study {
                     r.estimator,
                     r.rms_error_deg_s,
                     r.n,
+                    r.coverage95,
                 )
             })
             .collect();
@@ -945,7 +955,7 @@ impl Study {
 }
 
 type StudyConfigState<'py> = (usize, u64, Bound<'py, PyAny>, Bound<'py, PyAny>, f64, Vec<String>);
-type SensorRowState = (String, f64, f64, String, String, f64, usize);
+type SensorRowState = (String, f64, f64, String, String, f64, usize, f64);
 type MethodRowState = (String, f64, f64, String, f64, usize, f64);
 type StudyState<'py> = (
     StudyConfigState<'py>,
@@ -971,14 +981,17 @@ fn study_of(state: &Bound<'_, PyAny>) -> PyResult<Study> {
     };
     let sensors = sensors
         .into_iter()
-        .map(|(sc, window_s, rate_deg_s, sensor, estimator, rms_error_deg_s, n)| SensorRow {
-            scenario: intern_name(&sc),
-            window_s,
-            rate_deg_s,
-            sensor: intern_name(&sensor),
-            estimator: intern_name(&estimator),
-            rms_error_deg_s,
-            n,
+        .map(|(sc, window_s, rate_deg_s, sensor, estimator, rms_error_deg_s, n, coverage95)| {
+            SensorRow {
+                scenario: intern_name(&sc),
+                window_s,
+                rate_deg_s,
+                sensor: intern_name(&sensor),
+                estimator: intern_name(&estimator),
+                rms_error_deg_s,
+                n,
+                coverage95,
+            }
         })
         .collect();
     let methods = methods

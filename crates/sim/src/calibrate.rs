@@ -9,8 +9,8 @@
 //!    rate (its ML location with its variance), then the scale factor and bias by weighted
 //!    least squares on `g(omega)` (`omega` for the gyro, `omega^2 R` for the centripetal
 //!    accelerometer), with standard errors, the IEEE 952 nonlinearity, and the CW/CCW
-//!    asymmetry from separate fits; the encoder's error mixture by EM with BIC (up to 5
-//!    components) on the residuals of a straight line through each rotation's counts.
+//!    asymmetry from separate fits; the encoder's continuous error mixture by EM for
+//!    whole counts with BIC (up to 3 components, `crate::count_em`) on the residuals of a straight line through each rotation's counts.
 //! 3. The budgets: a sensor's residual bias and scale-factor budgets are the standard errors of
 //!    its calibration (at least the profile's budgets, which stand for what drifts between
 //!    calibrations).
@@ -20,7 +20,6 @@ use std::fmt::Write as _;
 use ratefuse_core::GaussMixture;
 use ratefuse_core::allan::{allan_readout, oadev};
 use ratefuse_core::calibration::{ScaleFit, asymmetry_ppm, fit_scale_and_bias};
-use ratefuse_core::em::{EmOptions, fit_mixture_bic};
 use ratefuse_core::estimate::NoiseScale;
 use ratefuse_core::location::UniformGaussLocation;
 
@@ -246,14 +245,15 @@ pub fn calibrate(
     fit_sensor(0, &|w| w, &mut cal.gyro, "gyro", &mut md)?;
     fit_sensor(1, &|w| w * w * radius, &mut cal.centripetal, "centripetal", &mut md)?;
 
-    let fit = fit_mixture_bic::<f64, 5>(&resid, None, 5, &EmOptions::default())
+    let fit = crate::count_em::fit_count_mixture(&resid, 3)
         .map_err(|e| format!("encoder mixture: {e}"))?;
     cal.encoder.weights = fit.mixture.weights().to_vec();
     cal.encoder.means = fit.mixture.means().to_vec();
     cal.encoder.sigmas = fit.mixture.sigmas().to_vec();
+    cal.encoder.counting = true;
     let _ = writeln!(
         md,
-        "\nEncoder error mixture (EM, BIC over 1-5 components): {} components, weights {:?}, means {:?} counts, sigmas {:?} counts; BIC {:.1}.",
+        "\nEncoder continuous error mixture (EM for whole counts, BIC over 1-3 components; the counts are fitted under the count law): {} components, weights {:?}, means {:?} counts, sigmas {:?} counts; BIC {:.1}.",
         fit.mixture.len(),
         fit.mixture.weights().iter().map(|w| (w * 1e4).round() / 1e4).collect::<Vec<_>>(),
         fit.mixture.means().iter().map(|w| (w * 1e3).round() / 1e3).collect::<Vec<_>>(),

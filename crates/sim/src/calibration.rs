@@ -20,7 +20,6 @@ use std::f64::consts::TAU;
 use std::path::Path;
 
 use ratefuse_core::budget::{Budgets, EncoderBudget, MAX_PERIODIC, Systematic, TangentialBudget};
-use ratefuse_core::em::{EmOptions, fit_mixture_bic};
 use ratefuse_core::{Error as CoreError, GaussMixture};
 use serde::{Deserialize, Serialize};
 
@@ -84,6 +83,11 @@ pub struct EncoderCal {
     pub noise_rad: f64,
     /// Periodic angle errors `(period, amplitude)` in rad, for the budget.
     pub periodic: Vec<[f64; 2]>,
+    /// Whether the mixture is the reading's continuous error, the counts its rounding, fitted
+    /// under the exact count law (`Encoder::with_counting`); `false` (the default, and what a
+    /// file without the field means) for a mixture of the rounded residuals themselves.
+    #[serde(default)]
+    pub counting: bool,
 }
 
 /// A calibration of the whole stand.
@@ -172,6 +176,7 @@ impl Calibration {
                 sigmas: mixture.sigmas().to_vec(),
                 noise_rad: e.noise_arcsec * RAD_PER_ARCSEC,
                 periodic,
+                counting: false,
             },
         }
     }
@@ -313,7 +318,8 @@ impl Calibration {
     }
 }
 
-/// Identifies the encoder's error mixture (counts) by EM with BIC (up to 5 components) from the
+/// Identifies the encoder's continuous error mixture (counts) by EM for whole counts
+/// ([`crate::count_em::fit_count_mixture`], BIC over up to 3 components) from the
 /// residuals of a straight line fitted to `duration` seconds of a constant-rate rotation at
 /// `rate` rad/s (a full turn or more sees every angle).
 ///
@@ -339,9 +345,7 @@ pub fn identify_encoder_mixture(
         ratefuse_core::baselines::ls_slope(t, &y).map_err(|e| e.to_string())?;
     let resid: Vec<f64> =
         t.iter().zip(&y).map(|(&ti, &yi)| yi - ybar - slope * (ti - tbar)).collect();
-    let fit = fit_mixture_bic::<f64, 5>(&resid, None, 5, &EmOptions::default())
-        .map_err(|e| e.to_string())?;
-    Ok(fit.mixture)
+    Ok(crate::count_em::fit_count_mixture(&resid, 3)?.mixture)
 }
 
 #[cfg(test)]

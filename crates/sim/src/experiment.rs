@@ -98,6 +98,11 @@ pub struct SensorRow {
     pub rms_error_deg_s: f64,
     /// Trials that gave an estimate.
     pub n: usize,
+    /// Fraction of trials whose error lay within the 95 % interval the estimator states alone:
+    /// its random variance plus its sensor's systematic budget
+    /// ([`WindowResult::ml_stated`], [`WindowResult::classical_stated`]); NaN for the
+    /// two-point difference and the tangential run-up, which state none here.
+    pub coverage95: f64,
 }
 
 /// A row of the methods table.
@@ -237,7 +242,9 @@ pub fn study_calibration(
     seed: u64,
 ) -> Result<Calibration, String> {
     let mixture = identify_encoder_mixture(profile, scenario, 1.6, 4.0, splitmix64(seed ^ 0xCA1))?;
-    Ok(Calibration::from_profile(profile, scenario, &mixture))
+    let mut cal = Calibration::from_profile(profile, scenario, &mixture);
+    cal.encoder.counting = true;
+    Ok(cal)
 }
 
 /// Runs the study; `progress` is called once per finished point.
@@ -312,7 +319,11 @@ pub fn run_study(
                     )
                     .collect();
                 progress();
-                let row = |sensor, estimator, get: &dyn Fn(&TrialOut) -> Option<f64>| {
+                type Stated = fn(&WindowResult) -> Option<RateVar>;
+                let row = |sensor,
+                           estimator,
+                           get: &dyn Fn(&TrialOut) -> Option<f64>,
+                           stated: Option<Stated>| {
                     let (rms, n) = rms(outs.iter().filter_map(get));
                     SensorRow {
                         scenario: name,
@@ -322,32 +333,51 @@ pub fn run_study(
                         estimator,
                         rms_error_deg_s: rms * DEG,
                         n,
+                        coverage95: stated
+                            .map_or(f64::NAN, |f| coverage(outs.iter().map(|o| (f(&o.window), o.truth)))),
                     }
                 };
                 let err = |f: fn(&WindowResult) -> Option<RateVar>| {
                     move |o: &TrialOut| f(&o.window).map(|r| r.rate - o.truth)
                 };
-                sensors.push(row("gyro", "ml", &err(|w| w.gyro_ml)));
-                sensors.push(row("gyro", "mean", &err(|w| w.gyro_mean)));
-                sensors.push(row("encoder", "ml", &err(|w| w.encoder_ml)));
-                sensors.push(row("encoder", "ls", &err(|w| w.encoder_ls)));
-                sensors.push(row("encoder", "two_point", &err(|w| w.encoder_2pt)));
-                sensors.push(row("centripetal", "ml", &err(|w| w.centripetal_ml)));
-                sensors.push(row("centripetal", "mean", &err(|w| w.centripetal_mean)));
-                sensors.push(row("tangential", "ml_runup", &|o| o.tan_ml));
-                sensors.push(row("tangential", "mean_runup", &|o| o.tan_mean));
+                sensors.push(row("gyro", "ml", &err(|w| w.gyro_ml), Some(|w| w.ml_stated.gyro)));
+                sensors.push(row(
+                    "gyro",
+                    "mean",
+                    &err(|w| w.gyro_mean),
+                    Some(|w| w.classical_stated.gyro),
+                ));
+                sensors.push(row(
+                    "encoder",
+                    "ml",
+                    &err(|w| w.encoder_ml),
+                    Some(|w| w.ml_stated.encoder),
+                ));
+                sensors.push(row(
+                    "encoder",
+                    "ls",
+                    &err(|w| w.encoder_ls),
+                    Some(|w| w.classical_stated.encoder),
+                ));
+                sensors.push(row("encoder", "two_point", &err(|w| w.encoder_2pt), None));
+                sensors.push(row(
+                    "centripetal",
+                    "ml",
+                    &err(|w| w.centripetal_ml),
+                    Some(|w| w.ml_stated.centripetal),
+                ));
+                sensors.push(row(
+                    "centripetal",
+                    "mean",
+                    &err(|w| w.centripetal_mean),
+                    Some(|w| w.classical_stated.centripetal),
+                ));
+                sensors.push(row("tangential", "ml_runup", &|o| o.tan_ml, None));
+                sensors.push(row("tangential", "mean_runup", &|o| o.tan_mean, None));
                 let mrow = |method, get: fn(&WindowResult) -> Option<RateVar>| {
                     let (rms, n) =
                         rms(outs.iter().filter_map(|o| get(&o.window).map(|r| r.rate - o.truth)));
-                    let inside = outs
-                        .iter()
-                        .filter_map(|o| {
-                            get(&o.window)
-                                .map(|r| (r.rate - o.truth).abs() <= 1.959964 * r.variance.sqrt())
-                        })
-                        .filter(|&b| b)
-                        .count();
-                    let coverage = if n > 0 { inside as f64 / n as f64 } else { f64::NAN };
+                    let coverage = coverage(outs.iter().map(|o| (get(&o.window), o.truth)));
                     MethodRow {
                         scenario: name,
                         window_s: window,
@@ -381,6 +411,22 @@ pub fn run_study(
         calibrations.push((scenario, cal));
     }
     Ok(Study { config: cfg.clone(), sensors, methods, calibrations })
+}
+
+/// The normal quantile of a two-sided 95 % interval.
+pub const Z95: f64 = 1.959_963_984_540_054;
+
+/// Fraction of the estimates whose error lies within their 95 % interval
+/// `|rate - truth| <= Z95 sqrt(variance)`, over those present (NaN when none is).
+pub fn coverage(results: impl Iterator<Item = (Option<RateVar>, f64)>) -> f64 {
+    let (mut inside, mut n) = (0usize, 0usize);
+    for (r, truth) in results {
+        if let Some(r) = r {
+            n += 1;
+            inside += usize::from((r.rate - truth).abs() <= Z95 * r.variance.sqrt());
+        }
+    }
+    if n > 0 { inside as f64 / n as f64 } else { f64::NAN }
 }
 
 /// RMS and count of an error sequence (summed in order).

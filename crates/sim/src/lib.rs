@@ -55,6 +55,7 @@ pub mod bound;
 pub mod calibrate;
 pub mod calibration;
 pub mod config;
+pub mod count_em;
 pub mod defaults;
 pub mod digital;
 pub mod encoder;

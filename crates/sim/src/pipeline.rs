@@ -42,7 +42,7 @@ use ratefuse_core::baselines::{ls_slope, mean, sample_mean_rate, two_point_rate}
 use ratefuse_core::centripetal::Centripetal;
 use ratefuse_core::encoder::Encoder;
 use ratefuse_core::estimate::FitOptions;
-use ratefuse_core::fusion::{Checked, Consistency, fuse_checked};
+use ratefuse_core::fusion::{Candidate, Checked, Consistency, fuse_checked};
 use ratefuse_core::gyro::Gyro;
 use ratefuse_core::policy::{Candidates, Fusion, Offer, Offers, Policy, window_duration};
 use ratefuse_core::stream::StreamConfig;
@@ -104,6 +104,13 @@ pub struct WindowResult {
     pub check: Option<Checked<f64, 4>>,
     /// What screening dropped.
     pub screen: Screen,
+    /// Each sensor's ML rate with the variance it states alone: its random variance plus its
+    /// own systematic budget at its own rate ([`Candidate::stated_variance`]); the centripetal
+    /// one whether or not it passed the fusion's gate. The tangential slot is `None`.
+    pub ml_stated: PerSensor<Option<RateVar>>,
+    /// The same for the classical estimators (gyro sample mean, encoder least-squares slope,
+    /// centripetal rate from the sample mean).
+    pub classical_stated: PerSensor<Option<RateVar>>,
 }
 
 /// Samples dropped from each stream before estimation (the tangential stream is not screened:
@@ -587,6 +594,21 @@ impl Pipeline {
             tangential: None,
         };
         out.ivw_classical = fused(self.policy.fuse(&classical)).map(|(r, _)| r);
+        let stated = |c: Option<Candidate<f64>>| {
+            c.and_then(|c| c.stated_variance().and_then(|v| rv(c.rate, v)))
+        };
+        out.ml_stated = PerSensor {
+            gyro: stated(cands.gyro),
+            encoder: stated(cands.encoder),
+            centripetal: stated(self.policy.centripetal(offers.centripetal)),
+            tangential: None,
+        };
+        out.classical_stated = PerSensor {
+            gyro: stated(classical.gyro),
+            encoder: stated(classical.encoder),
+            centripetal: stated(self.policy.centripetal(offer(out.centripetal_mean))),
+            tangential: None,
+        };
         if let Some(g) = out.gyro_mean {
             let threshold = self.switch_threshold(window_s, gy.len());
             out.switching =

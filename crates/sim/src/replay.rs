@@ -58,7 +58,8 @@ pub fn estimators<T: Real>(
     let encoder = Encoder::new(mixture, c(cal.counts_per_rad()))?
         .with_noise(NoiseScale::Calibrated(T::one()))?
         .with_options(opts)
-        .with_count_information(c(cal.encoder_count_information()))?;
+        .with_count_information(c(cal.encoder_count_information()))?
+        .with_counting(cal.encoder.counting);
     let a = &cal.centripetal;
     let centripetal =
         Centripetal::new(c(a.half_width), c(a.scale_factor), c(a.bias), c(cal.radius))?

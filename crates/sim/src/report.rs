@@ -15,12 +15,21 @@ pub const METHODS: [&str; 7] =
 
 /// Writes the per-sensor table.
 pub fn per_sensor_csv(rows: &[SensorRow]) -> String {
-    let mut s = String::from("scenario,window_s,rate_deg_s,sensor,estimator,rms_error_deg_s,n\n");
+    let mut s = String::from(
+        "scenario,window_s,rate_deg_s,sensor,estimator,rms_error_deg_s,n,coverage95\n",
+    );
     for r in rows {
         let _ = writeln!(
             s,
-            "{},{},{:.6e},{},{},{:.6e},{}",
-            r.scenario, r.window_s, r.rate_deg_s, r.sensor, r.estimator, r.rms_error_deg_s, r.n
+            "{},{},{:.6e},{},{},{:.6e},{},{:.4}",
+            r.scenario,
+            r.window_s,
+            r.rate_deg_s,
+            r.sensor,
+            r.estimator,
+            r.rms_error_deg_s,
+            r.n,
+            r.coverage95
         );
     }
     s
