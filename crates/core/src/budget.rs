@@ -189,7 +189,8 @@ impl<T: Real> EncoderBudget<T> {
             }
             let k = T::two_pi() / period;
             let x = T::cst(0.5) * k * span;
-            let s = w * amp * k * slope_response(x).abs() * T::cst(core::f64::consts::FRAC_1_SQRT_2);
+            let s =
+                w * amp * k * slope_response(x).abs() * T::cst(core::f64::consts::FRAC_1_SQRT_2);
             var += s * s;
         }
         let bias = var.sqrt();
@@ -336,7 +337,11 @@ mod tests {
         let (a, b) = (slope_response(below), slope_response(0.25_f64));
         // truncation of the series (5e-15) and cancellation in the closed form (3 eps / x^2)
         assert!((a - b).abs() < 3e-14, "{a} {b}");
-        assert!((slope_response(f32::from_bits(0.25_f32.to_bits() - 1)) - slope_response(0.25_f32)).abs() < 1e-6);
+        assert!(
+            (slope_response(f32::from_bits(0.25_f32.to_bits() - 1)) - slope_response(0.25_f32))
+                .abs()
+                < 1e-6
+        );
         assert_eq!(slope_response(0.0_f64), 1.0);
         assert_eq!(slope_response(f64::NAN), 0.0);
         assert_eq!(slope_response(-3.0_f64), slope_response(3.0));

@@ -35,6 +35,7 @@ use nalgebra::{SMatrix, SVector};
 use crate::Real;
 use crate::error::{Error, positive};
 use crate::estimate::{Estimate, FitOptions, Flags, NoiseScale, VarianceSource};
+use crate::harmonics::Compensation;
 use crate::location::solve;
 use crate::mixture::GaussMixture;
 use crate::solver::{Problem, Report, Solution, Termination, newton_from};
@@ -69,6 +70,8 @@ pub struct Encoder<T, const R: usize> {
     /// Whether whole counts are fitted under the count law (the mixture is the continuous
     /// error, the count its rounding).
     counting: bool,
+    /// The calibrated periodic angle errors subtracted from the counts.
+    compensation: Compensation<T>,
 }
 
 /// The encoder's estimate: the rate, and the angle at the window's mean time.
@@ -351,13 +354,18 @@ fn relative<'a, T: Real>(
     counts: &'a [i64],
     period: T,
     origin: (i64, i64),
+    comp: &'a Compensation<T>,
 ) -> impl Iterator<Item = (T, T)> + 'a {
     ticks.iter().zip(counts).map(move |(&k, &c)| {
-        (
-            count_to_real::<T>(k.wrapping_sub(origin.0)) * period,
-            count_to_real::<T>(c.wrapping_sub(origin.1)),
-        )
+        (count_to_real::<T>(k.wrapping_sub(origin.0)) * period, compensated(c, origin.1, comp))
     })
+}
+
+/// The count `c` relative to `c0`, less the calibrated periodic error at `c` (in counts): the
+/// difference is taken in integers first, so a large absolute count loses nothing.
+#[inline]
+fn compensated<T: Real>(c: i64, c0: i64, comp: &Compensation<T>) -> T {
+    count_to_real::<T>(c.wrapping_sub(c0)) - comp.counts_at(c)
 }
 
 /// How many of `ticks` entered after `prev`'s window, if the window is `prev`'s without the
@@ -480,6 +488,7 @@ impl<T: Real, const R: usize> Encoder<T, R> {
             mixture_sd,
             count_information: T::zero(),
             counting: false,
+            compensation: Compensation::none(),
         })
     }
 
@@ -552,6 +561,22 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         self
     }
 
+    /// Subtracts the calibrated periodic angle errors `compensation` from every count before the
+    /// line is fitted ([`crate::harmonics`]); under the count law the cell of a compensated
+    /// count is centred on the compensated value. Its counts per revolution should be this
+    /// encoder's (`2 pi counts_per_rad`). Integer counts only: [`estimate_real`](Self::estimate_real)
+    /// takes angles as they are.
+    #[must_use]
+    pub fn with_compensation(mut self, compensation: Compensation<T>) -> Self {
+        self.compensation = compensation;
+        self
+    }
+
+    /// The compensation of the periodic angle errors.
+    pub fn compensation(&self) -> &Compensation<T> {
+        &self.compensation
+    }
+
     /// Whether whole counts are fitted under the count law ([`with_counting`](Self::with_counting)).
     pub fn counting(&self) -> bool {
         self.counting
@@ -613,7 +638,7 @@ impl<T: Real, const R: usize> Encoder<T, R> {
             times
                 .iter()
                 .zip(counts)
-                .map(move |(&t, &c)| (t - t0, count_to_real::<T>(c.wrapping_sub(c0))))
+                .map(move |(&t, &c)| (t - t0, compensated(c, c0, &self.compensation)))
         };
         self.fit::<true, _, _>(&data, n, c0, warm)
     }
@@ -638,7 +663,7 @@ impl<T: Real, const R: usize> Encoder<T, R> {
             .map(|(i, s)| Ok((rel_time(i, s.time, t0)?, rel_count(s.count, c0)?)));
         validate(n, self.needed(), pairs)?;
         let data = || {
-            samples.iter().map(move |s| (s.time - t0, count_to_real::<T>(s.count.wrapping_sub(c0))))
+            samples.iter().map(move |s| (s.time - t0, compensated(s.count, c0, &self.compensation)))
         };
         self.fit::<true, _, _>(&data, n, c0, warm)
     }
@@ -756,7 +781,7 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         warm: Option<&EncoderEstimate<T>>,
     ) -> Result<EncoderEstimate<T>, Error> {
         let (period, k0, c0) = self.check_ticks(ticks, tick_period, counts)?;
-        let data = || relative(ticks, counts, period, (k0, c0));
+        let data = || relative(ticks, counts, period, (k0, c0), &self.compensation);
         self.fit::<true, _, _>(&data, ticks.len(), c0, warm)
     }
 
@@ -838,7 +863,7 @@ impl<T: Real, const R: usize> Encoder<T, R> {
                 return Ok(next);
             }
         }
-        let data = || relative(ticks, counts, period, (k0, c0));
+        let data = || relative(ticks, counts, period, (k0, c0), &self.compensation);
         let warm = prev.map(|p| &p.0.estimate);
         let (estimate, solved) = self.fit_state::<true, _, _>(&data, ticks.len(), c0, warm)?;
         Ok(EncoderSlide { estimate, solved, origin: (k0, c0), moved: 0, updated: false, id })
@@ -876,11 +901,11 @@ impl<T: Real, const R: usize> Encoder<T, R> {
             c.checked_sub(tc0)?;
         }
         let period = id.period;
-        let data = || relative(ticks, counts, period, prev.origin);
+        let data = || relative(ticks, counts, period, prev.origin, &self.compensation);
         let problem = self.joint_line(&data, solved.frame);
         let x = solved.x;
         let out = problem.sums_over(
-            relative(left_ticks, left_counts, period, prev.origin),
+            relative(left_ticks, left_counts, period, prev.origin, &self.compensation),
             x.x,
             x.y,
             x.z,
@@ -888,7 +913,7 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         let new_ticks = ticks.get(common..)?;
         let new_counts = counts.get(common..)?;
         let inn = problem.sums_over(
-            relative(new_ticks, new_counts, period, prev.origin),
+            relative(new_ticks, new_counts, period, prev.origin, &self.compensation),
             x.x,
             x.y,
             x.z,
@@ -902,8 +927,13 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         };
         // the line in the solve's frame: counts from the origin's at times from its tick
         let fo = solved.frame;
-        let own =
-            self.frame(&|| relative(ticks, counts, period, id.first), n, self.counting).ok()?;
+        let own = self
+            .frame(
+                &|| relative(ticks, counts, period, id.first, &self.compensation),
+                n,
+                self.counting,
+            )
+            .ok()?;
         let l0 = fo.lambda0;
         let slope = (fo.b_ls + l0 * sol.x.y) * fo.inv_th;
         let dt = count_to_real::<T>(id.first.0.wrapping_sub(tk0)) * period;
@@ -1118,12 +1148,6 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         // half a count in the frame's units (counts over lambda_0)
         let cell = if fr.counted { UniformGauss::new(T::cst(0.5) * fr.inv_l0).ok() } else { None };
         Line { data, mix: &self.mixture, fr, fixed_l: T::zero(), l_min: -l_max, l_max, cell }
-    }
-
-    /// Variance (rad/s)^2 of the slope from the expected information at `lambda`.
-    fn expected_slope_variance(&self, fr: &Frame<T>, lambda: T) -> T {
-        let k = self.counts_per_rad;
-        lambda * lambda / (self.information * fr.sum_tau2) / (fr.t_half * fr.t_half) / (k * k)
     }
 
     /// The fit with `lambda` fixed at its known or calibrated value.

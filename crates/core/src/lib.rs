@@ -44,10 +44,12 @@ pub mod budget;
 pub mod calibration;
 pub mod em;
 pub mod fusion;
+pub mod harmonics;
 pub mod kalman;
 
 pub use budget::{Budgets, EncoderBudget, Systematic, TangentialBudget};
 pub use fusion::{Candidate, Checked, Consistency, Fused, fuse, fuse_checked};
+pub use harmonics::{Compensation, Harmonic};
 pub use kalman::KalmanCv;
 
 pub mod centripetal;

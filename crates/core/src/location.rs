@@ -389,6 +389,66 @@ impl<T: Real> Problem<T, 1> for Fixed<'_, T> {
     }
 }
 
+/// Points of the grid on which [`plateau_variance`] integrates the likelihood (odd: one at the
+/// estimate).
+const PLATEAU_GRID: usize = 129;
+
+/// The variance whose normal 95 % interval has the width of the likelihood's own: the
+/// half-width `h` of the interval about `m` that holds 95 % of the normalised likelihood of
+/// `problem` (a flat prior over the location: at a grid phase that is not known, every phase
+/// is as likely), as `(h / 1.96)^2`, in the problem's scaled units; `None` if the likelihood
+/// is not finite on the grid. The grid spans `m +- half` in [`PLATEAU_GRID`] points.
+///
+/// For a window whose values sit on one or two levels of the output grid the likelihood is a
+/// plateau with Gaussian edges, not a parabola: the observed information at the estimate says
+/// nothing of its width, and the cell's uniform variance `d^2 / 3` makes the interval too wide
+/// (the edges sharpen with every sample). This is what the window holds.
+fn plateau_variance<T: Real>(problem: &Fixed<'_, T>, m: T, half: T) -> Option<T> {
+    let mid = PLATEAU_GRID / 2;
+    let step = half / T::count(mid);
+    let mut ll = [T::zero(); PLATEAU_GRID];
+    let mut mx = -T::INF;
+    for (i, l) in ll.iter_mut().enumerate() {
+        let x = m + step * (T::count(i) - T::count(mid));
+        *l = -problem.value(&SVector::<T, 1>::new(x));
+        if !(*l < T::INF) || l.is_nan() {
+            return None;
+        }
+        if *l > mx {
+            mx = *l;
+        }
+    }
+    if !mx.finite() {
+        return None;
+    }
+    let mut mass = [T::zero(); PLATEAU_GRID];
+    let mut total = T::zero();
+    for (p, &l) in mass.iter_mut().zip(&ll) {
+        *p = (l - mx).exp();
+        total += *p;
+    }
+    // outward from the estimate, pair by pair, to 95 % of the mass
+    let target = T::cst(0.95) * total;
+    let mut acc = mass.get(mid).copied().unwrap_or(T::zero());
+    if acc >= target {
+        let h = step * T::cst(0.5) * target / acc;
+        return Some(h * h / T::cst(1.959_963_984_540_054 * 1.959_963_984_540_054));
+    }
+    for j in 1..=mid {
+        let pair = mass.get(mid - j).copied().unwrap_or(T::zero())
+            + mass.get(mid + j).copied().unwrap_or(T::zero());
+        if acc + pair >= target {
+            // the pair's cells span (j - 1/2, j + 1/2) steps: interpolate within them
+            let frac = (target - acc) / pair;
+            let h = step * (T::count(j) - T::cst(0.5) + frac);
+            let z = T::cst(1.959_963_984_540_054);
+            return Some(h * h / (z * z));
+        }
+        acc += pair;
+    }
+    None
+}
+
 /// Runs the configured solver; for BFGS one more pass gives the Hessian at the answer.
 pub(crate) fn solve<T: Real, const P: usize, Q: Problem<T, P>>(
     problem: &Q,
@@ -726,7 +786,19 @@ impl<T: Real> UniformGaussLocation<T> {
         let d = self.d;
         let r = pilot.r * s;
         let cap = if distinct <= 2 && n >= 2 {
-            (d * d + r * r) / T::cst(3.0)
+            // the plateau's own width; the cell's uniform law if it cannot be integrated
+            // over the plateau and its edges, but no wider than 10 of the observed standard
+            // deviations, so that a sharp likelihood is resolved (it then gives the observed
+            // variance back)
+            let mut half = pilot.r + w.d + T::cst(8.0) * sigma;
+            let sd_obs = info.recip().sqrt();
+            if info > T::zero() && sd_obs.finite() {
+                half = half.min(T::cst(10.0) * sd_obs);
+            }
+            plateau_variance(&problem, m, half)
+                .map(|v| v * s * s)
+                .filter(|v| v.finite() && *v > T::zero())
+                .unwrap_or((d * d + r * r) / T::cst(3.0))
         } else if r < d {
             T::cst(2.0) * d * d / ((nf + T::one()) * (nf + T::cst(2.0)))
                 + self.expected_variance(sigma_abs, n)

@@ -498,8 +498,9 @@ mod tests {
 
     #[test]
     fn count_law_matches_its_erf_differences_and_finite_differences() {
-        let m = GaussMixture::<f64, 3>::new(&[0.2, 0.5, 0.3], &[-0.3, 0.05, 0.4], &[0.1, 0.2, 0.15])
-            .unwrap();
+        let m =
+            GaussMixture::<f64, 3>::new(&[0.2, 0.5, 0.3], &[-0.3, 0.05, 0.4], &[0.1, 0.2, 0.15])
+                .unwrap();
         let cell = UniformGauss::new(0.5).unwrap();
         let phi = |x: f64| 0.5 * libm::erfc(-x / core::f64::consts::SQRT_2);
         for &lam in &[0.3, 1.0, 2.5] {
@@ -507,7 +508,8 @@ mod tests {
                 let want: f64 = (0..3)
                     .map(|j| {
                         let (w, mu, s) = (m.weights()[j], m.means()[j], m.sigmas()[j]);
-                        let (a, b) = ((e - 0.5 - lam * mu) / (lam * s), (e + 0.5 - lam * mu) / (lam * s));
+                        let (a, b) =
+                            ((e - 0.5 - lam * mu) / (lam * s), (e + 0.5 - lam * mu) / (lam * s));
                         w * (phi(b) - phi(a))
                     })
                     .sum::<f64>()
@@ -527,11 +529,26 @@ mod tests {
                 let (pe, me) = (f(e + h, l), f(e - h, l));
                 let (pl, ml) = (f(e, l + h), f(e, l - h));
                 let tol = |x: f64| 1e-5 * x.abs().max(1.0);
-                assert!((d.d_e - (pe.ln_f - me.ln_f) / (2.0 * h)).abs() < tol(d.d_e), "d_e {e} {lam}");
-                assert!((d.d_l - (pl.ln_f - ml.ln_f) / (2.0 * h)).abs() < tol(d.d_l), "d_l {e} {lam}");
-                assert!((d.d_ee - (pe.d_e - me.d_e) / (2.0 * h)).abs() < tol(d.d_ee), "d_ee {e} {lam}");
-                assert!((d.d_el - (pl.d_e - ml.d_e) / (2.0 * h)).abs() < tol(d.d_el), "d_el {e} {lam}");
-                assert!((d.d_ll - (pl.d_l - ml.d_l) / (2.0 * h)).abs() < tol(d.d_ll), "d_ll {e} {lam}");
+                assert!(
+                    (d.d_e - (pe.ln_f - me.ln_f) / (2.0 * h)).abs() < tol(d.d_e),
+                    "d_e {e} {lam}"
+                );
+                assert!(
+                    (d.d_l - (pl.ln_f - ml.ln_f) / (2.0 * h)).abs() < tol(d.d_l),
+                    "d_l {e} {lam}"
+                );
+                assert!(
+                    (d.d_ee - (pe.d_e - me.d_e) / (2.0 * h)).abs() < tol(d.d_ee),
+                    "d_ee {e} {lam}"
+                );
+                assert!(
+                    (d.d_el - (pl.d_e - ml.d_e) / (2.0 * h)).abs() < tol(d.d_el),
+                    "d_el {e} {lam}"
+                );
+                assert!(
+                    (d.d_ll - (pl.d_l - ml.d_l) / (2.0 * h)).abs() < tol(d.d_ll),
+                    "d_ll {e} {lam}"
+                );
             }
         }
         assert!(m.count_derivs(f64::NAN, 1.0, &cell).d_e.is_nan());

@@ -25,6 +25,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::config::{self, ConfigError, FieldError, check};
 use crate::encoder::RAD_PER_ARCSEC;
+use crate::harmonic_cal::HarmonicCal;
 use crate::motion::Motion;
 use crate::profile::StandProfile;
 use crate::simulate::Simulator;
@@ -88,6 +89,13 @@ pub struct EncoderCal {
     /// file without the field means) for a mixture of the rounded residuals themselves.
     #[serde(default)]
     pub counting: bool,
+    /// The count at zero scale angle (the reference of the harmonics' phases).
+    #[serde(default)]
+    pub count_offset: i64,
+    /// Calibrated periodic angle errors, subtracted from every count before the rate is
+    /// estimated; their standard errors stay in the budget ([`crate::harmonic_cal`]).
+    #[serde(default)]
+    pub harmonics: Vec<HarmonicCal>,
 }
 
 /// A calibration of the whole stand.
@@ -177,6 +185,8 @@ impl Calibration {
                 noise_rad: e.noise_arcsec * RAD_PER_ARCSEC,
                 periodic,
                 counting: false,
+                count_offset: e.count_offset,
+                harmonics: Vec::new(),
             },
         }
     }
@@ -213,8 +223,19 @@ impl Calibration {
         let (gb, gs) = res(&self.gyro);
         let (cb, cs) = res(&self.centripetal);
         let (tb, ts) = res(&self.tangential);
-        let periodic: Vec<(f64, f64)> =
-            self.encoder.periodic.iter().map(|p| (p[0], p[1])).collect();
+        // the uncompensated periodic errors, then what the compensated ones leave
+        let periodic: Vec<(f64, f64)> = self
+            .encoder
+            .periodic
+            .iter()
+            .map(|p| (p[0], p[1]))
+            .chain(
+                self.encoder
+                    .harmonics
+                    .iter()
+                    .map(|h| (TAU / h.order as f64, h.residual_amplitude())),
+            )
+            .collect();
         Ok(Budgets {
             gyro: Systematic::rate_sensor(gb, gs, self.gyro.scale_factor)?,
             encoder: EncoderBudget::new(&periodic)?,
@@ -226,6 +247,47 @@ impl Calibration {
             )?,
             tangential: TangentialBudget::new(tb, ts, self.tangential.scale_factor, self.radius)?,
         })
+    }
+
+    /// The encoder's compensation of its calibrated harmonics, in `T`.
+    ///
+    /// # Errors
+    /// The core's error for harmonics it refuses (a calibration that
+    /// [`validate`](Self::validate) accepts has none).
+    pub fn compensation<T: ratefuse_core::Real>(
+        &self,
+    ) -> Result<ratefuse_core::Compensation<T>, CoreError> {
+        crate::harmonic_cal::compensation(
+            &self.encoder.harmonics,
+            self.encoder.counts_per_revolution,
+            self.encoder.count_offset,
+        )
+    }
+
+    /// The orders of the encoder's periodic budget terms whose period is a whole fraction of a
+    /// revolution (`2 pi / period` within 1e-6 of an integer): the harmonics a calibration run
+    /// can measure and compensate.
+    pub fn periodic_orders(&self) -> Vec<u64> {
+        self.encoder
+            .periodic
+            .iter()
+            .filter_map(|&[period, _]| {
+                let n = TAU / period;
+                let r = n.round();
+                (period > 0.0 && r >= 1.0 && (n - r).abs() < 1e-6 * r).then_some(r as u64)
+            })
+            .collect()
+    }
+
+    /// Compensates the harmonics `fit` measured: they replace the periodic budget terms of the
+    /// same orders (what is left of them is their standard errors).
+    pub fn compensate(&mut self, harmonics: &[HarmonicCal]) {
+        let orders: Vec<u64> = harmonics.iter().map(|h| h.order).collect();
+        self.encoder.periodic.retain(|&[period, _]| {
+            let n = TAU / period;
+            !orders.iter().any(|&o| (n - o as f64).abs() < 1e-6 * o as f64)
+        });
+        self.encoder.harmonics = harmonics.to_vec();
     }
 
     /// The per-sample information of the encoder's integer counts about the line (counts^-2),
@@ -275,14 +337,29 @@ impl Calibration {
             return Err(FieldError::new("encoder.counts_per_revolution", "must be positive"));
         }
         check::non_negative("encoder.noise_rad", self.encoder.noise_rad)?;
-        if self.encoder.periodic.len() > MAX_PERIODIC {
+        let terms = self.encoder.periodic.len() + self.encoder.harmonics.len();
+        if terms > MAX_PERIODIC {
             return Err(FieldError::new(
                 "encoder.periodic",
                 format!(
-                    "at most {MAX_PERIODIC} periodic terms (this has {})",
-                    self.encoder.periodic.len()
+                    "at most {MAX_PERIODIC} periodic terms and compensated harmonics together \
+                     (this has {terms})"
                 ),
             ));
+        }
+        for (i, h) in self.encoder.harmonics.iter().enumerate() {
+            if h.order == 0 {
+                return Err(FieldError::new(
+                    format!("encoder.harmonics[{i}].order"),
+                    "must be positive",
+                ));
+            }
+            for (f, v) in [("sin_rad", h.sin_rad), ("cos_rad", h.cos_rad)] {
+                check::finite(&format!("encoder.harmonics[{i}].{f}"), v)?;
+            }
+            for (f, v) in [("sin_se_rad", h.sin_se_rad), ("cos_se_rad", h.cos_se_rad)] {
+                check::non_negative(&format!("encoder.harmonics[{i}].{f}"), v)?;
+            }
         }
         for (i, [period, amp]) in self.encoder.periodic.iter().enumerate() {
             check::non_negative(&format!("encoder.periodic[{i}] period"), *period)?;
@@ -337,15 +414,22 @@ pub fn identify_encoder_mixture(
     let mut inst = sim.instance(0);
     let mut rec = sim.new_recording();
     sim.trial_into(0, 0.0, duration, &mut inst, &mut rec);
-    let t = rec.encoder.times();
-    let c = rec.encoder.values();
-    let c0 = *c.first().ok_or("no encoder samples")?;
-    let y: Vec<f64> = c.iter().map(|&v| (v - c0) as f64).collect();
-    let (slope, _, ybar, tbar) =
-        ratefuse_core::baselines::ls_slope(t, &y).map_err(|e| e.to_string())?;
-    let resid: Vec<f64> =
-        t.iter().zip(&y).map(|(&ti, &yi)| yi - ybar - slope * (ti - tbar)).collect();
-    Ok(crate::count_em::fit_count_mixture(&resid, 3)?.mixture)
+    // the residuals of the line and of the periodic errors the calibration compensates
+    let orders = Calibration::from_profile(
+        profile,
+        scenario,
+        &GaussMixture::gaussian(1.0).map_err(|e| e.to_string())?,
+    )
+    .periodic_orders();
+    let e = &profile.encoder;
+    let fit = crate::harmonic_cal::fit_harmonics(
+        rec.encoder.times(),
+        rec.encoder.values(),
+        e.counts_per_revolution(),
+        e.count_offset,
+        &orders,
+    )?;
+    Ok(crate::count_em::fit_count_mixture(&fit.residuals, 3)?.mixture)
 }
 
 #[cfg(test)]

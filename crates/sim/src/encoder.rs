@@ -186,6 +186,26 @@ impl Encoder {
         error
     }
 
+    /// The periodic errors' coefficients `(order, a, b)` of `a sin(order theta) + b cos(order
+    /// theta)`, rad: the harmonics in the profile's order, then the interpolation error (order:
+    /// the number of lines). All 0 when the systematic errors are off.
+    pub fn harmonic_coefficients(&self) -> Vec<(u64, f64, f64)> {
+        let on = if self.systematic_on { 1.0 } else { 0.0 };
+        // A sin(k theta + phi) = A cos(phi) sin(k theta) + A sin(phi) cos(k theta)
+        let coef = |a: f64, phi: f64| (on * a * phi.cos(), on * a * phi.sin());
+        let mut out: Vec<(u64, f64, f64)> = self
+            .harmonics
+            .iter()
+            .map(|h| {
+                let (a, b) = coef(h.amplitude, h.phase);
+                (h.order as u64, a, b)
+            })
+            .collect();
+        let (a, b) = coef(self.interpolation_amplitude, self.interpolation_phase);
+        out.push((self.lines as u64, a, b));
+        out
+    }
+
     /// The count for a read angle (scale angle plus errors): `round(theta C / 2 pi) + c0`.
     #[inline]
     pub fn count(&self, theta_read: f64) -> i64 {

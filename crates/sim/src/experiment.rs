@@ -26,6 +26,7 @@ use ratefuse_core::tangential::{RateIntegrator, Tangential};
 use rayon::prelude::*;
 
 use crate::calibration::{Calibration, identify_encoder_mixture};
+use crate::harmonic_cal;
 use crate::motion::Motion;
 use crate::pipeline::{Pipeline, RateVar, WindowResult};
 use crate::profile::StandProfile;
@@ -264,7 +265,6 @@ pub fn run_study(
         let pipe = Pipeline::new(&cal).map_err(|e| format!("calibration: {e}"))?;
         let sys = scenario == Scenario::WithSystematic;
         let tangential = *pipe.tangential();
-        let budgets = cal.budgets().map_err(|e| format!("calibration: {e}"))?;
         let name = scenario_name(scenario);
         for (wi, &window) in cfg.windows_s.iter().enumerate() {
             for (ri, &rate_deg) in cfg.rates_deg_s.iter().enumerate() {
@@ -276,23 +276,56 @@ pub fn run_study(
                 let runup = Motion::Ramp { from: 0.0, to: omega, duration: cfg.runup_s };
                 let sim_up = Simulator::new(profile, &runup, scenario, splitmix64(seed))
                     .map_err(|e| e.to_string())?;
+                // each trial's stand calibrates its encoder's harmonics with a run of its own
+                // (twice as long as the run: each trial's run starts at a random time of it, so
+                // that the angle it starts at is not the window's)
+                let run = Motion::Constant {
+                    rate: harmonic_cal::RUN_RATE,
+                    duration: 2.0 * harmonic_cal::RUN_S,
+                };
+                let sim_cal = Simulator::new(profile, &run, scenario, splitmix64(seed ^ 0xCA11))
+                    .map_err(|e| e.to_string())?;
+                let compensate = sys && !cal.periodic_orders().is_empty();
                 let outs: Vec<TrialOut> = (0..cfg.trials as u64)
                     .into_par_iter()
                     .map_init(
-                        || (sim.instance(0), sim.new_recording(), sim_up.new_recording()),
-                        |(inst, rec, rec_up), trial| {
+                        || {
+                            (
+                                sim.instance(0),
+                                sim.new_recording(),
+                                sim_up.new_recording(),
+                                sim_cal.new_recording(),
+                            )
+                        },
+                        |(inst, rec, rec_up, rec_cal), trial| {
                             phased_trial(&sim, trial, window, inst, rec);
-                            let w = pipe.run(rec, window);
+                            let own = compensate
+                                .then(|| {
+                                    rec_cal.clear_samples();
+                                    let u = (splitmix64(sim_cal.seed() ^ trial) >> 11) as f64
+                                        / (1u64 << 53) as f64;
+                                    inst.sample_encoder(
+                                        sim_cal.trajectory(),
+                                        sim_cal.seed(),
+                                        trial,
+                                        u * harmonic_cal::RUN_S,
+                                        harmonic_cal::RUN_S,
+                                        rec_cal,
+                                    );
+                                    harmonic_cal::fit_recording(rec_cal, &cal).ok()
+                                })
+                                .flatten()
+                                .and_then(|fit| pipe.compensated(&fit.harmonics).ok());
+                            let p = own.as_ref().unwrap_or(&pipe);
+                            let w = p.run(rec, window);
                             let bound = if (trial as usize) < BOUND_TRIALS {
-                                let crlb = phase_averaged_crlb(profile, &pipe, rec, omega);
+                                let crlb = phase_averaged_crlb(profile, p, rec, omega);
+                                let b = p.budgets();
                                 let s = if sys {
                                     [
-                                        budgets.gyro.variance_at(omega),
-                                        budgets
-                                            .encoder
-                                            .systematic(omega, window)
-                                            .variance_at(omega),
-                                        budgets.centripetal.variance_at(omega),
+                                        b.gyro.variance_at(omega),
+                                        b.encoder.systematic(omega, window).variance_at(omega),
+                                        b.centripetal.variance_at(omega),
                                     ]
                                 } else {
                                     [0.0; 3]
@@ -333,8 +366,9 @@ pub fn run_study(
                         estimator,
                         rms_error_deg_s: rms * DEG,
                         n,
-                        coverage95: stated
-                            .map_or(f64::NAN, |f| coverage(outs.iter().map(|o| (f(&o.window), o.truth)))),
+                        coverage95: stated.map_or(f64::NAN, |f| {
+                            coverage(outs.iter().map(|o| (f(&o.window), o.truth)))
+                        }),
                     }
                 };
                 let err = |f: fn(&WindowResult) -> Option<RateVar>| {

@@ -62,6 +62,7 @@ pub mod encoder;
 pub mod experiment;
 pub mod fault;
 pub mod gyro;
+pub mod harmonic_cal;
 pub mod motion;
 pub mod pipeline;
 pub mod plot;

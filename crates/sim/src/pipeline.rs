@@ -364,7 +364,10 @@ impl Pipeline {
         let Estimators { gyro, encoder, centripetal, tangential } = estimators(cal, opts)?;
         let mixture = cal.encoder_mixture()?;
         let k = cal.counts_per_rad();
-        let encoder_angle_var = mixture.variance() / (k * k);
+        // the classical estimators' angle variance: under the count law the mixture is the
+        // continuous error alone, and the rounding adds its 1/12
+        let rounding = if cal.encoder.counting { 1.0 / 12.0 } else { 0.0 };
+        let encoder_angle_var = (mixture.variance() + rounding) / (k * k);
         let gyro_var = (g.sigma * g.sigma + g.half_width * g.half_width / 3.0)
             / (g.scale_factor * g.scale_factor);
         let encoder_mixture_extent = mixture
@@ -391,6 +394,35 @@ impl Pipeline {
     /// The calibration.
     pub fn calibration(&self) -> &Calibration {
         &self.cal
+    }
+
+    /// This pipeline with the encoder's harmonics `harmonics` compensated
+    /// ([`Calibration::compensate`]): the encoder subtracts them, the budgets keep their
+    /// standard errors. Cheaper than [`new`](Self::new) (the mixture's information is kept).
+    ///
+    /// # Errors
+    /// The core's error for harmonics or budgets it refuses.
+    pub fn compensated(
+        &self,
+        harmonics: &[crate::harmonic_cal::HarmonicCal],
+    ) -> Result<Self, CoreError> {
+        let mut p = self.clone();
+        p.cal.compensate(harmonics);
+        p.encoder = p.encoder.with_compensation(p.cal.compensation()?);
+        p.policy = Policy::new(p.cal.budgets()?);
+        Ok(p)
+    }
+
+    /// The budgets the fusion weights with.
+    pub fn budgets(&self) -> &ratefuse_core::Budgets<f64> {
+        &self.policy.budgets
+    }
+
+    /// A count relative to `c0`, in radians, less the encoder's compensated periodic errors:
+    /// the angle the classical estimators (least squares, two-point, Kalman) take, so that they
+    /// use the calibration as the ML estimator does.
+    fn angle(&self, c: i64, c0: i64, k: f64) -> f64 {
+        ((c - c0) as f64 - self.encoder.compensation().counts_at(c)) / k
     }
 
     /// The streaming fusion's configuration with this pipeline's estimators and policy: what
@@ -530,7 +562,7 @@ impl Pipeline {
         out.encoder_ml = enc_ml.and_then(|e| rv(e.rate.value, e.rate.variance));
         let k = cal.counts_per_rad();
         if let (Some(&c0), Some(&t0)) = (ec.first(), et.first()) {
-            let th: Vec<f64> = ec.iter().map(|&c| (c - c0) as f64 / k).collect();
+            let th: Vec<f64> = ec.iter().map(|&c| self.angle(c, c0, k)).collect();
             let tr: Vec<f64> = et.iter().map(|&t| t - t0).collect();
             out.encoder_ls = ls_slope(&tr, &th).ok().and_then(|(w, v, _, _)| rv(w, v));
             if let (Some(&tl), Some(&thl)) = (tr.last(), th.last()) {
@@ -689,7 +721,7 @@ impl Pipeline {
             if take_enc {
                 kf.predict(et[i] - t).ok()?;
                 t = et[i];
-                kf.update_angle((ec[i] - c0) as f64 / k, r_angle).ok()?;
+                kf.update_angle(self.angle(ec[i], c0, k), r_angle).ok()?;
                 i += 1;
             } else {
                 kf.predict(gt[j] - t).ok()?;

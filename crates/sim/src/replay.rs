@@ -59,7 +59,8 @@ pub fn estimators<T: Real>(
         .with_noise(NoiseScale::Calibrated(T::one()))?
         .with_options(opts)
         .with_count_information(c(cal.encoder_count_information()))?
-        .with_counting(cal.encoder.counting);
+        .with_counting(cal.encoder.counting)
+        .with_compensation(cal.compensation()?);
     let a = &cal.centripetal;
     let centripetal =
         Centripetal::new(c(a.half_width), c(a.scale_factor), c(a.bias), c(cal.radius))?

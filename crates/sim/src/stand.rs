@@ -149,6 +149,28 @@ impl StandInstance {
         );
     }
 
+    /// Samples the encoder alone over `[start, start + duration)`, appending to `out.encoder`
+    /// (the encoder's part of [`sample_window`](Self::sample_window), with the same noise): a
+    /// calibration run of the encoder's harmonics needs nothing else.
+    pub fn sample_encoder(
+        &self,
+        trajectory: &Trajectory,
+        seed: u64,
+        trial: u64,
+        start: f64,
+        duration: f64,
+        out: &mut Recording,
+    ) {
+        let rate = self.encoder.sample_rate_hz();
+        let indices = sample_indices(start, duration, rate);
+        out.encoder.reserve(indices.clone().count());
+        let mut rng = stream_rng(seed, trial, Stream::Encoder);
+        for i in indices {
+            let t = i as f64 / rate;
+            out.encoder.push(t, self.encoder.read(trajectory, t, &mut rng));
+        }
+    }
+
     /// Samples every sensor over `[start, start + duration)` of the trajectory, with the noise
     /// of trial `trial` under run seed `seed`, into `out`.
     ///
@@ -168,14 +190,7 @@ impl StandInstance {
         out.counts_per_revolution = self.encoder.counts_per_revolution();
         out.radius = self.centripetal.radius();
 
-        let rate = self.encoder.sample_rate_hz();
-        let indices = sample_indices(start, duration, rate);
-        out.encoder.reserve(indices.clone().count());
-        let mut rng = stream_rng(seed, trial, Stream::Encoder);
-        for i in indices {
-            let t = i as f64 / rate;
-            out.encoder.push(t, self.encoder.read(trajectory, t, &mut rng));
-        }
+        self.sample_encoder(trajectory, seed, trial, start, duration, out);
 
         let channel = self.gyro.channel();
         let rate = channel.sample_rate_hz;

@@ -1,0 +1,194 @@
+//! Compensation of an encoder's calibrated periodic angle errors (METHOD.md section 7).
+//!
+//! A precision encoder's reading carries errors that are a smooth periodic function of the scale
+//! angle: eccentricity and ellipticity of the disc (once and twice per revolution), the
+//! interpolation error of the read head (once per line). A calibration run measures them as
+//! harmonics of the scale angle `theta`,
+//!
+//! ```text
+//! h(theta) = sum_k a_k sin(n_k theta) + b_k cos(n_k theta)        (rad)
+//! ```
+//!
+//! and [`Compensation`] subtracts `K h(theta_c)` from each count `c` before the line is fitted,
+//! with `theta_c = 2 pi ((c - c_0) mod C) / C` the scale angle the count reads (`C` counts per
+//! revolution, `c_0` the count at zero angle). The phase `n_k theta_c` is formed from the count in
+//! integer arithmetic, `(n_k (c - c_0)) mod C`, so it is exact for any count and any order (an
+//! interpolation error has `n_k` = the number of lines), in `f32` as in `f64`. The error is
+//! evaluated at the read angle rather than the true one: they differ by the error itself, whose
+//! effect is `h'(theta) h(theta)`, below `1e-4` counts for the default stand's harmonics.
+//!
+//! What the calibration could not measure, the standard errors of `(a_k, b_k)`, stays in the
+//! encoder's systematic budget as periodic terms of amplitude `(se_a^2 + se_b^2)^(1/2)`
+//! ([`crate::budget::EncoderBudget`]): a residual `da sin + db cos` with independent errors of
+//! those variances has that mean-square amplitude.
+
+use crate::Real;
+use crate::error::{Error, Reason, finite};
+
+/// Most harmonics a [`Compensation`] holds.
+pub const MAX_HARMONICS: usize = 4;
+
+/// One calibrated harmonic of the angle error: `sin * sin(order theta) + cos * cos(order theta)`,
+/// rad.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Harmonic<T> {
+    /// Cycles per revolution (1 and 2 for eccentricity and ellipticity; the number of lines for
+    /// the interpolation error).
+    pub order: u64,
+    /// Coefficient of `sin(order theta)`, rad.
+    pub sin: T,
+    /// Coefficient of `cos(order theta)`, rad.
+    pub cos: T,
+}
+
+/// The periodic angle errors an encoder subtracts from its counts.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Compensation<T> {
+    terms: [Harmonic<T>; MAX_HARMONICS],
+    len: usize,
+    counts_per_revolution: i64,
+    count_offset: i64,
+    counts_per_rad: T,
+}
+
+impl<T: Real> Compensation<T> {
+    /// No compensation.
+    pub fn none() -> Self {
+        Self {
+            terms: [Harmonic { order: 0, sin: T::zero(), cos: T::zero() }; MAX_HARMONICS],
+            len: 0,
+            counts_per_revolution: 1,
+            count_offset: 0,
+            counts_per_rad: T::one(),
+        }
+    }
+
+    /// Harmonics of an encoder with `counts_per_revolution` counts per revolution whose count
+    /// at zero scale angle is `count_offset`.
+    ///
+    /// # Errors
+    /// `InvalidParameter` with `name` `"harmonics"` (`TooMany`: more than [`MAX_HARMONICS`];
+    /// `NotFinite`; `NotPositive`: an order of 0) or `"counts_per_revolution"` (`NotPositive`,
+    /// or `OutOfRange` above `2^62`).
+    pub fn new(
+        terms: &[Harmonic<T>],
+        counts_per_revolution: u64,
+        count_offset: i64,
+    ) -> Result<Self, Error> {
+        if terms.len() > MAX_HARMONICS {
+            return Err(Error::invalid("harmonics", Reason::TooMany));
+        }
+        if counts_per_revolution == 0 {
+            return Err(Error::invalid("counts_per_revolution", Reason::NotPositive));
+        }
+        let c = i64::try_from(counts_per_revolution)
+            .ok()
+            .filter(|&c| c <= 1 << 62)
+            .ok_or(Error::invalid("counts_per_revolution", Reason::OutOfRange))?;
+        let mut out = Self::none();
+        for (slot, h) in out.terms.iter_mut().zip(terms) {
+            if h.order == 0 {
+                return Err(Error::invalid("harmonics", Reason::NotPositive));
+            }
+            finite("harmonics", h.sin)?;
+            finite("harmonics", h.cos)?;
+            *slot = *h;
+        }
+        out.len = terms.len();
+        out.counts_per_revolution = c;
+        out.count_offset = count_offset;
+        out.counts_per_rad = T::cst(counts_per_revolution as f64) / T::two_pi();
+        Ok(out)
+    }
+
+    /// The harmonics.
+    pub fn terms(&self) -> &[Harmonic<T>] {
+        self.terms.get(..self.len).unwrap_or(&[])
+    }
+
+    /// Whether there is nothing to subtract.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// The angle error `h` at the scale angle count `count` reads, rad.
+    pub fn error_at(&self, count: i64) -> T {
+        if self.len == 0 {
+            return T::zero();
+        }
+        let c = i128::from(self.counts_per_revolution);
+        // checked: no division-by-zero path for the MCU's no-panic link check (c >= 1)
+        let p = (i128::from(count) - i128::from(self.count_offset)).checked_rem_euclid(c);
+        let Some(p) = p else { return T::zero() };
+        let mut h = T::zero();
+        for t in self.terms() {
+            let m = (i128::from(t.order) * p).checked_rem_euclid(c).unwrap_or(0);
+            let phase = T::two_pi() * (T::cst(m as f64) / T::cst(c as f64));
+            h += t.sin * phase.sin() + t.cos * phase.cos();
+        }
+        h
+    }
+
+    /// The correction in counts, `K h(theta_c)`, to subtract from `count`.
+    #[inline]
+    pub fn counts_at(&self, count: i64) -> T {
+        if self.len == 0 { T::zero() } else { self.error_at(count) * self.counts_per_rad }
+    }
+
+    /// The same compensation in another precision.
+    pub fn cast<U: Real>(&self) -> Compensation<U> {
+        let c = |x: T| U::cst(x.to_f64());
+        let mut terms = [Harmonic { order: 0, sin: U::zero(), cos: U::zero() }; MAX_HARMONICS];
+        for (o, t) in terms.iter_mut().zip(&self.terms) {
+            *o = Harmonic { order: t.order, sin: c(t.sin), cos: c(t.cos) };
+        }
+        Compensation {
+            terms,
+            len: self.len,
+            counts_per_revolution: self.counts_per_revolution,
+            count_offset: self.count_offset,
+            counts_per_rad: c(self.counts_per_rad),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn subtracts_the_harmonics_at_the_counts_angle() {
+        let cpr = 1u64 << 20;
+        let h = [
+            Harmonic { order: 1, sin: 2.4e-6, cos: -1.0e-6 },
+            Harmonic { order: 32768, sin: 1.0e-7, cos: 2.0e-7 },
+        ];
+        let off = 1i64 << 31;
+        let comp = Compensation::new(&h, cpr, off).unwrap();
+        for &c in
+            &[off, off + 1, off + 123_456, off - 77, off + (5 << 20) + 999, i64::MIN, i64::MAX]
+        {
+            let p = (i128::from(c) - i128::from(off)).rem_euclid(i128::from(cpr)) as f64;
+            let th = core::f64::consts::TAU * p / cpr as f64;
+            let want = 2.4e-6 * th.sin() - 1.0e-6 * th.cos()
+                + 1.0e-7 * (32768.0 * th).sin()
+                + 2.0e-7 * (32768.0 * th).cos();
+            let got = comp.error_at(c);
+            // the phase of the 32768th harmonic reduced in integers: no loss at large counts
+            assert!((got - want).abs() < 1e-15, "{c}: {got} {want}");
+            let k = cpr as f64 / core::f64::consts::TAU;
+            assert!((comp.counts_at(c) - want * k).abs() < 1e-9);
+        }
+        let c32 = comp.cast::<f32>();
+        assert!(
+            (f64::from(c32.counts_at(off + 99_999)) - comp.counts_at(off + 99_999)).abs() < 1e-6
+        );
+        assert_eq!(Compensation::<f64>::none().counts_at(12345), 0.0);
+        assert!(Compensation::new(&[Harmonic { order: 0, sin: 0.0, cos: 0.0 }], cpr, 0).is_err());
+        assert!(Compensation::new(&[h[0]; 5], cpr, 0).is_err());
+        assert!(
+            Compensation::new(&[Harmonic { order: 1, sin: f64::NAN, cos: 0.0 }], cpr, 0).is_err()
+        );
+        assert!(Compensation::<f64>::new(&[], 0, 0).is_err());
+    }
+}
