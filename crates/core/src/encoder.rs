@@ -41,6 +41,12 @@ use crate::mixture::GaussMixture;
 use crate::solver::{Problem, Report, Solution, Termination, newton_from};
 use crate::uniform_gauss::UniformGauss;
 
+/// Mean `-ln P` per sample (frame units: the calibrated scale) above which a window fitted with
+/// its calibrated scale held is taken as inconsistent with it and fitted jointly instead. The
+/// law's own entropy is a few nats at most (0.3 for the default stand's counts); a count 10
+/// continuous standard deviations off the line costs 50 by itself.
+const INCONSISTENT_NATS: f64 = 20.0;
+
 /// The mixture standard deviations (in the angles' unit) for which
 /// [`Encoder::estimate_real`] solves a window in the angles' own unit.
 const REAL_UNIT_BAND: (f64, f64) = (1.0 / 16.0, 16.0);
@@ -1088,15 +1094,38 @@ impl<T: Real, const R: usize> Encoder<T, R> {
             NoiseScale::Estimated => false,
         };
         if fixed {
-            return self
-                .fit_fixed::<WHOLE, I, F>(
-                    &problem,
-                    warm_start.map(|w| (w.0, w.1)),
-                    flags,
-                    first_count,
-                )
-                .map(|e| (e, None));
+            // counts exactly on a line (a count that does not move, say) determine only a band
+            // of lines: flagged, as the joint fit flags them
+            let held = !matches!(self.noise, NoiseScale::Known(_));
+            let flags = Flags { not_identifiable: held && !(fr.resid_var > T::zero()), ..flags };
+            let est = self.fit_fixed::<WHOLE, I, F>(
+                &problem,
+                warm_start.map(|w| (w.0, w.1)),
+                flags,
+                first_count,
+            );
+            // a calibrated scale is held only while the window is consistent with it: counts
+            // the law gives (on average) less than e^-INCONSISTENT_NATS are not what it
+            // describes (a dead or jumping reading), and the joint fit, whose scale grows
+            // with them, reports what the window holds
+            let consistent = est.as_ref().is_ok_and(|e| {
+                let per_sample = e.rate.report.value / T::count(n);
+                per_sample < T::cst(INCONSISTENT_NATS)
+            });
+            if !held || consistent || est.is_err() {
+                return est.map(|e| (e, None));
+            }
         }
+        // (the joint fit of an inconsistent window starts from the scale of its residuals)
+        let (fr, problem, a0, b0, l0) = if fixed {
+            let v = (fr.resid_var - T::cst(1.0 / 12.0)).max(fr.resid_var * T::cst(0.5));
+            let l = v.sqrt() / self.mixture_sd;
+            let lambda0 = if l.finite() && l > fr.lambda0 { l } else { fr.lambda0 };
+            let f2 = Frame { lambda0, inv_l0: lambda0.recip(), ..fr };
+            (f2, self.joint_line(data, f2), -self.mixture_mean, T::zero(), T::zero())
+        } else {
+            (fr, problem, a0, b0, l0)
+        };
         let sol = solve(&problem, &SVector::<T, 3>::new(a0, b0, l0), &self.options);
         match joint_solution(&problem, sol) {
             Some((sol, cov, _, true)) => {

@@ -609,16 +609,17 @@ impl<T: Real> UniformGaussLocation<T> {
         let flags = Flags { warm_start: warm, ..Flags::default() };
 
         // a known scale, or a calibrated one below the small-window size, is held fixed
-        let hold = match self.noise {
-            NoiseScale::Known(_) => true,
-            NoiseScale::Calibrated(_) => n < self.options.small_window,
-            NoiseScale::Estimated => false,
-        };
-        if hold {
+        let quantised = sc.distinct <= 2 && n >= 3 || sc.distinct == 1 && n >= 2;
+        if let NoiseScale::Known(_) = self.noise {
             let m0 = start.map(|s| s.0);
             return Ok(self.fit_fixed(&w, &pilot, calibrated, m0, flags, n, sc.distinct));
         }
-        let quantised = sc.distinct <= 2 && n >= 3 || sc.distinct == 1 && n >= 2;
+        if matches!(self.noise, NoiseScale::Calibrated(_)) && n < self.options.small_window {
+            // held at its calibration; the window's diagnosis as the joint fit would flag it
+            let flags = Flags { not_identifiable: quantised, scale_collapsed: r < self.d, ..flags };
+            let m0 = start.map(|s| s.0);
+            return Ok(self.fit_fixed(&w, &pilot, calibrated, m0, flags, n, sc.distinct));
+        }
         // a calibration prior on ln sigma: the joint maximum exists even for a range below 2d
         let prior = match (self.noise, self.options.scale_prior()) {
             (NoiseScale::Calibrated(sg), Some(sd)) => {

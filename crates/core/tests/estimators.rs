@@ -41,8 +41,7 @@ fn collapse_with_a_calibrated_sigma_fits_the_rate_with_sigma_fixed() {
             assert!(e.flags.scale_fixed);
             assert_eq!(e.noise_scale, sigma);
             assert!(e.value.abs() < 0.5);
-            // small window: never below the expected-information variance
-            assert!(e.variance >= gyro.crlb(sigma, 12) * (1.0 - 1e-12));
+            assert!(e.variance.is_finite() && e.variance > 0.0);
         }
     }
     assert!(hits > 10, "{hits} collapsed windows");
@@ -157,24 +156,27 @@ fn known_sigma_is_a_one_parameter_fit() {
 }
 
 #[test]
-fn small_windows_use_the_calibrated_information_when_larger() {
+fn small_windows_hold_a_calibrated_sigma() {
     let (d, sigma) = (0.5, 0.05);
     let gyro = Gyro::new(d, 1.0, 0.0).unwrap().with_noise(NoiseScale::Calibrated(sigma)).unwrap();
     let mut r = rng(604);
-    let mut expected = 0;
     for _ in 0..40 {
+        // below the small-window size (32): the rate at the calibrated sigma
         let y = uniform_gauss(&mut r, 20, 0.0, d, sigma);
         let e = gyro.estimate(&y, None).unwrap();
-        assert!(e.variance >= gyro.crlb(sigma, 20) * (1.0 - 1e-12));
-        if e.variance_source == VarianceSource::Expected {
-            expected += 1;
-        }
+        assert!(e.flags.scale_fixed, "{:?}", e.flags);
+        assert_eq!(e.noise_scale, sigma);
+        // at and above it: the joint fit
+        let y = uniform_gauss(&mut r, 40, 0.0, d, sigma);
+        let e = gyro.estimate(&y, None).unwrap();
+        assert!(!e.flags.scale_fixed || e.flags.fallback(), "{:?}", e.flags);
     }
-    assert!(expected > 0);
-    // turned off: the observed information is reported as is
+    // turned off: the joint fit at every size
     let off = gyro.with_options(FitOptions::new().with_small_window(0));
     let y = uniform_gauss(&mut r, 20, 0.0, 0.5, 2.0);
-    assert_eq!(off.estimate(&y, None).unwrap().variance_source, VarianceSource::Observed);
+    let e = off.estimate(&y, None).unwrap();
+    assert!(!e.flags.scale_fixed && e.noise_scale != sigma);
+    assert_eq!(e.variance_source, VarianceSource::Observed);
 }
 
 #[test]

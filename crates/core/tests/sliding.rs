@@ -207,10 +207,11 @@ fn slides_without_an_update_are_solves_of_their_own() {
         assert_eq!(next.estimate, warm);
     }
     let enc = Encoder::new(encoder_mixture(), K).unwrap();
-    let state = enc.slide_ticks(&w.ticks[..20], PERIOD, &w.counts[..20], None).unwrap();
+    // (windows at the small-window size, 32, or above: below it lambda is held, as known)
+    let state = enc.slide_ticks(&w.ticks[..40], PERIOD, &w.counts[..40], None).unwrap();
     assert!(state.updatable());
-    let (t, c) = (&w.ticks[20..40], &w.counts[20..40]);
-    let next = enc.slide_ticks(t, PERIOD, c, Some((&state, &w.ticks[..20], &w.counts[..20])));
+    let (t, c) = (&w.ticks[40..80], &w.counts[40..80]);
+    let next = enc.slide_ticks(t, PERIOD, c, Some((&state, &w.ticks[..40], &w.counts[..40])));
     let next = next.unwrap();
     assert!(!state.from_update() && !next.from_update());
     assert_eq!(next.estimate, enc.estimate_ticks(t, PERIOD, c, Some(&state.estimate)).unwrap());

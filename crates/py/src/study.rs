@@ -349,11 +349,19 @@ fn ug_of(s: UgState) -> UgSensor {
     }
 }
 
+/// A calibrated harmonic in a pickle: order, sin and cos coefficients, their standard errors.
+type HarmonicState = (u64, f64, f64, f64, f64);
+
 fn encoder_cal_state<'py>(
     py: Python<'py>,
     e: &ratefuse_sim::calibration::EncoderCal,
 ) -> PyResult<Bound<'py, PyAny>> {
     let periodic: Vec<(f64, f64)> = e.periodic.iter().map(|p| (p[0], p[1])).collect();
+    let harmonics: Vec<HarmonicState> = e
+        .harmonics
+        .iter()
+        .map(|h| (h.order, h.sin_rad, h.cos_rad, h.sin_se_rad, h.cos_se_rad))
+        .collect();
     let state = (
         e.counts_per_revolution,
         e.lines,
@@ -363,13 +371,15 @@ fn encoder_cal_state<'py>(
         e.noise_rad,
         periodic,
         e.counting,
+        e.count_offset,
+        harmonics,
     );
     Ok(state.into_pyobject(py)?.into_any())
 }
 
 fn encoder_cal_of(state: &Bound<'_, PyAny>) -> PyResult<ratefuse_sim::calibration::EncoderCal> {
     #[allow(clippy::type_complexity)]
-    let (counts_per_revolution, lines, w, m, s, noise_rad, periodic, counting): (
+    let (counts_per_revolution, lines, w, m, s, noise_rad, periodic, counting, count_offset, harm): (
         u64,
         u64,
         Bound<'_, PyAny>,
@@ -378,6 +388,8 @@ fn encoder_cal_of(state: &Bound<'_, PyAny>) -> PyResult<ratefuse_sim::calibratio
         f64,
         Vec<(f64, f64)>,
         bool,
+        i64,
+        Vec<HarmonicState>,
     ) = state.extract()?;
     Ok(ratefuse_sim::calibration::EncoderCal {
         counts_per_revolution,
@@ -388,6 +400,19 @@ fn encoder_cal_of(state: &Bound<'_, PyAny>) -> PyResult<ratefuse_sim::calibratio
         noise_rad,
         periodic: periodic.into_iter().map(|(a, b)| [a, b]).collect(),
         counting,
+        count_offset,
+        harmonics: harm
+            .into_iter()
+            .map(|(order, sin_rad, cos_rad, sin_se_rad, cos_se_rad)| {
+                ratefuse_sim::harmonic_cal::HarmonicCal {
+                    order,
+                    sin_rad,
+                    cos_rad,
+                    sin_se_rad,
+                    cos_se_rad,
+                }
+            })
+            .collect(),
     })
 }
 

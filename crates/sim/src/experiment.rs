@@ -11,10 +11,19 @@
 //!   rest to the rate (`ml_runup`/`mean_runup`: its rate is the integral of its increments over
 //!   consecutive windows of length `T`; it sees no constant rate);
 //! - per method (Fig. 3): `ml_fusion`, `ml_fusion_random` (weights without budgets),
-//!   `switching`, `mean`, `ivw_classical`, `kalman`, and `crlb`, the root of the mean bound of
-//!   the fused estimate, `1 / sum_k 1 / (CRLB_k + s_k(omega))` with the systematic variances
-//!   `s_k` in the systematic scenario (a bound under the budgets' Gaussian model) and without
-//!   them in the random-only one (the Cramér-Rao bound proper).
+//!   `switching`, `mean`, `ivw_classical`, `kalman`, and `crlb`, the root of the bound of the
+//!   fused estimate, `1 / sum_k 1 / (CRLB_k + s_k)`: `CRLB_k` the sensor's phase-averaged
+//!   Cramér-Rao bound (mean over [`BOUND_TRIALS`] trials), `s_k` the mean square over all trials
+//!   of the systematic rate error the simulator drew for it ([`systematic_errors`]: residual
+//!   bias, scale factor and nonlinearity against the nominal calibration, the bias
+//!   instability's variance, the encoder's periodic error left after compensation), 0 in the
+//!   random-only scenario (the Cramér-Rao bound proper). The systematic part comes from the
+//!   errors drawn, not from the budgets the estimators are told.
+//!
+//! In the systematic scenario each trial's stand calibrates its encoder's harmonics with a
+//! run of its own ([`harmonic_cal::RUN_RATE`], [`harmonic_cal::RUN_S`], from a random time of
+//! a run twice as long, so that it starts at an angle unrelated to the window's), and the
+//! window is estimated with them compensated ([`Pipeline::compensated`]).
 //!
 //! Determinism: every (scenario, window, rate) point has a seed derived from the run seed and
 //! its indices, every trial its own streams ([`crate::rng`]), and the per-trial results are
@@ -181,9 +190,10 @@ pub(crate) fn phased_trial(
     duration: f64,
     inst: &mut crate::stand::StandInstance,
     rec: &mut crate::recording::Recording,
-) {
+) -> [f64; 3] {
     inst.redraw(sim.profile(), sim.scenario(), sim.seed(), trial);
-    let [ug, uc, ut] = grid_phase(inst, sim.seed(), trial);
+    let shifts = grid_phase(inst, sim.seed(), trial);
+    let [ug, uc, ut] = shifts;
     sim.window_into(inst, trial, 0.0, duration, rec);
     for (samples, u) in [(&mut rec.gyro, ug), (&mut rec.centripetal, uc), (&mut rec.tangential, ut)]
     {
@@ -193,6 +203,56 @@ pub(crate) fn phased_trial(
             *samples = s;
         }
     }
+    shifts
+}
+
+/// The systematic rate errors (rad/s) this trial's stand makes at `omega`, from its drawn
+/// parameters against the calibration's nominal ones: the gyro's `((M - M0) omega + k2 omega^2 +
+/// b - b0) / M0`, the centripetal rate's from its accelerometer's (`sqrt((a - b0) / (M0 R)) -
+/// omega`), and the encoder's least-squares slope, over this window's sample times, of the
+/// periodic angle error the compensation leaves (all of it when `fit` is `None`). The bias
+/// instability's variance is added by the caller (its realisation is not kept). What the
+/// systematic scenario's bound takes: the errors the simulator draws, not the budgets.
+fn systematic_errors(
+    inst: &crate::stand::StandInstance,
+    shifts: [f64; 3],
+    cal: &Calibration,
+    fit: Option<&harmonic_cal::HarmonicFit>,
+    encoder_times: &[f64],
+    omega: f64,
+) -> [f64; 3] {
+    let g = inst.gyro.channel();
+    let (m0, b0) = (cal.gyro.scale_factor, cal.gyro.bias);
+    let gyro = (g.ideal(omega) - shifts[0] - (m0 * omega + b0)) / m0;
+    let c = inst.centripetal.channel();
+    let r = cal.radius;
+    let a = c.ideal(omega * omega * r) - shifts[1];
+    let centripetal =
+        ((a - cal.centripetal.bias) / (cal.centripetal.scale_factor * r)).max(0.0).sqrt()
+            * omega.signum()
+            - omega;
+    // the residual harmonics: the truth less what the calibration subtracts
+    let truth = inst.encoder.harmonic_coefficients();
+    let residual: Vec<(f64, f64, f64)> = truth
+        .iter()
+        .map(|&(order, a, b)| {
+            let h = fit.and_then(|f| f.harmonics.iter().find(|h| h.order == order));
+            let (fa, fb) = h.map_or((0.0, 0.0), |h| (h.sin_rad, h.cos_rad));
+            (order as f64, a - fa, b - fb)
+        })
+        .collect();
+    let n = encoder_times.len() as f64;
+    let tbar = encoder_times.iter().sum::<f64>() / n.max(1.0);
+    let (mut stt, mut sth) = (0.0, 0.0);
+    for &t in encoder_times {
+        let th = (inst.encoder.start_angle() + omega * t).rem_euclid(std::f64::consts::TAU);
+        let h: f64 =
+            residual.iter().map(|&(k, a, b)| a * (k * th).sin() + b * (k * th).cos()).sum();
+        stt += (t - tbar) * (t - tbar);
+        sth += (t - tbar) * h;
+    }
+    let encoder = if stt > 0.0 { sth / stt } else { 0.0 };
+    [gyro, encoder, centripetal]
 }
 
 /// Trials per point whose exact bound is computed (it is averaged, and costs a pass over
@@ -227,7 +287,11 @@ fn phase_averaged_crlb(
 struct TrialOut {
     window: WindowResult,
     truth: f64,
-    bound: f64,
+    /// The phase-averaged random-error bounds (gyro, encoder, centripetal; NaN past
+    /// [`BOUND_TRIALS`]).
+    crlb: [f64; 3],
+    /// The stand's systematic rate errors ([`systematic_errors`]).
+    systematic: [f64; 3],
     tan_ml: Option<f64>,
     tan_mean: Option<f64>,
 }
@@ -298,8 +362,8 @@ pub fn run_study(
                             )
                         },
                         |(inst, rec, rec_up, rec_cal), trial| {
-                            phased_trial(&sim, trial, window, inst, rec);
-                            let own = compensate
+                            let shifts = phased_trial(&sim, trial, window, inst, rec);
+                            let fit = compensate
                                 .then(|| {
                                     rec_cal.clear_samples();
                                     let u = (splitmix64(sim_cal.seed() ^ trial) >> 11) as f64
@@ -314,37 +378,31 @@ pub fn run_study(
                                     );
                                     harmonic_cal::fit_recording(rec_cal, &cal).ok()
                                 })
-                                .flatten()
-                                .and_then(|fit| pipe.compensated(&fit.harmonics).ok());
+                                .flatten();
+                            let own =
+                                fit.as_ref().and_then(|f| pipe.compensated(&f.harmonics).ok());
                             let p = own.as_ref().unwrap_or(&pipe);
                             let w = p.run(rec, window);
-                            let bound = if (trial as usize) < BOUND_TRIALS {
-                                let crlb = phase_averaged_crlb(profile, p, rec, omega);
-                                let b = p.budgets();
-                                let s = if sys {
-                                    [
-                                        b.gyro.variance_at(omega),
-                                        b.encoder.systematic(omega, window).variance_at(omega),
-                                        b.centripetal.variance_at(omega),
-                                    ]
-                                } else {
-                                    [0.0; 3]
-                                };
-                                1.0 / crlb
-                                    .iter()
-                                    .zip(&s)
-                                    .map(|(c, s)| 1.0 / (c + s))
-                                    .filter(|p| p.is_finite())
-                                    .sum::<f64>()
+                            let crlb = if (trial as usize) < BOUND_TRIALS {
+                                phase_averaged_crlb(profile, p, rec, omega)
                             } else {
-                                f64::NAN
+                                [f64::NAN; 3]
                             };
+                            let systematic = systematic_errors(
+                                inst,
+                                shifts,
+                                &cal,
+                                fit.as_ref(),
+                                rec.encoder.times(),
+                                omega,
+                            );
                             phased_trial(&sim_up, trial, cfg.runup_s, inst, rec_up);
                             let (tan_ml, tan_mean) = runup_rate(&tangential, &cal, rec_up, window);
                             TrialOut {
                                 window: w,
                                 truth: omega,
-                                bound,
+                                crlb,
+                                systematic,
                                 tan_ml: tan_ml.map(|r| r - omega),
                                 tan_mean: tan_mean.map(|r| r - omega),
                             }
@@ -428,9 +486,28 @@ pub fn run_study(
                 methods.push(mrow("mean", |w| w.mean));
                 methods.push(mrow("ivw_classical", |w| w.ivw_classical));
                 methods.push(mrow("kalman", |w| w.kalman));
-                let nb = outs.iter().filter(|o| o.bound.is_finite()).count();
-                let mb = outs.iter().filter(|o| o.bound.is_finite()).map(|o| o.bound).sum::<f64>()
-                    / nb.max(1) as f64;
+                // the bound: each sensor's mean random-error bound plus the mean square of its
+                // systematic errors as the simulator drew them (with the gyro's bias
+                // instability's variance), combined as inverse-variance fusion would
+                let bounded: Vec<&TrialOut> =
+                    outs.iter().filter(|o| o.crlb.iter().all(|c| c.is_finite())).collect();
+                let nb = bounded.len();
+                let drift = match sim.instance(0).gyro.channel().instability {
+                    crate::digital::BiasInstability::GaussMarkov { sigma, .. } => sigma,
+                    _ => 0.0,
+                } / cal.gyro.scale_factor;
+                let mb = 1.0
+                    / (0..3)
+                        .map(|k| {
+                            let c =
+                                bounded.iter().map(|o| o.crlb[k]).sum::<f64>() / nb.max(1) as f64;
+                            let ms = outs.iter().map(|o| o.systematic[k].powi(2)).sum::<f64>()
+                                / outs.len().max(1) as f64
+                                + if k == 0 { drift * drift } else { 0.0 };
+                            1.0 / (c + ms)
+                        })
+                        .filter(|p| p.is_finite())
+                        .sum::<f64>();
                 methods.push(MethodRow {
                     scenario: name,
                     window_s: window,
