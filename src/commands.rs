@@ -6,7 +6,8 @@ use std::path::{Path, PathBuf};
 use clap::Subcommand;
 use ratefuse_sim::calibrate::{Rotation, calibrate};
 use ratefuse_sim::calibration::Calibration;
-use ratefuse_sim::experiment::{DEG, study_calibration};
+use ratefuse_sim::defaults::default_calibration;
+use ratefuse_sim::experiment::DEG;
 use ratefuse_sim::pipeline::{Pipeline, check_samples};
 use ratefuse_sim::table::{ESTIMATE_COLUMNS, estimate_row};
 use ratefuse_sim::wide::ColumnMap;
@@ -54,8 +55,11 @@ pub enum Other {
         /// Output table (CSV).
         #[arg(long)]
         out: PathBuf,
-        /// Calibration (TOML, from `ratefuse calibrate`); without it, the stand profile's own
-        /// values with an encoder mixture identified on a simulated rotation.
+        /// Calibration (TOML, from `ratefuse calibrate`); without it, the study calibration
+        /// of --stand (its own values with an encoder mixture identified on a simulated
+        /// rotation) in the scenario the recording's metadata names (`scenario =
+        /// random_only` or `with_systematic`, as `simulate` writes it), else with_systematic;
+        /// the choice is printed to stderr.
         #[arg(long)]
         calibration: Option<PathBuf>,
         /// Stand profile used when no calibration is given.
@@ -140,11 +144,12 @@ pub fn run(o: &Other) -> Result<(), String> {
             let rec = read_recording(recording, columns.as_deref())?;
             check_samples(&rec)
                 .map_err(|why| format!("{}: the recording {why}", recording.display()))?;
-            let cal = match calibration {
-                Some(p) => Calibration::load(p).map_err(|e| e.to_string())?,
-                None => {
-                    study_calibration(&load_profile(stand.as_ref())?, Scenario::WithSystematic, 1)?
-                }
+            let cal = if let Some(p) = calibration {
+                Calibration::load(p).map_err(|e| e.to_string())?
+            } else {
+                let d = default_calibration(&load_profile(stand.as_ref())?, Some(&rec))?;
+                eprintln!("no --calibration: using {}", d.describe());
+                d.calibration
             };
             let pipe = Pipeline::new(&cal).map_err(|e| format!("calibration: {e}"))?;
             let table = estimate_table(&rec, &pipe, *window);

@@ -150,6 +150,60 @@ fn estimate_and_calibrate_round_trip() {
     }
 }
 
+/// Without `--calibration`, `estimate` uses the study calibration of the scenario the
+/// recording's metadata names (with_systematic when it names none) and says so on stderr; the
+/// table is the one that calibration, passed explicitly, gives.
+#[test]
+fn estimate_without_calibration_follows_the_recordings_scenario_and_says_so() {
+    use ratefuse_sim::defaults::CALIBRATION_SEED;
+    use ratefuse_sim::experiment::study_calibration;
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("est.csv");
+    let note = |scenario: &str, why: &str| {
+        format!(
+            "no --calibration: using the study calibration of stand \"default\", scenario \
+             {scenario} ({why})"
+        )
+    };
+    let stderr = |st: &std::process::Output| String::from_utf8_lossy(&st.stderr).into_owned();
+    let profile = ratefuse_sim::StandProfile::default();
+    for scenario in [ratefuse_sim::Scenario::RandomOnly, ratefuse_sim::Scenario::WithSystematic] {
+        let name = scenario.name();
+        let rec = simulated(dir.path(), &format!("{name}.csv"), &["--scenario", name]);
+        let st = estimate(&rec, &out, &[]);
+        assert!(st.status.success(), "{}", stderr(&st));
+        assert!(
+            stderr(&st).contains(&note(name, "from the recording's metadata")),
+            "{}",
+            stderr(&st)
+        );
+        let default_table = std::fs::read_to_string(&out).unwrap();
+        // the same calibration, passed explicitly: the same table, and no note
+        let cal = dir.path().join(format!("{name}.toml"));
+        let text = study_calibration(&profile, scenario, CALIBRATION_SEED)
+            .unwrap()
+            .to_toml_string()
+            .unwrap();
+        std::fs::write(&cal, text).unwrap();
+        let st = estimate(&rec, &out, &["--calibration", cal.to_str().unwrap()]);
+        assert!(st.status.success(), "{}", stderr(&st));
+        assert!(!stderr(&st).contains("no --calibration"), "{}", stderr(&st));
+        assert_eq!(std::fs::read_to_string(&out).unwrap(), default_table, "{name}");
+    }
+    // a recording whose metadata names no scenario (a real stand's log), or one it does not know
+    let rec = simulated(dir.path(), "unnamed.csv", &["--scenario", "random_only"]);
+    rewrite(&rec, |_, l| (!l.starts_with("# scenario =")).then(|| l.to_owned()));
+    let st = estimate(&rec, &out, &[]);
+    assert!(st.status.success(), "{}", stderr(&st));
+    let why = "the default: the recording's metadata names no scenario";
+    assert!(stderr(&st).contains(&note("with_systematic", why)), "{}", stderr(&st));
+    rewrite(&rec, |i, l| Some(if i == 1 { format!("{l}\n# scenario = both") } else { l.into() }));
+    let st = estimate(&rec, &out, &[]);
+    assert!(st.status.success(), "{}", stderr(&st));
+    let why = "the default: the recording's metadata names an unknown scenario";
+    assert!(stderr(&st).contains(&note("with_systematic", why)), "{}", stderr(&st));
+}
+
 // ---------------------------------------------------------------------------------------------
 // The bad-input catalogue (docs/bad-input.md): what the CLI does with each malformed input.
 // Tests named `known_gap_*` would pin behaviour that is weaker than it should be (the doc's

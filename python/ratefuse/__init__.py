@@ -8,10 +8,12 @@ The stand simulator, calibration and the study are bound from ``ratefuse-sim``:
 :func:`simulate` and :func:`read_recording` give a :class:`Recording` (numpy arrays per sensor;
 :meth:`Recording.to_csv` writes the CSV format of ``crates/sim/RECORDING.md``);
 :func:`calibrate` gives a :class:`Calibration`; :func:`estimate` runs every estimator and method
-over consecutive windows of a recording; :func:`reproduce` redoes the paper's study and gives a
-:class:`Study` whose tables :func:`ratefuse.plotting.fig2` and :func:`ratefuse.plotting.fig3`
-draw. Units: rates passed in are rad/s (the simulator is SI); the tables that come out have the
-columns of the command line's CSV files, in deg/s as their names say (``rate_deg_s``, ...).
+over consecutive windows of a recording (with no calibration, :func:`study_calibration` of the
+scenario the recording's metadata names, ``with_systematic`` when it names none);
+:func:`reproduce` redoes the paper's study and gives a :class:`Study` whose tables
+:func:`ratefuse.plotting.fig2` and :func:`ratefuse.plotting.fig3` draw. Units: rates passed in
+are rad/s (the simulator is SI); the tables that come out have the columns of the command
+line's CSV files, in deg/s as their names say (``rate_deg_s``, ...).
 
 Every result and model class pickles (and ``copy.deepcopy``-s) to an equal object, numpy
 arrays and NaN included, so results can be sent between processes.

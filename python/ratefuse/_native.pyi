@@ -619,7 +619,13 @@ def estimate(
     calibration: Calibration | _Path | None = None,
     *,
     stand: _Path | None = None,
-) -> dict[str, NDArray[np.float64]]: ...
+) -> dict[str, NDArray[np.float64]]:
+    """Every estimator and method over consecutive windows of ``recording``.
+
+    ``calibration=None``: ``study_calibration(stand, scenario)`` in the scenario that
+    ``recording.metadata["scenario"]`` names (``"random_only"`` or ``"with_systematic"``, as
+    :func:`simulate` records it), else ``"with_systematic"``; nothing is printed.
+    """
 
 @final
 class Verdict:
@@ -702,7 +708,9 @@ class Stream:
         tangential_period: float | None = None,
         start_at_rest: bool = False,
         stand: _Path | None = None,
-    ) -> dict[str, NDArray[np.float64]]: ...
+    ) -> dict[str, NDArray[np.float64]]:
+        """Every control tick of a new stream over ``recording``; ``calibration=None`` as
+        :func:`estimate` takes it (the scenario from the recording's metadata)."""
 
 @final
 class Study:

@@ -274,3 +274,45 @@ def test_estimate_with_the_default_calibration() -> None:
     )
     # a recording shorter than the window has no full window
     assert rf.estimate(rec, window=1.0, calibration=default)["t_start_s"].shape == (0,)
+
+
+def _with_metadata(rec: rf.Recording, metadata: dict[str, str]) -> rf.Recording:
+    return rf.Recording(
+        rec.counts_per_revolution,
+        rec.radius,
+        encoder_times=rec.encoder_times,
+        encoder_counts=rec.encoder_counts,
+        gyro_times=rec.gyro_times,
+        gyro=rec.gyro,
+        centripetal_times=rec.centripetal_times,
+        centripetal=rec.centripetal,
+        tangential_times=rec.tangential_times,
+        tangential=rec.tangential,
+        profile=rec.profile,
+        metadata=metadata,
+    )
+
+
+def test_the_default_calibration_follows_the_recordings_scenario() -> None:
+    # no calibration: the study calibration of the scenario the metadata names
+    # (with_systematic when it names none), as the CLI's `ratefuse estimate` takes it
+    rec = rf.simulate(rate=1e-3 / DEG, duration=0.3, scenario="random_only", seed=6)
+    cals = {s: rf.study_calibration(scenario=s) for s in ("random_only", "with_systematic")}
+    tables = {s: rf.estimate(rec, 0.1, c) for s, c in cals.items()}
+    assert not np.array_equal(
+        tables["random_only"]["encoder_ml_se"], tables["with_systematic"]["encoder_ml_se"]
+    )
+    for metadata, scenario in [
+        (rec.metadata, "random_only"),
+        ({**rec.metadata, "scenario": "with_systematic"}, "with_systematic"),
+        ({k: v for k, v in rec.metadata.items() if k != "scenario"}, "with_systematic"),
+        ({**rec.metadata, "scenario": "both"}, "with_systematic"),
+    ]:
+        table = rf.estimate(_with_metadata(rec, metadata))
+        for k, v in tables[scenario].items():
+            np.testing.assert_array_equal(table[k], v, err_msg=f"{metadata} {k}")
+    # the stream's replay reads the recording the same way
+    replayed = rf.Stream.replay(rec, window=64)
+    np.testing.assert_array_equal(
+        replayed["rate"], rf.Stream.replay(rec, cals["random_only"], window=64)["rate"]
+    )

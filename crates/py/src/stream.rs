@@ -212,10 +212,12 @@ impl StreamTick {
 /// (samples are rounded to float32 as the MCU receives them).
 ///
 /// `calibration`: a `Calibration`, the path of a calibration TOML file, or `None` for the
-/// study calibration of `stand` (the default stand when `None`), as `ratefuse.estimate`
-/// takes it. Encoder timestamps are in ticks of `encoder_tick_period` seconds; the tangential
-/// accelerometer's samples are `tangential_period` seconds apart. A stream is live state (its
-/// windows and its solvers' warm starts) and is not picklable: build one from its calibration.
+/// study calibration of `stand` (the default stand when `None`) in the `with_systematic`
+/// scenario (`Stream.replay` reads the scenario from the recording's metadata, as
+/// `ratefuse.estimate` does). Encoder timestamps are in ticks of `encoder_tick_period`
+/// seconds; the tangential accelerometer's samples are `tangential_period` seconds apart. A
+/// stream is live state (its windows and its solvers' warm starts) and is not picklable: build
+/// one from its calibration.
 #[pyclass(module = "ratefuse._native")]
 pub(crate) struct Stream {
     inner: DynStream,
@@ -238,7 +240,7 @@ impl Stream {
         let p = precision(dtype)?;
         check_scalar("encoder_tick_period", encoder_tick_period, Need::Positive)?;
         check_scalar("tangential_period", tangential_period, Need::Positive)?;
-        let cal = resolve_calibration(py, calibration, stand)?;
+        let cal = resolve_calibration(py, calibration, stand, None)?;
         let inner = DynStream::new(&cal, window, p, encoder_tick_period, tangential_period)
             .map_err(PyValueError::new_err)?;
         let dtype = if p == Precision::F32 { "float32" } else { "float64" };
@@ -337,6 +339,8 @@ impl Stream {
     /// entry per tick: `t_s` (the tick's end), the fused `rate` and `variance`, `used`,
     /// `chi2`, `pilot`, the weights `w_*`, each sensor's `*_rate` and `*_variance` (NaN when
     /// absent), the `solved_*` flags and `ok` (1 where the tick has an estimate).
+    /// `calibration=None` is the study calibration of the scenario the recording's metadata
+    /// names (`with_systematic` when it names none), as for `ratefuse.estimate`.
     #[staticmethod]
     #[pyo3(signature = (recording, calibration = None, window = 128, dtype = "float64", control_hz = 1000.0, encoder_tick_period = 1e-8, tangential_period = None, start_at_rest = false, stand = None))]
     #[allow(clippy::too_many_arguments)]
@@ -366,7 +370,7 @@ impl Stream {
                 1.0 / control_hz
             }
         };
-        let cal = resolve_calibration(py, calibration, stand)?;
+        let cal = resolve_calibration(py, calibration, stand, Some(rec))?;
         let mut s = DynStream::new(&cal, window, p, encoder_tick_period, tan_period)
             .map_err(PyValueError::new_err)?;
         if start_at_rest {

@@ -499,9 +499,10 @@ pub(crate) fn calibrate(
     Ok(Calibration { inner: result.calibration, report: Some(result.markdown) })
 }
 
-/// The calibration the study (and `estimate`, when given none) uses: the stand profile's
-/// nominal values and budgets (zero in the `random_only` scenario), and the encoder's error
-/// mixture identified by EM from a simulated 4 s rotation of the `seed`.
+/// The calibration the study (and `estimate`, when given none, in the scenario the
+/// recording's metadata names) uses: the stand profile's nominal values and budgets (zero in
+/// the `random_only` scenario), and the encoder's error mixture identified by EM from a
+/// simulated 4 s rotation of the `seed`.
 #[pyfunction]
 #[pyo3(
     signature = (stand = None, scenario = "with_systematic", seed = None),
@@ -559,9 +560,13 @@ fn estimate_columns(rec: &SimRecording, pipe: &Pipeline, window: f64) -> Vec<Vec
 /// **deg/s** as the names say; NaN where a method gave no estimate (the CLI's empty cells).
 ///
 /// `calibration`: a `Calibration` or the path of a calibration TOML file; by default
-/// `study_calibration(stand)` (the stand profile's own values with an encoder mixture
-/// identified on a simulated rotation). A `recording` with no samples (or only tangential
-/// ones) is a `ValueError`.
+/// `study_calibration(stand, scenario)` (the stand profile's own values with an encoder
+/// mixture identified on a simulated rotation) in the scenario the recording's metadata names
+/// (`recording.metadata["scenario"]`, `"random_only"` or `"with_systematic"`, as `simulate`
+/// records it), and `"with_systematic"` when it names none, the rule of the CLI's `ratefuse
+/// estimate` (which says on stderr which one it used; this function says nothing: pass
+/// `calibration=` to choose). A `recording` with no samples (or only tangential ones) is a
+/// `ValueError`.
 #[pyfunction]
 #[pyo3(signature = (recording, window = 0.1, calibration = None, *, stand = None))]
 pub(crate) fn estimate<'py>(
@@ -585,7 +590,7 @@ pub(crate) fn estimate<'py>(
             )));
         }
     }
-    let cal = resolve_calibration(py, calibration, stand)?;
+    let cal = resolve_calibration(py, calibration, stand, Some(rec))?;
     let pipe =
         Pipeline::new(&cal).map_err(|e| PyValueError::new_err(format!("calibration: {e}")))?;
     let cols = py.detach(|| estimate_columns(rec, &pipe, window));
@@ -597,12 +602,14 @@ pub(crate) fn estimate<'py>(
 }
 
 /// The calibration a `calibration=` argument names: a `Calibration`, the path of a calibration
-/// TOML file, or `None` for the study calibration of `stand` (the default stand when `None`)
-/// in the systematic scenario.
+/// TOML file, or `None` for the default of `ratefuse_sim::defaults::default_calibration`: the
+/// study calibration of `stand` (the default stand when `None`) in the scenario the metadata of
+/// `recording` names, or the systematic scenario (no recording, or none named).
 pub(crate) fn resolve_calibration(
     py: Python<'_>,
     calibration: Option<&Bound<'_, PyAny>>,
     stand: Option<PathBuf>,
+    recording: Option<&SimRecording>,
 ) -> PyResult<SimCalibration> {
     if let Some(c) = calibration.filter(|c| !c.is_none()) {
         if let Ok(c) = c.cast::<Calibration>() {
@@ -616,14 +623,9 @@ pub(crate) fn resolve_calibration(
         return py.detach(|| SimCalibration::load(&path)).map_err(|e| config_err(&e));
     }
     let profile = load_stand(stand.as_deref())?;
-    py.detach(|| {
-        ratefuse_sim::experiment::study_calibration(
-            &profile,
-            ratefuse_sim::Scenario::WithSystematic,
-            1,
-        )
-    })
-    .map_err(PyValueError::new_err)
+    py.detach(|| ratefuse_sim::defaults::default_calibration(&profile, recording))
+        .map(|d| d.calibration)
+        .map_err(PyValueError::new_err)
 }
 
 /// A numpy array of strings.

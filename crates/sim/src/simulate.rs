@@ -16,6 +16,7 @@
 use core::fmt;
 
 use crate::config::FieldError;
+use crate::defaults::SCENARIO_KEY;
 use crate::motion::{Motion, MotionError, Trajectory};
 use crate::profile::StandProfile;
 use crate::recording::Recording;
@@ -125,7 +126,7 @@ impl Simulator {
         );
         recording.metadata.insert("source".to_owned(), "simulated".to_owned());
         recording.metadata.insert("seed".to_owned(), self.seed.to_string());
-        recording.metadata.insert("scenario".to_owned(), self.scenario.name().to_owned());
+        recording.metadata.insert(SCENARIO_KEY.to_owned(), self.scenario.name().to_owned());
         recording
     }
 
