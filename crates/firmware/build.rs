@@ -127,6 +127,7 @@ fn main() {
         encoder_tick_period: TIMER_PERIOD,
         tangential_period: tan_period,
         encoder_count_information: cal.encoder_count_information(),
+        encoder_counting: cal.encoder.counting,
         budgets: cal.budgets().expect("budgets"),
     };
 
@@ -314,7 +315,7 @@ fn main() {
          gyro: {},\n    centripetal: {},\n    tangential: {},\n    radius: {},\n    \
          counts_per_rad: {},\n    mixture_len: {},\n    weights: [{}],\n    means: [{}],\n    \
          sigmas: [{}],\n    encoder_tick_period: {},\n    tangential_period: {},\n    \
-         encoder_count_information: {},\n    budgets: {budgets},\n}};",
+         encoder_count_information: {},\n    encoder_counting: {},\n    budgets: {budgets},\n}};",
         ugs(&c.gyro),
         ugs(&c.centripetal),
         ugs(&c.tangential),
@@ -327,6 +328,7 @@ fn main() {
         f64_lit(c.encoder_tick_period),
         f64_lit(c.tangential_period),
         f64_lit(c.encoder_count_information),
+        c.encoder_counting,
     );
     list(&mut out, "GYRO", "f32", &gyro, |x| format!("{x:?}"));
     list(&mut out, "GYRO_AT", "u16", &gyro_at, |x| x.to_string());

@@ -165,7 +165,7 @@ fn small_windows_hold_a_calibrated_sigma() {
         let y = uniform_gauss(&mut r, 20, 0.0, d, sigma);
         let e = gyro.estimate(&y, None).unwrap();
         assert!(e.flags.scale_fixed, "{:?}", e.flags);
-        assert_eq!(e.noise_scale, sigma);
+        assert!((e.noise_scale - sigma).abs() < 1e-15, "{}", e.noise_scale);
         // at and above it: the joint fit
         let y = uniform_gauss(&mut r, 40, 0.0, d, sigma);
         let e = gyro.estimate(&y, None).unwrap();

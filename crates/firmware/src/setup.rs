@@ -57,6 +57,9 @@ pub struct Constants {
     /// The encoder counts' information about the line per sample (counts^-2): its
     /// count-quantisation variance floor.
     pub encoder_count_information: f64,
+    /// Whether the encoder's counts are fitted under the exact count law (the calibration's
+    /// `encoder.counting`: the mixture is the reading's continuous error).
+    pub encoder_counting: bool,
     /// The systematic budgets, in rate units (the calibration's `budgets()`).
     pub budgets: Budgets<f64>,
 }
@@ -100,7 +103,8 @@ pub fn config<T: Real>(c: &Constants) -> Result<StreamConfig<T, R>, Error> {
     let encoder = Encoder::new(mixture, cst(c.counts_per_rad))?
         .with_noise(NoiseScale::Calibrated(T::one()))?
         .with_options(opts)
-        .with_count_information(cst(c.encoder_count_information))?;
+        .with_count_information(cst(c.encoder_count_information))?
+        .with_counting(c.encoder_counting);
     let r = cst::<T>(c.radius);
     let (d, m, b) = ug(&c.centripetal);
     let centripetal = Centripetal::new(d, m, b, r)?

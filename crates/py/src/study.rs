@@ -187,11 +187,38 @@ impl EncoderCalibration {
         self.inner.noise_rad
     }
 
-    /// Periodic angle errors, one `(period, amplitude)` row each, rad; shape `(n, 2)`.
+    /// Periodic angle errors, one `(period, amplitude)` row each, rad; shape `(n, 2)`: the
+    /// budget of what is not compensated.
     #[getter]
     fn periodic<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
         let p = &self.inner.periodic;
         Array2::from_shape_fn((p.len(), 2), |(i, j)| p[i][j]).into_pyarray(py)
+    }
+
+    /// Whether the counts are fitted under the exact count law (the mixture is the continuous
+    /// error, the count its rounding).
+    #[getter]
+    fn counting(&self) -> bool {
+        self.inner.counting
+    }
+
+    /// The compensated harmonics of the angle error, `sin * sin(order theta) + cos *
+    /// cos(order theta)` (rad), with their standard errors: a dict of 1-D arrays `order`,
+    /// `sin_rad`, `cos_rad`, `sin_se_rad`, `cos_se_rad` (empty when nothing is compensated).
+    #[getter]
+    fn harmonics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let h = &self.inner.harmonics;
+        let d = PyDict::new(py);
+        d.set_item("order", h.iter().map(|x| x.order as i64).collect::<Vec<_>>().into_pyarray(py))?;
+        for (name, f) in [
+            ("sin_rad", (|x| x.sin_rad) as fn(&ratefuse_sim::harmonic_cal::HarmonicCal) -> f64),
+            ("cos_rad", |x| x.cos_rad),
+            ("sin_se_rad", |x| x.sin_se_rad),
+            ("cos_se_rad", |x| x.cos_se_rad),
+        ] {
+            d.set_item(name, h.iter().map(f).collect::<Vec<_>>().into_pyarray(py))?;
+        }
+        Ok(d)
     }
 
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
@@ -286,6 +313,24 @@ impl Calibration {
     #[getter]
     fn encoder(&self) -> EncoderCalibration {
         EncoderCalibration { inner: self.inner.encoder.clone() }
+    }
+
+    /// This calibration with the encoder's harmonics measured from `recording`, a
+    /// constant-rate rotation of the same stand covering at least one revolution, and
+    /// compensated: every estimate made with it subtracts them, and its budget keeps only their
+    /// standard errors. The harmonics are those of the periodic budget terms whose period is a
+    /// whole fraction of a revolution. `ValueError` for a recording that cannot give them (less
+    /// than a revolution, too few samples).
+    fn calibrate_harmonics(
+        &self,
+        py: Python<'_>,
+        recording: &Bound<'_, Recording>,
+    ) -> PyResult<Self> {
+        let rec = &recording.get().inner;
+        let mut inner = self.inner.clone();
+        py.detach(|| inner.calibrate_harmonics(rec))
+            .map_err(|e| PyValueError::new_err(format!("harmonic calibration: {e}")))?;
+        Ok(Self { inner, report: self.report.clone() })
     }
 
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {

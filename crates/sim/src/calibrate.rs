@@ -164,6 +164,11 @@ pub fn calibrate(
     // rotations: per-rate means, then scale factors
     let _ = writeln!(md, "\n## Rotations\n");
     let mut resid = Vec::new();
+    // the encoder's harmonics from every rotation covering a revolution, and the residuals of
+    // line and harmonics from those (of the line alone from the others, unless some covered)
+    let orders = cal.periodic_orders();
+    let mut harmonic_fits: Vec<crate::harmonic_cal::HarmonicFit> = Vec::new();
+    let mut line_resid = Vec::new();
     let k = cal.counts_per_rad();
     let mut rows: Vec<(f64, [(f64, f64); 2])> = Vec::new();
     for r in rotations {
@@ -183,7 +188,13 @@ pub fn calibrate(
         let y: Vec<f64> = c.iter().map(|&v| (v - c0) as f64).collect();
         let (slope, _, ybar, tbar) = ratefuse_core::baselines::ls_slope(t, &y)
             .map_err(|e| format!("{}: encoder: {e}", r.name))?;
-        resid.extend(t.iter().zip(&y).map(|(&ti, &yi)| yi - ybar - slope * (ti - tbar)));
+        line_resid.extend(t.iter().zip(&y).map(|(&ti, &yi)| yi - ybar - slope * (ti - tbar)));
+        if !orders.is_empty()
+            && let Ok(fit) = crate::harmonic_cal::fit_recording(&r.recording, &cal)
+        {
+            resid.extend_from_slice(&fit.residuals);
+            harmonic_fits.push(fit);
+        }
         let _ = writeln!(
             md,
             "- {}: {:.4} deg/s commanded, encoder {:.6} deg/s; gyro mean output {gm:.6e}, centripetal {cm:.6e}",
@@ -245,6 +256,29 @@ pub fn calibrate(
     fit_sensor(0, &|w| w, &mut cal.gyro, "gyro", &mut md)?;
     fit_sensor(1, &|w| w * w * radius, &mut cal.centripetal, "centripetal", &mut md)?;
 
+    if harmonic_fits.is_empty() {
+        resid = line_resid;
+    } else {
+        let h = crate::harmonic_cal::combine(&harmonic_fits);
+        let _ = writeln!(
+            md,
+            "\n## Encoder harmonics\n\nFrom {} rotations covering a revolution, combined by inverse variance; compensated in every estimate, their standard errors kept in the budget.\n\n| order | sin, arcsec | cos, arcsec | amplitude, arcsec | se, arcsec |\n|---|---|---|---|---|",
+            harmonic_fits.len()
+        );
+        let arcsec = 1.0 / crate::encoder::RAD_PER_ARCSEC;
+        for x in &h {
+            let _ = writeln!(
+                md,
+                "| {} | {:.4} | {:.4} | {:.4} | {:.4} |",
+                x.order,
+                x.sin_rad * arcsec,
+                x.cos_rad * arcsec,
+                x.amplitude() * arcsec,
+                x.residual_amplitude() * arcsec
+            );
+        }
+        cal.compensate(&h);
+    }
     let fit = crate::count_em::fit_count_mixture(&resid, 3)
         .map_err(|e| format!("encoder mixture: {e}"))?;
     cal.encoder.weights = fit.mixture.weights().to_vec();

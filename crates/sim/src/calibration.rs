@@ -279,6 +279,22 @@ impl Calibration {
             .collect()
     }
 
+    /// Measures the encoder's harmonics ([`periodic_orders`](Self::periodic_orders)) from a
+    /// constant-rate recording of this stand covering at least one revolution
+    /// ([`crate::harmonic_cal::fit_recording`]) and compensates them
+    /// ([`compensate`](Self::compensate)); returns the fit.
+    ///
+    /// # Errors
+    /// As [`crate::harmonic_cal::fit_harmonics`]; the calibration is then unchanged.
+    pub fn calibrate_harmonics(
+        &mut self,
+        rec: &crate::Recording,
+    ) -> Result<crate::harmonic_cal::HarmonicFit, String> {
+        let fit = crate::harmonic_cal::fit_recording(rec, self)?;
+        self.compensate(&fit.harmonics);
+        Ok(fit)
+    }
+
     /// Compensates the harmonics `fit` measured: they replace the periodic budget terms of the
     /// same orders (what is left of them is their standard errors).
     pub fn compensate(&mut self, harmonics: &[HarmonicCal]) {

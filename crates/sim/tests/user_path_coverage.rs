@@ -11,22 +11,25 @@
 //! `study_calibration(scenario=...)` gets (`defaults`' unit tests and `tests/cli.rs` check
 //! that).
 //!
-//! - `user_path_intervals_cover_at_every_point` (`#[ignore]`: it fails until the rest of issue
-//!   #16 lands, in the 1 s windows with systematic errors; about 6 s in release on one core):
-//!   1e-3, 0.1, 10 and 1000 deg/s, 1 s and 0.1 s windows, both scenarios, 400 windows each;
-//!   the fused interval (`ml_fusion`, `|err| <= 1.959964 sqrt(var)`) must cover within
-//!   [0.915, 0.985] (about three binomial standard errors of 0.95 at 400 windows, 0.0109 each)
-//!   at every point. It prints a table with the gyro's and the encoder's ML coverage, each
-//!   with its own systematic budget (`WindowResult::ml_stated`), and the fused RMS error. Run
-//!   it with
+//! With systematic errors the user also calibrates the stand's encoder harmonics first, from a
+//! rotation of the same stand (`simulate` with the same seed draws the same stand): two
+//! revolutions at 360 deg/s, `harmonic_cal::fit_recording`, and the window estimated with them
+//! compensated (`Pipeline::compensated`; in Python `Calibration.calibrate_harmonics`).
+//!
+//! - `user_path_intervals_cover_at_every_point` (about 6 s in release on one core): 1e-3, 0.1,
+//!   10 and 1000 deg/s, 1 s and 0.1 s windows, both scenarios, 400 windows each; the fused
+//!   interval (`ml_fusion`, `|err| <= 1.959964 sqrt(var)`) must cover within [0.915, 0.985]
+//!   (about three binomial standard errors of 0.95 at 400 windows, 0.0109 each) at every
+//!   point. It prints a table with the gyro's and the encoder's ML coverage, each with its own
+//!   systematic budget (`WindowResult::ml_stated`), and the fused RMS error:
 //!
 //!   ```text
-//!   cargo test --release -p ratefuse-sim --test user_path_coverage -- --ignored --nocapture
+//!   cargo test --release -p ratefuse-sim --test user_path_coverage -- --nocapture
 //!   ```
 //!
-//! - `user_path_intervals_cover_random_only` (runs by default, about 2 s): the same 400
-//!   windows at the four random-only points at 1e-3 and 10 deg/s, within three binomial
-//!   standard errors at 400 windows, [0.917, 0.983].
+//! - `user_path_intervals_cover_random_only` (about 2 s): the same 400 windows at the four
+//!   random-only points at 1e-3 and 10 deg/s, within three binomial standard errors at 400
+//!   windows, [0.917, 0.983].
 
 use std::fmt::Write as _;
 
@@ -126,6 +129,16 @@ fn point(
     };
     for trial in 0..trials {
         let rec = recording(profile, (si, wi, ri), trial);
+        // with systematic errors the user first calibrates the stand's encoder harmonics from a
+        // rotation of the same stand (the same seed draws the same stand): two revolutions at
+        // 360 deg/s
+        let own = (scenario == Scenario::WithSystematic).then(|| {
+            let motion = Motion::Constant { rate: std::f64::consts::TAU, duration: 2.0 };
+            let run = simulate(profile, &motion, scenario, 2.0, seed(si, wi, ri, trial)).unwrap();
+            let fit = ratefuse_sim::harmonic_cal::fit_recording(&run, pipe.calibration()).unwrap();
+            pipe.compensated(&fit.harmonics).unwrap()
+        });
+        let pipe = own.as_ref().unwrap_or(pipe);
         let windows = pipe.run_windows(&rec, window_s);
         assert_eq!(windows.len(), 1, "{scenario} {window_s} s {rate_deg_s} deg/s trial {trial}");
         let r = &windows[0].2;
@@ -187,9 +200,6 @@ fn run(points: &[(usize, usize, usize)], trials: u64, (lo, hi): (f64, f64)) -> V
 
 /// The issue's test: every point, 400 windows each, the issue's band [`ISSUE_BAND`].
 #[test]
-#[ignore = "fails until issue #16's encoder work lands (with_systematic, 1 s windows); run \
-            cargo test --release -p ratefuse-sim --test user_path_coverage -- --ignored \
-            --nocapture"]
 fn user_path_intervals_cover_at_every_point() {
     let mut points = Vec::new();
     for si in 0..SCENARIOS.len() {
