@@ -15,6 +15,7 @@ use ratefuse_sim::report::write_all;
 use ratefuse_sim::summary::{summary_md, verdicts, verdicts_md};
 
 mod commands;
+mod sweep;
 
 #[derive(Parser, Debug)]
 #[command(
@@ -49,6 +50,25 @@ enum Command {
         /// A quick look: one rate per decade, 200 windows per point.
         #[arg(long)]
         quick: bool,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Sweep candidate stands (a grid of stand-profile fields, GRID.toml) through the study:
+    /// which meet a rate-accuracy specification. Writes sweep.csv, sweep.png, summary.md.
+    Sweep {
+        /// The grid file (TOML: `[grid]` of field paths and their values, `[[spec]]`, the
+        /// windows, rates, scenarios, trials and seed; see crates/sim/src/sweep.rs).
+        grid: PathBuf,
+        /// Output directory.
+        #[arg(long, default_value = "results/sweep")]
+        out: PathBuf,
+        /// Windows per point (overrides the grid file's).
+        #[arg(long)]
+        trials: Option<usize>,
+        /// Run seed (overrides the grid file's).
+        #[arg(long)]
+        seed: Option<u64>,
         /// No progress bar.
         #[arg(long)]
         quiet: bool,
@@ -118,6 +138,9 @@ fn main() -> ExitCode {
     let result = match &cli.command {
         Command::Reproduce { out, stand, trials, seed, quick, quiet } => {
             reproduce(out, stand.as_ref(), *trials, *seed, *quick, *quiet)
+        }
+        Command::Sweep { grid, out, trials, seed, quiet } => {
+            sweep::sweep(grid, out, *trials, *seed, *quiet)
         }
         Command::Other(o) => commands::run(o),
     };

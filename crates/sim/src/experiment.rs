@@ -249,11 +249,38 @@ pub fn run_study(
     cfg: &StudyConfig,
     progress: &(dyn Fn() + Sync),
 ) -> Result<Study, String> {
+    let cals: Vec<Calibration> = cfg
+        .scenarios
+        .iter()
+        .map(|&s| study_calibration(profile, s, cfg.seed))
+        .collect::<Result<_, _>>()?;
+    run_study_calibrated(profile, cfg, &cals, progress)
+}
+
+/// [`run_study`] with each scenario's calibration given (`calibrations[i]` for
+/// `cfg.scenarios[i]`, as [`study_calibration`] makes them) instead of identified here: a
+/// caller that runs points one at a time ([`crate::sweep`]) identifies each once.
+///
+/// # Errors
+/// As [`run_study`], or not one calibration per scenario.
+pub fn run_study_calibrated(
+    profile: &StandProfile,
+    cfg: &StudyConfig,
+    calibrations_in: &[Calibration],
+    progress: &(dyn Fn() + Sync),
+) -> Result<Study, String> {
+    if calibrations_in.len() != cfg.scenarios.len() {
+        return Err(format!(
+            "{} calibrations for {} scenarios",
+            calibrations_in.len(),
+            cfg.scenarios.len()
+        ));
+    }
     let mut sensors = Vec::new();
     let mut methods = Vec::new();
     let mut calibrations = Vec::new();
     for (si, &scenario) in cfg.scenarios.iter().enumerate() {
-        let cal = study_calibration(profile, scenario, cfg.seed)?;
+        let cal = calibrations_in[si].clone();
         let pipe = Pipeline::new(&cal).map_err(|e| format!("calibration: {e}"))?;
         let sys = scenario == Scenario::WithSystematic;
         let tangential = *pipe.tangential();

@@ -72,6 +72,7 @@ pub mod rng;
 mod simulate;
 pub mod stand;
 pub mod summary;
+pub mod sweep;
 pub mod table;
 pub mod wide;
 
