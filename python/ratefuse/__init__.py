@@ -16,6 +16,10 @@ columns of the command line's CSV files, in deg/s as their names say (``rate_deg
 Every result and model class pickles (and ``copy.deepcopy``-s) to an equal object, numpy
 arrays and NaN included, so results can be sent between processes.
 
+Stand design sweeps: :func:`sweep` runs the study for every candidate stand of a grid of
+stand-profile fields (here, or on a Dask cluster with ``client=``, the same table either way)
+and gives a :class:`SweepResult` (a tidy table, the candidates that meet a specification).
+
 Wide logs (a stand logger's row per tick and column per sensor, in its own units) are read
 through a column map (``crates/sim/RECORDING.md``, "Wide logs"): ``read_recording(path,
 columns=...)`` from a CSV file, :func:`recording_from_columns` from a dict of arrays and
@@ -50,6 +54,9 @@ from ratefuse._native import (
     Stream,
     StreamTick,
     Study,
+    SweepCalibration,
+    SweepPlan,
+    SweepTable,
     Systematic,
     UniformGauss,
     Verdict,
@@ -76,6 +83,7 @@ from ratefuse._native import (
     simulate,
     study_calibration,
 )
+from ratefuse._sweep import SweepResult, sweep
 
 __all__ = [
     "MAX_COMPONENTS",
@@ -98,6 +106,10 @@ __all__ = [
     "Stream",
     "StreamTick",
     "Study",
+    "SweepCalibration",
+    "SweepPlan",
+    "SweepResult",
+    "SweepTable",
     "Systematic",
     "UniformGauss",
     "Verdict",
@@ -124,4 +136,5 @@ __all__ = [
     "scale_asymmetry",
     "simulate",
     "study_calibration",
+    "sweep",
 ]

@@ -31,6 +31,9 @@ __all__ = [
     "Stream",
     "StreamTick",
     "Study",
+    "SweepCalibration",
+    "SweepPlan",
+    "SweepTable",
     "Systematic",
     "UniformGauss",
     "Verdict",
@@ -56,6 +59,9 @@ __all__ = [
     "scale_asymmetry",
     "simulate",
     "study_calibration",
+    "sweep_calibration",
+    "sweep_local",
+    "sweep_points",
 ]
 
 __version__: str
@@ -739,3 +745,101 @@ def reproduce(
     stand: _Path | None = None,
     out: _Path | None = None,
 ) -> Study: ...
+
+# (candidate, scenario, window, rate), seed, (fused RMS, fused coverage, bound, gyro, encoder,
+# centripetal, tangential RMS), n
+_PointState: TypeAlias = tuple[
+    tuple[int, int, int, int], int, tuple[float, float, float, float, float, float, float], int
+]
+
+@final
+class SweepPlan:
+    """A validated sweep: candidates, scenarios, windows, rates, trials, seed, specification."""
+
+    def __new__(
+        cls,
+        grid: Mapping[str, Sequence[Any]],
+        stand: _Path | None = None,
+        spec: Sequence[Sequence[float]] | None = None,
+        windows_s: Sequence[float] | None = None,
+        rates_deg_s: Sequence[float] | None = None,
+        scenarios: Sequence[str] | None = None,
+        trials: int | None = None,
+        seed: int | None = None,
+        runup_s: float | None = None,
+    ) -> Self: ...
+    @staticmethod
+    def load(path: _Path) -> SweepPlan: ...
+    @staticmethod
+    def from_toml(text: str, source: str = "<string>", dir: _Path | None = None) -> SweepPlan: ...
+    def to_toml(self) -> str: ...
+    def replace(self, trials: int | None = None, seed: int | None = None) -> SweepPlan: ...
+    @property
+    def candidates(self) -> int: ...
+    @property
+    def paths(self) -> list[str]: ...
+    @property
+    def scenarios(self) -> list[str]: ...
+    @property
+    def windows_s(self) -> NDArray[np.float64]: ...
+    @property
+    def rates_deg_s(self) -> NDArray[np.float64]: ...
+    @property
+    def trials(self) -> int: ...
+    @property
+    def seed(self) -> int: ...
+    @property
+    def spec(self) -> NDArray[np.float64] | None: ...
+    @property
+    def points(self) -> int: ...
+    def label(self, candidate: int) -> str: ...
+    def __eq__(self, value: object, /) -> bool: ...
+
+@final
+class SweepCalibration:
+    """A candidate's calibration in one scenario, handed from a sweep task to its points."""
+
+    @property
+    def candidate(self) -> int: ...
+    @property
+    def scenario(self) -> int: ...
+
+@final
+class SweepTable:
+    """A finished sweep: the plan and one row per (candidate, scenario, window, rate)."""
+
+    @staticmethod
+    def from_points(
+        plan: SweepPlan,
+        points: Sequence[_PointState],
+        elapsed: float = ...,
+        command: str | None = None,
+    ) -> SweepTable: ...
+    @property
+    def plan(self) -> SweepPlan: ...
+    @property
+    def table(self) -> dict[str, NDArray[Any]]: ...
+    @property
+    def passing(self) -> list[int]: ...
+    @property
+    def worst_margin(self) -> NDArray[np.float64]: ...
+    @property
+    def summary(self) -> str: ...
+    @property
+    def elapsed(self) -> float: ...
+    def csv(self) -> str: ...
+    def write(self, out: _Path) -> None: ...
+    def __eq__(self, value: object, /) -> bool: ...
+
+def sweep_calibration(plan: SweepPlan, candidate: int, scenario: int) -> SweepCalibration: ...
+def sweep_points(
+    plan: SweepPlan,
+    candidate: int,
+    scenario: int,
+    points: Sequence[tuple[int, int]],
+    calibration: SweepCalibration | None = None,
+    threads: int | None = None,
+) -> list[_PointState]: ...
+def sweep_local(
+    plan: SweepPlan, threads: int | None = None, command: str | None = None
+) -> SweepTable: ...

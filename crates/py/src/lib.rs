@@ -22,6 +22,7 @@ mod pickle;
 mod sim;
 mod stream;
 mod study;
+mod sweep;
 mod wide;
 
 /// The extension module.
@@ -72,5 +73,11 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(study::reproduce, m)?)?;
     m.add_class::<stream::Stream>()?;
     m.add_class::<stream::StreamTick>()?;
+    m.add_class::<sweep::SweepPlan>()?;
+    m.add_class::<sweep::SweepCalibration>()?;
+    m.add_class::<sweep::SweepTable>()?;
+    m.add_function(wrap_pyfunction!(sweep::sweep_calibration, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::sweep_points, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::sweep_local, m)?)?;
     Ok(())
 }
