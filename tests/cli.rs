@@ -672,3 +672,70 @@ fn calibrate_reads_wide_logs_through_the_map() {
     let wide = calibrate(&widen(&rest), &wide_rotations, "wide.toml", &[&map]);
     assert_eq!(wide, long);
 }
+
+/// The README's sweep command, run as written on the committed grid (`stands/sweep_example.toml`):
+/// the candidates it names as meeting the specification are the README's, and its table is the
+/// committed one (`docs/sweep/sweep.csv`) byte for byte.
+#[test]
+fn the_readme_sweep_command_gives_the_committed_table() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let readme = std::fs::read_to_string(root.join("README.md")).unwrap();
+    let command = readme
+        .lines()
+        .find(|l| l.starts_with("ratefuse sweep stands/sweep_example.toml"))
+        .expect("README: the sweep command");
+    let args: Vec<&str> = command.split_whitespace().collect();
+    let out = args[args.iter().position(|a| *a == "--out").unwrap() + 1];
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::create_dir_all(dir.path().join("stands")).unwrap();
+    std::fs::copy(
+        root.join("stands/sweep_example.toml"),
+        dir.path().join("stands/sweep_example.toml"),
+    )
+    .unwrap();
+    let st = ratefuse().args(&args[1..]).current_dir(dir.path()).output().unwrap();
+    assert!(st.status.success(), "{}", String::from_utf8_lossy(&st.stderr));
+    let stdout = String::from_utf8_lossy(&st.stdout);
+    let meets = |text: &str| -> Vec<String> {
+        text.lines()
+            .filter(|l| l.starts_with("meets the specification: "))
+            .map(str::to_owned)
+            .collect()
+    };
+    assert!(!meets(&stdout).is_empty(), "{stdout}");
+    assert_eq!(meets(&stdout), meets(&readme), "the README's passing candidates differ");
+    let out = dir.path().join(out);
+    assert_eq!(files(&out), ["summary.md", "sweep.csv", "sweep.png"]);
+    let table = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
+    let committed = std::fs::read_to_string(root.join("docs/sweep/sweep.csv")).unwrap();
+    assert!(table == committed, "the sweep's table differs from docs/sweep/sweep.csv");
+}
+
+/// A bad grid file is refused before anything runs: the error names the file, the line and
+/// the field, and no output directory is made.
+#[test]
+fn a_bad_sweep_grid_names_the_field_and_writes_nothing() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(root.join("stands/sweep_example.toml")).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let line = |t: &str, needle: &str| t[..t.find(needle).unwrap()].matches('\n').count() + 1;
+    for (from, to, want) in [
+        ("gyro.sigma = [", "gyro.sigmaa = [", "grid.gyro.sigmaa: unknown field `gyro.sigmaa`"),
+        (
+            "encoder.interpolation = [4, 32]",
+            "encoder.interpolation = [4, 0]",
+            "grid.encoder.interpolation: encoder.interpolation = 0: the profile refuses it",
+        ),
+    ] {
+        let grid = dir.path().join("grid.toml");
+        let bad = text.replacen(from, to, 1);
+        std::fs::write(&grid, &bad).unwrap();
+        let out = dir.path().join("out");
+        let st = ratefuse().arg("sweep").arg(&grid).arg("--out").arg(&out).output().unwrap();
+        assert!(!st.status.success());
+        let err = String::from_utf8_lossy(&st.stderr);
+        let want = format!("{}:{}: {want}", grid.display(), line(&bad, to));
+        assert!(err.contains(&want), "{err}\nwanted {want}");
+        assert!(!out.exists(), "{}", out.display());
+    }
+}

@@ -453,7 +453,7 @@ pub(crate) struct SweepTable {
     command: String,
 }
 
-fn str_array<'py>(py: Python<'py>, values: Vec<String>) -> PyResult<Bound<'py, PyAny>> {
+fn str_array(py: Python<'_>, values: Vec<String>) -> PyResult<Bound<'_, PyAny>> {
     let np = py.import(intern!(py, "numpy"))?;
     let kw = [(intern!(py, "dtype"), intern!(py, "str"))].into_py_dict(py)?;
     np.call_method(intern!(py, "asarray"), (PyList::new(py, values)?,), Some(&kw))

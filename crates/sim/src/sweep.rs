@@ -811,12 +811,11 @@ pub fn run_points(
     progress: &(dyn Fn() + Sync),
 ) -> Result<Vec<PointResult>, String> {
     let own;
-    let cal = match calibration {
-        Some(cal) => cal,
-        None => {
-            own = candidate_calibration(plan, c, si)?;
-            &own
-        }
+    let cal = if let Some(cal) = calibration {
+        cal
+    } else {
+        own = candidate_calibration(plan, c, si)?;
+        &own
     };
     points
         .par_iter()
@@ -902,7 +901,7 @@ impl SweepResult {
             if *k != i {
                 let what = if *k < i { "given twice" } else { "missing" };
                 let at = if *k < i { *k } else { i };
-                return Err(format!("point {} of {total} is {what}", at));
+                return Err(format!("point {at} of {total} is {what}"));
             }
         }
         if keyed.len() != total {

@@ -48,7 +48,8 @@ fn the_committed_example_parses() {
     );
     let spec = plan.spec.as_ref().unwrap();
     assert_eq!(spec.len(), 2);
-    assert!((spec[1][6] - (5.0e-3 + 0.1)).abs() < 1e-15, "{spec:?}");
+    assert!((spec[1][6] - (1.2e-3 + 0.1)).abs() < 1e-15, "{spec:?}");
+    assert!((spec[0][0] - (1.0e-3 + 1.0e-7)).abs() < 1e-15, "{spec:?}");
 }
 
 /// Each bad grid and the `file:line: field: message` it must give (the message's start).
