@@ -218,3 +218,23 @@ def test_a_worker_killed_mid_run_gives_the_same_table(client: Any, local: rf.Swe
     # the killed process is gone and its nanny started another
     client.wait_for_workers(2, timeout=60)
     assert killed not in client.run(os.getpid).values()
+
+
+def test_the_readme_example_gives_the_committed_table() -> None:
+    # the README's Python sweep is the CLI's example grid: the same table, byte for byte
+    grid = {"gyro.sigma": [1e-5, 2e-5, 8e-5], "encoder.interpolation": [4, 32]}
+
+    def readme_spec(rate: float, window: float) -> float:
+        return (1.2e-3 if window < 0.05 else 1e-3) + 1e-4 * rate
+
+    res = rf.sweep(
+        grid,
+        spec=readme_spec,
+        windows=[0.1, 0.01],
+        rates_deg_s=[1e-3, 1e-2, 0.1, 1, 10, 100, 1000],
+        scenarios=["with_systematic"],
+        trials=200,
+    )
+    assert res.passing == [1, 4]
+    assert res.native.csv() == (ROOT / "docs" / "sweep" / "sweep.csv").read_text()
+    assert res == rf.sweep(ROOT / "stands" / "sweep_example.toml")
