@@ -103,10 +103,22 @@ def _plan(
     trials: int | None,
     seed: int | None,
 ) -> SweepPlan:
-    if isinstance(grid, SweepPlan):
-        return grid.replace(trials=trials, seed=seed)
-    if isinstance(grid, (str, os.PathLike)):
-        return SweepPlan.load(grid).replace(trials=trials, seed=seed)
+    if isinstance(grid, (SweepPlan, str, os.PathLike)):
+        given = {
+            "stand": stand,
+            "spec": spec,
+            "windows": windows,
+            "rates_deg_s": rates_deg_s,
+            "scenarios": scenarios,
+        }
+        extra = [k for k, v in given.items() if v is not None]
+        if extra:
+            raise ValueError(
+                f"{', '.join(extra)}: a grid file or SweepPlan gives these itself (only trials "
+                "and seed can be overridden)"
+            )
+        plan = grid if isinstance(grid, SweepPlan) else SweepPlan.load(grid)
+        return plan.replace(trials=trials, seed=seed)
     # validate the grid and the settings first (a bad grid is refused before the spec is read)
     plan = SweepPlan(
         grid,

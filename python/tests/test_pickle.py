@@ -49,6 +49,22 @@ def study() -> rf.Study:
     return rf.reproduce(trials=1, seed=3, quick=True)
 
 
+def sweep_plan() -> rf.SweepPlan:
+    # a spec with a window of no limit (NaN) and a tuple-valued field
+    return rf.SweepPlan(
+        {
+            "gyro.sigma": [1e-5, 2e-5],
+            "encoder.harmonics": [[], [{"order": 1, "amplitude_arcsec": 0.3}]],
+        },
+        spec=[[1e-3, float("nan")]],
+        windows_s=[0.1],
+        rates_deg_s=[0.01, 10.0],
+        scenarios=["with_systematic"],
+        trials=8,
+        seed=3,
+    )
+
+
 def encoder_batch() -> rf.BatchEstimate:
     t, c = encoder_window(150)
     rows = np.stack([c, c + 5, 2 * c[0] - c])
@@ -103,6 +119,9 @@ INSTANCES: list[tuple[str, Callable[[], Any]]] = [
     ("Study", study),
     ("Verdict", lambda: study().verdicts[0]),
     ("StreamTick", lambda: stream_tick()),
+    ("SweepPlan", sweep_plan),
+    ("SweepCalibration", lambda: rf._native.sweep_calibration(sweep_plan(), 3, 0)),
+    ("SweepTable", lambda: rf.sweep(sweep_plan()).native),
 ]
 
 # live state, not a result: a Stream's windows and warm starts (build one from its calibration)
@@ -205,8 +224,12 @@ def methods_agree(a: Any, b: Any) -> None:
         assert repr(a.readout()) == repr(b.readout())
     if isinstance(a, rf.Calibration):
         assert a.to_toml() == b.to_toml()
-    if isinstance(a, rf.Recording):
+    if isinstance(a, (rf.Recording, rf.SweepPlan, rf.SweepTable)):
         assert a == b
+    if isinstance(a, rf.SweepCalibration):
+        plan = sweep_plan()
+        same = [rf._native.sweep_points(plan, 3, 0, [(0, 1)], c, 1) for c in (a, b)]
+        assert same[0] == same[1]
     if isinstance(a, rf.KalmanCV):
         # the filter goes on identically from the restored state (its q included)
         for k in (a, b):

@@ -154,6 +154,11 @@ class _NoClient:
         raise AssertionError(f"client.{name} used for a refused grid")
 
 
+def test_a_grid_file_gives_its_own_settings() -> None:
+    with pytest.raises(ValueError, match="spec, windows: a grid file or SweepPlan gives these"):
+        rf.sweep(ROOT / "stands" / "sweep_example.toml", spec=1.0, windows=[0.1])
+
+
 def test_bad_grid_file_names_the_line(tmp_path: Path) -> None:
     grid = tmp_path / "grid.toml"
     text = (ROOT / "stands" / "sweep_example.toml").read_text()

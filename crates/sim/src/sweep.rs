@@ -114,8 +114,9 @@ impl Default for SweepSettings {
 
 /// A validated sweep: the base profile, the axes, every candidate profile, the settings, and
 /// the specification as a `[window][rate]` table of allowed fused RMS errors (deg/s; NaN where
-/// there is no limit).
-#[derive(Clone, Debug, PartialEq)]
+/// there is no limit). Two plans are equal when every field is, the specification's floats
+/// bit for bit (NaN equal to NaN).
+#[derive(Clone, Debug)]
 pub struct SweepPlan {
     /// The profile the grid modifies.
     pub base: StandProfile,
@@ -127,6 +128,26 @@ pub struct SweepPlan {
     pub settings: SweepSettings,
     /// Allowed fused RMS error, deg/s, `[window][rate]`; NaN: no limit.
     pub spec: Option<Vec<Vec<f64>>>,
+}
+
+fn same_bits(a: &[f64], b: &[f64]) -> bool {
+    a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
+}
+
+impl PartialEq for SweepPlan {
+    fn eq(&self, other: &Self) -> bool {
+        let spec = match (&self.spec, &other.spec) {
+            (None, None) => true,
+            (Some(a), Some(b)) => {
+                a.len() == b.len() && a.iter().zip(b).all(|(x, y)| same_bits(x, y))
+            }
+            _ => false,
+        };
+        spec && self.base == other.base
+            && self.axes == other.axes
+            && self.candidates == other.candidates
+            && self.settings == other.settings
+    }
 }
 
 /// One step of a field path.
@@ -687,8 +708,9 @@ pub fn point_seed(
     splitmix64(h ^ rate_deg_s.to_bits())
 }
 
-/// One point of a sweep: its coordinates, its seed and what it measured (deg/s).
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// One point of a sweep: its coordinates, its seed and what it measured (deg/s). Two points
+/// are equal when every field is, the floats bit for bit (NaN equal to NaN).
+#[derive(Clone, Copy, Debug)]
 pub struct PointResult {
     /// Candidate index.
     pub candidate: usize,
@@ -739,6 +761,29 @@ pub fn candidate_calibration(plan: &SweepPlan, c: usize, si: usize) -> Result<Ca
     };
     study_calibration(profile, scenario, calibration_seed(plan.settings.seed, profile, scenario))
         .map_err(|e| format!("candidate {c} ({}): calibration: {e}", plan.label(c)))
+}
+
+impl PointResult {
+    fn floats(&self) -> [f64; 7] {
+        [
+            self.fused_rms_deg_s,
+            self.fused_coverage95,
+            self.crlb_deg_s,
+            self.gyro_rms_deg_s,
+            self.encoder_rms_deg_s,
+            self.centripetal_rms_deg_s,
+            self.tangential_rms_deg_s,
+        ]
+    }
+}
+
+impl PartialEq for PointResult {
+    fn eq(&self, o: &Self) -> bool {
+        [self.candidate, self.scenario, self.window, self.rate, self.n]
+            == [o.candidate, o.scenario, o.window, o.rate, o.n]
+            && self.seed == o.seed
+            && same_bits(&self.floats(), &o.floats())
+    }
 }
 
 /// Runs one point with the candidate's calibration in that scenario

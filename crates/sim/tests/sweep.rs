@@ -35,6 +35,11 @@ fn a_good_grid_makes_its_candidates() {
     // the plan written as a grid file reads back equal (the stand inline)
     let text = plan.to_toml_string().unwrap();
     assert_eq!(parse(&text).unwrap(), plan, "{text}");
+    // a specification with no limit somewhere (NaN) too: plans compare NaN equal to NaN
+    let nan = GOOD.replace("absolute_deg_s = 2.0e-3", "max_rms_deg_s = [2.0e-3, nan]");
+    let plan = parse(&nan).unwrap();
+    assert!(plan.spec.as_ref().unwrap()[0][1].is_nan());
+    assert_eq!(parse(&plan.to_toml_string().unwrap()).unwrap(), plan);
 }
 
 #[test]
