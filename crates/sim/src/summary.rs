@@ -171,7 +171,6 @@ pub fn violations(s: &Study) -> Vec<String> {
     for m in &s.methods {
         let (sc, w, r) = (m.scenario, m.window_s, m.rate_deg_s);
         if m.method != "crlb"
-            && sc == "random_only"
             && let Some(b) = method(s, sc, w, r, "crlb")
             && m.rms_error_deg_s < b.rms_error_deg_s * (1.0 - tol(m.n))
         {
@@ -293,9 +292,18 @@ pub fn summary_md(s: &Study, command: &str, elapsed_s: f64) -> String {
             let _ = writeln!(o, "| {name} | {w} | {a:.3} | {ra:.0e} | {b:.3} | {rb:.0e} |");
         }
     }
-    let _ = writeln!(o, "\n## Coverage of the fused 95 % interval\n");
-    let _ = writeln!(o, "| scenario | T, s | mean coverage over rates | lowest | at deg/s |");
-    let _ = writeln!(o, "|---|---|---|---|---|");
+    let _ = writeln!(o, "\n## Coverage of the 95 % intervals\n");
+    let _ = writeln!(
+        o,
+        "The fused interval (`ml_fusion`, methods.csv) and each sensor's ML interval with its own systematic budget (per_sensor.csv's `coverage95`), over the rates. At {} windows a point a coverage's binomial standard error is {:.4}; an interval that covers 95 % leaves [0.925, 0.975] at about one of 78 points in 40 runs.\n",
+        c.trials,
+        (0.95 * 0.05 / c.trials.max(1) as f64).sqrt()
+    );
+    let _ = writeln!(
+        o,
+        "| scenario | T, s | fused: mean | lowest | at deg/s | highest | at deg/s | gyro ML: range | encoder ML: range |"
+    );
+    let _ = writeln!(o, "|---|---|---|---|---|---|---|---|---|");
     for &sc in &c.scenarios {
         let name = scenario_name(sc);
         for &w in &c.windows_s {
@@ -311,14 +319,44 @@ pub fn summary_md(s: &Study, command: &str, elapsed_s: f64) -> String {
                 .copied()
                 .min_by(|a, b| a.0.total_cmp(&b.0))
                 .unwrap_or((f64::NAN, f64::NAN));
-            let _ = writeln!(o, "| {name} | {w} | {mean:.3} | {:.3} | {:.0e} |", low.0, low.1);
+            let high = cov
+                .iter()
+                .copied()
+                .max_by(|a, b| a.0.total_cmp(&b.0))
+                .unwrap_or((f64::NAN, f64::NAN));
+            let range = |sensor: &str| {
+                let v: Vec<f64> = s
+                    .sensors
+                    .iter()
+                    .filter(|x| {
+                        x.scenario == name
+                            && x.window_s == w
+                            && x.sensor == sensor
+                            && x.estimator == "ml"
+                    })
+                    .map(|x| x.coverage95)
+                    .collect();
+                let lo = v.iter().copied().fold(f64::INFINITY, f64::min);
+                let hi = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+                format!("{lo:.3}-{hi:.3}")
+            };
+            let _ = writeln!(
+                o,
+                "| {name} | {w} | {mean:.3} | {:.3} | {:.0e} | {:.3} | {:.0e} | {} | {} |",
+                low.0,
+                low.1,
+                high.0,
+                high.1,
+                range("gyro"),
+                range("encoder")
+            );
         }
     }
     let v = violations(s);
     let _ = writeln!(o, "\n## Physics checks\n");
     let _ = writeln!(
         o,
-        "No method below the Cramér-Rao bound (random-only scenario; the bound averaged over the output grids' phase, which is random per trial), ML fusion never worse than the arithmetic mean, and fusion's gain over the best single ML sensor within sqrt(number of informative sensors) unless the fused error sits at the bound (per-window weights of a quantised sensor whose information varies with its grid phase can gain more than sqrt(K) over its RMS), each within three Monte Carlo standard errors.\n"
+        "No method below the `crlb` row in either scenario (the random errors' bound averaged over the output grids' phase, which is random per trial; in the systematic scenario with the systematic errors the simulator drew added), ML fusion never worse than the arithmetic mean, and fusion's gain over the best single ML sensor within sqrt(number of informative sensors) unless the fused error sits at the bound (per-window weights of a quantised sensor whose information varies with its grid phase can gain more than sqrt(K) over its RMS), each within three Monte Carlo standard errors.\n"
     );
     if v.is_empty() {
         let _ = writeln!(o, "All hold.");
@@ -336,7 +374,12 @@ pub fn summary_md(s: &Study, command: &str, elapsed_s: f64) -> String {
     );
     let _ = writeln!(
         o,
-        "- `crlb` is the bound of the fused estimate: the Cramér-Rao bound proper in the random-only scenario, and with each sensor's systematic variance added in the systematic one (a bound under the budgets' Gaussian model)."
+        "- `crlb` is the bound of the fused estimate, `1 / sum_k 1 / (CRLB_k + s_k)`: `CRLB_k` each sensor's Cramér-Rao bound of its random errors averaged over the grid phase (over the first {} trials of a point), `s_k` the mean square, over the point's trials, of the systematic rate error the simulator drew for that sensor (bias, scale factor and nonlinearity against the nominal calibration, the gyro's bias instability, the encoder's periodic error left after each stand's harmonic calibration), 0 in the random-only scenario, where the row is the Cramér-Rao bound proper. It comes from the errors drawn, not from the budgets the estimators are told.",
+        crate::experiment::BOUND_TRIALS
+    );
+    let _ = writeln!(
+        o,
+        "- With systematic errors each trial's stand first calibrates its encoder's harmonics (once and twice per revolution, and the interpolation error per line) from a run of one revolution at 360 deg/s of its own; the windows are estimated with them subtracted, and the encoder's budget keeps their standard errors (`ratefuse_sim::harmonic_cal`)."
     );
     let _ = writeln!(
         o,
