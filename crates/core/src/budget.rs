@@ -315,18 +315,18 @@ mod tests {
         // phase and several phases
         for &x in &[1e-3, 0.1, 0.2499, 0.25, 0.7, 1.5, 3.0, 4.4934, 7.0, 20.0, 60.0] {
             for &phi in &[0.0, 0.4, 1.3, 2.9] {
-                let n = 20_001;
+                let n = 20_001_u32;
                 let (mut st, mut sy, mut stt, mut sty) = (0.0, 0.0, 0.0, 0.0);
                 for i in 0..n {
                     // theta in [-x, x] (k = 1, centre 0), midpoint rule
-                    let th = -x + 2.0 * x * (i as f64 + 0.5) / n as f64;
+                    let th = -x + 2.0 * x * (f64::from(i) + 0.5) / f64::from(n);
                     let y = (th + phi).sin();
                     st += th;
                     sy += y;
                     stt += th * th;
                     sty += th * y;
                 }
-                let nf = n as f64;
+                let nf = f64::from(n);
                 let slope = (sty - st * sy / nf) / (stt - st * st / nf);
                 let want = slope_response(x) * phi.cos();
                 assert!((slope - want).abs() < 1e-6, "x {x} phi {phi}: {slope} vs {want}");

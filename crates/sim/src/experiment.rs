@@ -437,25 +437,25 @@ pub fn run_study_calibrated(
                     )
                     .collect();
                 progress();
-                type Stated = fn(&WindowResult) -> Option<RateVar>;
-                let row = |sensor,
-                           estimator,
-                           get: &dyn Fn(&TrialOut) -> Option<f64>,
-                           stated: Option<Stated>| {
-                    let (rms, n) = rms(outs.iter().filter_map(get));
-                    SensorRow {
-                        scenario: name,
-                        window_s: window,
-                        rate_deg_s: rate_deg,
-                        sensor,
-                        estimator,
-                        rms_error_deg_s: rms * DEG,
-                        n,
-                        coverage95: stated.map_or(f64::NAN, |f| {
-                            coverage(outs.iter().map(|o| (f(&o.window), o.truth)))
-                        }),
-                    }
-                };
+                let row =
+                    |sensor,
+                     estimator,
+                     get: &dyn Fn(&TrialOut) -> Option<f64>,
+                     stated: Option<fn(&WindowResult) -> Option<RateVar>>| {
+                        let (rms, n) = rms(outs.iter().filter_map(get));
+                        SensorRow {
+                            scenario: name,
+                            window_s: window,
+                            rate_deg_s: rate_deg,
+                            sensor,
+                            estimator,
+                            rms_error_deg_s: rms * DEG,
+                            n,
+                            coverage95: stated.map_or(f64::NAN, |f| {
+                                coverage(outs.iter().map(|o| (f(&o.window), o.truth)))
+                            }),
+                        }
+                    };
                 let err = |f: fn(&WindowResult) -> Option<RateVar>| {
                     move |o: &TrialOut| f(&o.window).map(|r| r.rate - o.truth)
                 };

@@ -155,8 +155,7 @@ pub fn fit_harmonics(
         // (within 1 %: a run of one revolution counts, whatever its counts' rounding)
         if span < need * 0.99 {
             return Err(format!(
-                "the run covers {:.3} rad: order {lowest} needs at least one of its periods, {need:.3} rad",
-                span
+                "the run covers {span:.3} rad: order {lowest} needs at least one of its periods, {need:.3} rad"
             ));
         }
     }
