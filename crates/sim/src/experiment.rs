@@ -14,7 +14,7 @@
 //!   `switching`, `mean`, `ivw_classical`, `kalman`, and `crlb`, the root of the bound of the
 //!   fused estimate, `1 / sum_k 1 / (CRLB_k + s_k)`: `CRLB_k` the sensor's phase-averaged
 //!   Cramér-Rao bound (mean over [`BOUND_TRIALS`] trials), `s_k` the mean square over all trials
-//!   of the systematic rate error the simulator drew for it ([`systematic_errors`]: residual
+//!   of the systematic rate error the simulator drew for it (`systematic_errors`: residual
 //!   bias, scale factor and nonlinearity against the nominal calibration, the bias
 //!   instability's variance, the encoder's periodic error left after compensation), 0 in the
 //!   random-only scenario (the Cramér-Rao bound proper). The systematic part comes from the
