@@ -558,9 +558,11 @@ def test_fallback_flags_are_exposed() -> None:
     # stuck with sigma calibrated: the fixed-sigma fit after the fallback
     est = rf.fit_gyro(np.full(30, 7.0), d, sigma=0.2)
     assert (est.fallback, est.scale_fixed, est.not_identifiable) == (True, True, True)
-    # sigma known: fixed, no fallback; a small window with sigma calibrated: expected info
+    # sigma known: fixed, no fallback; a small window (below 32 samples) with sigma
+    # calibrated: sigma held at it, the observed information of the rate
     assert rf.fit_gyro(y[:50], d, sigma=2.0, fix_sigma=True).scale_fixed
-    assert rf.fit_gyro(y[:10], d, sigma=2.0).variance_source == "expected"
+    small = rf.fit_gyro(y[:10], d, sigma=2.0)
+    assert (small.scale_fixed, small.variance_source) == (True, "observed")
     # the centripetal sensor near rest says nothing about the rate
     acc = np.random.default_rng(2).normal(size=50) * 0.1
     est = rf.fit_centripetal(acc, 0.05, 0.25, pilot_rate=0.01)

@@ -1095,9 +1095,10 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         };
         if fixed {
             // counts exactly on a line (a count that does not move, say) determine only a band
-            // of lines: flagged, as the joint fit flags them
+            // of lines, and a joint fit's scale would collapse to 0 on them: flagged both ways
             let held = !matches!(self.noise, NoiseScale::Known(_));
-            let flags = Flags { not_identifiable: held && !(fr.resid_var > T::zero()), ..flags };
+            let on_a_line = held && !(fr.resid_var > T::zero());
+            let flags = Flags { not_identifiable: on_a_line, scale_collapsed: on_a_line, ..flags };
             let est = self.fit_fixed::<WHOLE, I, F>(
                 &problem,
                 warm_start.map(|w| (w.0, w.1)),
