@@ -19,7 +19,8 @@
 //! The random-only fusion (the study's `ml_fusion_random`) is the same policy with
 //! [`Budgets::none`] ([`Policy::random_only`]). The per-sensor variances come from the
 //! estimators, which apply their own small-window rule ([`crate::estimate::SMALL_WINDOW`]) and,
-//! for the encoder, the count-quantisation floor ([`crate::Encoder::with_count_information`]).
+//! for the encoder, the count law ([`crate::Encoder::with_counting`]) or, without it, the
+//! count-quantisation floor ([`crate::Encoder::with_count_information`]).
 
 use crate::Real;
 use crate::budget::Budgets;
