@@ -786,11 +786,15 @@ impl<T: Real> UniformGaussLocation<T> {
         let nf = T::count(n);
         let d = self.d;
         let r = pilot.r * s;
-        let cap = if distinct <= 2 && n >= 2 {
+        let cell = (d * d + r * r) / T::cst(3.0);
+        let cap = if distinct <= 2 && n >= 2 && !(variance < cell / T::cst(16.0)) {
             // the plateau's own width; the cell's uniform law if it cannot be integrated
             // over the plateau and its edges, but no wider than 10 of the observed standard
             // deviations, so that a sharp likelihood is resolved (it then gives the observed
-            // variance back)
+            // variance back). Integrated only where the observed standard deviation is above a
+            // quarter of the cell's: a sharper likelihood (many samples on two levels, a
+            // constant rate's window of 128) is its parabola, and the integral (129 evaluations
+            // of the window) would only give it back, at 400 k instructions on the MCU
             let mut half = pilot.r + w.d + T::cst(8.0) * sigma;
             let sd_obs = info.recip().sqrt();
             if info > T::zero() && sd_obs.finite() {
@@ -799,7 +803,9 @@ impl<T: Real> UniformGaussLocation<T> {
             plateau_variance(&problem, m, half)
                 .map(|v| v * s * s)
                 .filter(|v| v.finite() && *v > T::zero())
-                .unwrap_or((d * d + r * r) / T::cst(3.0))
+                .unwrap_or(cell)
+        } else if distinct <= 2 && n >= 2 {
+            cell
         } else if r < d {
             T::cst(2.0) * d * d / ((nf + T::one()) * (nf + T::cst(2.0)))
                 + self.expected_variance(sigma_abs, n)
