@@ -972,6 +972,15 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         })
     }
 
+    /// The noise scale `lambda` the window's least-squares residual variance says, relative to
+    /// the mixture (under the count law less the rounding's `1/12`); `None` when that is not
+    /// finite and positive.
+    fn residual_scale(&self, resid_var: T, counted: bool) -> Option<T> {
+        let v = if counted { resid_var - T::cst(1.0 / 12.0) } else { resid_var };
+        let l = v.sqrt() / self.mixture_sd;
+        (l > T::zero() && l.finite()).then_some(l)
+    }
+
     /// Least squares on the centred, scaled times: the frame of the ML fit.
     fn frame<I, F>(&self, data: &F, n: usize, counted: bool) -> Result<Frame<T>, Error>
     where
@@ -1015,11 +1024,9 @@ impl<T: Real, const R: usize> Encoder<T, R> {
             // under the count law the residuals hold the rounding too: the calibrated scale
             // is the better start, and without one the residuals less the rounding's 1/12
             NoiseScale::Calibrated(l) if counted => l,
-            _ => {
-                let v = if counted { resid_var - T::cst(1.0 / 12.0) } else { resid_var };
-                let l = v.sqrt() / self.mixture_sd;
-                if l > T::zero() && l.finite() { l } else { self.noise.value().unwrap_or(T::one()) }
-            }
+            _ => self
+                .residual_scale(resid_var, counted)
+                .unwrap_or(self.noise.value().unwrap_or(T::one())),
         };
         Ok(Frame {
             n,
@@ -1119,9 +1126,8 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         }
         // (the joint fit of an inconsistent window starts from the scale of its residuals)
         let (fr, problem, a0, b0, l0) = if fixed {
-            let v = (fr.resid_var - T::cst(1.0 / 12.0)).max(fr.resid_var * T::cst(0.5));
-            let l = v.sqrt() / self.mixture_sd;
-            let lambda0 = if l.finite() && l > fr.lambda0 { l } else { fr.lambda0 };
+            let l = self.residual_scale(fr.resid_var, fr.counted).unwrap_or(fr.lambda0);
+            let lambda0 = l.max(fr.lambda0);
             let f2 = Frame { lambda0, inv_l0: lambda0.recip(), ..fr };
             (f2, self.joint_line(data, f2), -self.mixture_mean, T::zero(), T::zero())
         } else {

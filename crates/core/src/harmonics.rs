@@ -25,6 +25,21 @@
 use crate::Real;
 use crate::error::{Error, Reason, finite};
 
+/// The phase `order theta_c` (rad, in `[0, 2 pi)`) of the scale angle that `count` reads on an
+/// encoder of `counts_per_revolution` counts whose count at zero angle is `count_offset`:
+/// `2 pi ((order (count - count_offset)) mod C) / C`, the product and the remainders in
+/// integers, so exact for any count and order. What the compensation subtracts at and what a
+/// harmonic calibration regresses on (`ratefuse_sim::harmonic_cal`). 0 for a non-positive `C`.
+pub fn phase<T: Real>(count: i64, order: u64, counts_per_revolution: i64, count_offset: i64) -> T {
+    let c = i128::from(counts_per_revolution);
+    // checked: no division-by-zero path for the MCU's no-panic link check
+    let Some(p) = (i128::from(count) - i128::from(count_offset)).checked_rem_euclid(c) else {
+        return T::zero();
+    };
+    let m = (i128::from(order) * p).checked_rem_euclid(c).unwrap_or(0);
+    T::two_pi() * (T::cst(m as f64) / T::cst(c as f64))
+}
+
 /// Most harmonics a [`Compensation`] holds.
 pub const MAX_HARMONICS: usize = 4;
 
@@ -113,18 +128,10 @@ impl<T: Real> Compensation<T> {
 
     /// The angle error `h` at the scale angle count `count` reads, rad.
     pub fn error_at(&self, count: i64) -> T {
-        if self.len == 0 {
-            return T::zero();
-        }
-        let c = i128::from(self.counts_per_revolution);
-        // checked: no division-by-zero path for the MCU's no-panic link check (c >= 1)
-        let p = (i128::from(count) - i128::from(self.count_offset)).checked_rem_euclid(c);
-        let Some(p) = p else { return T::zero() };
         let mut h = T::zero();
         for t in self.terms() {
-            let m = (i128::from(t.order) * p).checked_rem_euclid(c).unwrap_or(0);
-            let phase = T::two_pi() * (T::cst(m as f64) / T::cst(c as f64));
-            h += t.sin * phase.sin() + t.cos * phase.cos();
+            let ph: T = phase(count, t.order, self.counts_per_revolution, self.count_offset);
+            h += t.sin * ph.sin() + t.cos * ph.cos();
         }
         h
     }

@@ -268,15 +268,7 @@ impl Calibration {
     /// revolution (`2 pi / period` within 1e-6 of an integer): the harmonics a calibration run
     /// can measure and compensate.
     pub fn periodic_orders(&self) -> Vec<u64> {
-        self.encoder
-            .periodic
-            .iter()
-            .filter_map(|&[period, _]| {
-                let n = TAU / period;
-                let r = n.round();
-                (period > 0.0 && r >= 1.0 && (n - r).abs() < 1e-6 * r).then_some(r as u64)
-            })
-            .collect()
+        self.encoder.periodic.iter().filter_map(|&[period, _]| whole_order(period)).collect()
     }
 
     /// Measures the encoder's harmonics ([`periodic_orders`](Self::periodic_orders)) from a
@@ -298,10 +290,8 @@ impl Calibration {
     /// Compensates the harmonics `fit` measured: they replace the periodic budget terms of the
     /// same orders (what is left of them is their standard errors).
     pub fn compensate(&mut self, harmonics: &[HarmonicCal]) {
-        let orders: Vec<u64> = harmonics.iter().map(|h| h.order).collect();
         self.encoder.periodic.retain(|&[period, _]| {
-            let n = TAU / period;
-            !orders.iter().any(|&o| (n - o as f64).abs() < 1e-6 * o as f64)
+            whole_order(period).is_none_or(|n| harmonics.iter().all(|h| h.order != n))
         });
         self.encoder.harmonics = harmonics.to_vec();
     }
@@ -409,6 +399,14 @@ impl Calibration {
     pub fn to_toml_string(&self) -> Result<String, String> {
         toml::to_string_pretty(self).map_err(|e| e.to_string())
     }
+}
+
+/// The cycles per revolution of a periodic error of `period` (rad), when that is a whole number
+/// (within 1e-6).
+fn whole_order(period: f64) -> Option<u64> {
+    let n = TAU / period;
+    let r = n.round();
+    (period > 0.0 && r >= 1.0 && (n - r).abs() < 1e-6 * r).then_some(r as u64)
 }
 
 /// Identifies the encoder's continuous error mixture (counts) by EM for whole counts

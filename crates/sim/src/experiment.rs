@@ -519,8 +519,8 @@ pub fn run_study_calibrated(
                 let bounded: Vec<&TrialOut> =
                     outs.iter().filter(|o| o.crlb.iter().all(|c| c.is_finite())).collect();
                 let nb = bounded.len();
-                let drift = match sim.instance(0).gyro.channel().instability {
-                    crate::digital::BiasInstability::GaussMarkov { sigma, .. } => sigma,
+                let drift = match profile.gyro.bias_instability {
+                    crate::digital::BiasInstability::GaussMarkov { sigma, .. } if sys => sigma,
                     _ => 0.0,
                 } / cal.gyro.scale_factor;
                 let mb = 1.0

@@ -95,14 +95,6 @@ pub fn fit_recording(
     )
 }
 
-/// The phase `n theta_c` of the scale angle count `c` reads, rad, formed in integers.
-fn phase(count: i64, order: u64, counts_per_revolution: u64, count_offset: i64) -> f64 {
-    let c = i128::from(counts_per_revolution);
-    let p = (i128::from(count) - i128::from(count_offset)).rem_euclid(c);
-    let m = (i128::from(order) * p).rem_euclid(c);
-    TAU * (m as f64 / c as f64)
-}
-
 /// Fits the harmonics of `orders` (cycles per revolution, each at least 1) with a line to a
 /// constant-rate run's `times` (s) and absolute `counts`.
 ///
@@ -159,6 +151,8 @@ pub fn fit_harmonics(
             ));
         }
     }
+    // (at most 2^62: checked above)
+    let cpr = counts_per_revolution as i64;
     let tbar = times.iter().sum::<f64>() / n as f64;
     let half = times.iter().map(|t| (t - tbar).abs()).fold(0.0, f64::max);
     if !(half > 0.0) {
@@ -171,7 +165,7 @@ pub fn fit_harmonics(
         x[(i, 0)] = 1.0;
         x[(i, 1)] = (t - tbar) / half;
         for (j, &o) in orders.iter().enumerate() {
-            let ph = phase(c, o, counts_per_revolution, count_offset);
+            let ph: f64 = ratefuse_core::harmonics::phase(c, o, cpr, count_offset);
             x[(i, 2 + 2 * j)] = ph.sin();
             x[(i, 3 + 2 * j)] = ph.cos();
         }

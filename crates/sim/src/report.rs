@@ -145,22 +145,51 @@ pub fn fig3(study: &Study) -> Figure {
 /// # Errors
 /// A message naming the file that could not be written.
 pub fn write_all(study: &Study, summary: &str, dir: &Path) -> Result<(), String> {
+    let (w, h) =
+        (560 * study.config.windows_s.len() as u32, 460 * study.config.scenarios.len() as u32 + 40);
+    write_outputs(
+        dir,
+        &[
+            ("per_sensor.csv", Output::Text(&per_sensor_csv(&study.sensors))),
+            ("methods.csv", Output::Text(&methods_csv(&study.methods))),
+            ("fig2.png", Output::Png(&fig2(study), w, h)),
+            ("fig3.png", Output::Png(&fig3(study), w, h)),
+            ("summary.md", Output::Text(summary)),
+        ],
+    )
+}
+
+/// One file of a set of outputs: text, or a figure drawn as a PNG of `width x height`.
+#[derive(Debug)]
+pub enum Output<'a> {
+    /// Text written as it is.
+    Text(&'a str),
+    /// A figure, its width and height in pixels.
+    Png(&'a Figure, u32, u32),
+}
+
+/// Writes `files` into `dir` (created if missing), all or none: each is written into a fresh
+/// temporary directory beside them, and they are moved into place only when every one exists
+/// (other files in `dir` are left alone).
+///
+/// # Errors
+/// A message naming the file (or the directory) that could not be written.
+pub fn write_outputs(dir: &Path, files: &[(&str, Output<'_>)]) -> Result<(), String> {
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let tmp = tempfile::Builder::new()
         .prefix(".ratefuse-")
         .tempdir_in(dir)
         .map_err(|e| format!("{}: cannot create a temporary directory: {e}", dir.display()))?;
-    let put = |name: &str, text: &str| {
-        std::fs::write(tmp.path().join(name), text).map_err(|e| format!("{name}: {e}"))
-    };
-    put("per_sensor.csv", &per_sensor_csv(&study.sensors))?;
-    put("methods.csv", &methods_csv(&study.methods))?;
-    put("summary.md", summary)?;
-    let (w, h) =
-        (560 * study.config.windows_s.len() as u32, 460 * study.config.scenarios.len() as u32 + 40);
-    write_png(&fig2(study), &tmp.path().join("fig2.png"), w, h)?;
-    write_png(&fig3(study), &tmp.path().join("fig3.png"), w, h)?;
-    for name in ["per_sensor.csv", "methods.csv", "fig2.png", "fig3.png", "summary.md"] {
+    for (name, out) in files {
+        let path = tmp.path().join(name);
+        match out {
+            Output::Text(text) => {
+                std::fs::write(&path, text).map_err(|e| format!("{name}: {e}"))?;
+            }
+            Output::Png(fig, w, h) => write_png(fig, &path, *w, *h)?,
+        }
+    }
+    for (name, _) in files {
         std::fs::rename(tmp.path().join(name), dir.join(name))
             .map_err(|e| format!("{}: {e}", dir.join(name).display()))?;
     }

@@ -61,7 +61,7 @@ use serde::{Deserialize, Serialize};
 use crate::calibration::Calibration;
 use crate::config::{self, ConfigError, FieldError, check};
 use crate::experiment::{StudyConfig, run_study_calibrated, scenario_name, study_calibration};
-use crate::plot::{Figure, Panel, Series, write_png};
+use crate::plot::{Figure, Panel, Series};
 use crate::profile::StandProfile;
 use crate::rng::splitmix64;
 use crate::stand::Scenario;
@@ -1141,24 +1141,17 @@ impl SweepResult {
     /// # Errors
     /// A message naming the file that could not be written.
     pub fn write_all(&self, summary: &str, dir: &Path) -> Result<(), String> {
-        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-        let tmp = tempfile::Builder::new()
-            .prefix(".ratefuse-")
-            .tempdir_in(dir)
-            .map_err(|e| format!("{}: cannot create a temporary directory: {e}", dir.display()))?;
-        let put = |name: &str, text: &str| {
-            std::fs::write(tmp.path().join(name), text).map_err(|e| format!("{name}: {e}"))
-        };
-        put("sweep.csv", &self.csv())?;
-        put("summary.md", summary)?;
+        use crate::report::{Output, write_outputs};
         let st = &self.plan.settings;
         let (w, h) = (620 * st.windows_s.len() as u32, 480 * st.scenarios.len() as u32 + 40);
-        write_png(&self.figure(), &tmp.path().join("sweep.png"), w, h)?;
-        for name in ["sweep.csv", "sweep.png", "summary.md"] {
-            std::fs::rename(tmp.path().join(name), dir.join(name))
-                .map_err(|e| format!("{}: {e}", dir.join(name).display()))?;
-        }
-        Ok(())
+        write_outputs(
+            dir,
+            &[
+                ("sweep.csv", Output::Text(&self.csv())),
+                ("sweep.png", Output::Png(&self.figure(), w, h)),
+                ("summary.md", Output::Text(summary)),
+            ],
+        )
     }
 }
 
