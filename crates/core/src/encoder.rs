@@ -33,6 +33,7 @@
 use nalgebra::{SMatrix, SVector};
 
 use crate::Real;
+use crate::count_table::CountTable;
 use crate::error::{Error, positive};
 use crate::estimate::{Estimate, FitOptions, Flags, NoiseScale, VarianceSource};
 use crate::harmonics::Compensation;
@@ -78,6 +79,10 @@ pub struct Encoder<T, const R: usize> {
     counting: bool,
     /// The calibrated periodic angle errors subtracted from the counts.
     compensation: Compensation<T>,
+    /// The count law at the held scale, tabulated ([`crate::count_table`]): with the count
+    /// law and a known or calibrated scale, `None` otherwise (or when the nodes cannot
+    /// resolve the law).
+    table: Option<CountTable<T>>,
 }
 
 /// The encoder's estimate: the rate, and the angle at the window's mean time.
@@ -128,6 +133,8 @@ struct Line<'a, T: Real, const R: usize, F> {
     l_max: T,
     /// The counting cell in the frame's units (half a count), under the count law.
     cell: Option<UniformGauss<T>>,
+    /// The count law at the fixed scale, tabulated (the 2-parameter fit of a held scale only).
+    table: Option<&'a CountTable<T>>,
 }
 
 #[derive(Default)]
@@ -219,6 +226,71 @@ where
     }
 }
 
+impl<T: Real, const R: usize, I, F> Line<'_, T, R, F>
+where
+    I: Iterator<Item = (T, T)>,
+    F: Fn() -> I,
+{
+    /// `-ln L` at `(a, b)` with the scale fixed, through the table where it covers a sample.
+    fn value2(&self, a: T, b: T) -> T {
+        let (Some(tab), Some(cell)) = (self.table, &self.cell) else {
+            return self.value_at(a, b, self.fixed_l);
+        };
+        if !(a.finite() && b.finite()) {
+            return T::INF;
+        }
+        let lam = self.fixed_l.exp();
+        let mut f = T::zero();
+        for (t, c) in (self.data)() {
+            let (tau, r) = self.residual(t, c);
+            let e = r - a - b * tau;
+            f -= match tab.ln_f(e) {
+                Some(v) => v,
+                None => self.mix.count_ln_pdf(e, lam, cell),
+            };
+        }
+        f
+    }
+
+    /// Value, gradient and Hessian at `(a, b)` with the scale fixed, through the table where
+    /// it covers a sample.
+    fn vgh2(&self, a: T, b: T, g: &mut SVector<T, 2>, h: &mut SMatrix<T, 2, 2>) -> T {
+        let (Some(tab), Some(cell)) = (self.table, &self.cell) else {
+            let Some(s) = self.sums(a, b, self.fixed_l) else {
+                return T::INF;
+            };
+            *g = SVector::<T, 2>::new(s.ga, s.gb);
+            *h = SMatrix::<T, 2, 2>::new(s.haa, s.hab, s.hab, s.hbb);
+            return s.f;
+        };
+        if !(a.finite() && b.finite()) {
+            return T::INF;
+        }
+        let lam = self.fixed_l.exp();
+        let (mut f, mut ga, mut gb, mut haa, mut hab, mut hbb) =
+            (T::zero(), T::zero(), T::zero(), T::zero(), T::zero(), T::zero());
+        for (t, c) in (self.data)() {
+            let (tau, r) = self.residual(t, c);
+            let e = r - a - b * tau;
+            let (ln_f, d_e, d_ee) = if let Some(d) = tab.derivs(e) {
+                (d.ln_f, d.d_e, d.d_ee)
+            } else {
+                let d = self.mix.count_derivs(e, lam, cell);
+                (d.ln_f, d.d_e, d.d_ee)
+            };
+            f -= ln_f;
+            ga += d_e;
+            gb += tau * d_e;
+            haa -= d_ee;
+            hab -= tau * d_ee;
+            hbb -= tau * tau * d_ee;
+        }
+        *g = SVector::<T, 2>::new(ga, gb);
+        *h = SMatrix::<T, 2, 2>::new(haa, hab, hab, hbb);
+        f
+    }
+}
+
 impl<T: Real, const R: usize, I, F> Problem<T, 3> for Line<'_, T, R, F>
 where
     I: Iterator<Item = (T, T)>,
@@ -249,7 +321,7 @@ where
     F: Fn() -> I,
 {
     fn value(&self, p: &SVector<T, 2>) -> T {
-        self.value_at(p.x, p.y, self.fixed_l)
+        self.value2(p.x, p.y)
     }
 
     fn value_gradient_hessian(
@@ -258,12 +330,7 @@ where
         g: &mut SVector<T, 2>,
         h: &mut SMatrix<T, 2, 2>,
     ) -> T {
-        let Some(s) = self.sums(p.x, p.y, self.fixed_l) else {
-            return T::INF;
-        };
-        *g = SVector::<T, 2>::new(s.ga, s.gb);
-        *h = SMatrix::<T, 2, 2>::new(s.haa, s.hab, s.hab, s.hbb);
-        s.f
+        self.vgh2(p.x, p.y, g, h)
     }
 }
 
@@ -353,17 +420,48 @@ impl<T: Real> EncoderSlide<T> {
     }
 }
 
+/// Where each count's periodic-error compensation comes from: computed from the calibration
+/// at every use, or given per sample (computed once when the count arrived, as the stream
+/// does: a harmonic costs a `sin` and a `cos` a sample, and a solve passes over its window
+/// several times).
+#[derive(Clone, Copy)]
+enum Corr<'a, T> {
+    Computed(&'a Compensation<T>),
+    Given(&'a [T]),
+}
+
+impl<T: Real> Corr<'_, T> {
+    /// The correction of the `i`-th sample, count `c` (counts).
+    #[inline]
+    fn at(&self, i: usize, c: i64) -> T {
+        match self {
+            Corr::Computed(comp) => comp.counts_at(c),
+            Corr::Given(s) => s.get(i).copied().unwrap_or(T::zero()),
+        }
+    }
+
+    /// The same from the `from`-th sample on.
+    fn tail(self, from: usize) -> Self {
+        match self {
+            Corr::Computed(_) => self,
+            Corr::Given(s) => Corr::Given(s.get(from..).unwrap_or(&[])),
+        }
+    }
+}
+
 /// `(t, c)` relative to `origin = (tick, count)`: `((k - tick) period, c - count)`, the
-/// differences in integer arithmetic (the caller has checked that they do not overflow).
+/// differences in integer arithmetic (the caller has checked that they do not overflow), less
+/// the compensation `corr`.
 fn relative<'a, T: Real>(
     ticks: &'a [i64],
     counts: &'a [i64],
     period: T,
     origin: (i64, i64),
-    comp: &'a Compensation<T>,
+    corr: Corr<'a, T>,
 ) -> impl Iterator<Item = (T, T)> + 'a {
-    ticks.iter().zip(counts).map(move |(&k, &c)| {
-        (count_to_real::<T>(k.wrapping_sub(origin.0)) * period, compensated(c, origin.1, comp))
+    ticks.iter().zip(counts).enumerate().map(move |(i, (&k, &c))| {
+        let t = count_to_real::<T>(k.wrapping_sub(origin.0)) * period;
+        (t, count_to_real::<T>(c.wrapping_sub(origin.1)) - corr.at(i, c))
     })
 }
 
@@ -468,7 +566,7 @@ fn rel_count(c: i64, c0: i64) -> Result<i64, Error> {
 }
 
 fn count_to_real<T: Real>(c: i64) -> T {
-    T::cst(c as f64)
+    T::from_int(c)
 }
 
 impl<T: Real, const R: usize> Encoder<T, R> {
@@ -495,7 +593,31 @@ impl<T: Real, const R: usize> Encoder<T, R> {
             count_information: T::zero(),
             counting: false,
             compensation: Compensation::none(),
+            table: None,
         })
+    }
+
+    /// Rebuilds the count law's table after a change of the law or of the scale.
+    fn retable(&mut self) {
+        self.table = match (self.counting, self.noise) {
+            (true, NoiseScale::Known(l) | NoiseScale::Calibrated(l)) => {
+                CountTable::build(&self.mixture, l)
+            }
+            _ => None,
+        };
+    }
+
+    /// The count law's table the held-scale fits use, if any ([`crate::count_table`]).
+    pub fn count_table(&self) -> Option<&CountTable<T>> {
+        self.table.as_ref()
+    }
+
+    /// The same encoder without the count law's table: every sample through the exact law
+    /// (for tests and comparisons; slower).
+    #[must_use]
+    pub fn without_count_table(mut self) -> Self {
+        self.table = None;
+        self
     }
 
     /// The same encoder with another scale `counts_per_rad`, keeping what [`new`](Self::new)
@@ -516,6 +638,7 @@ impl<T: Real, const R: usize> Encoder<T, R> {
     /// positive.
     pub fn with_noise(mut self, noise: NoiseScale<T>) -> Result<Self, Error> {
         self.noise = noise.validated("lambda")?;
+        self.retable();
         Ok(self)
     }
 
@@ -564,6 +687,7 @@ impl<T: Real, const R: usize> Encoder<T, R> {
     #[must_use]
     pub fn with_counting(mut self, counting: bool) -> Self {
         self.counting = counting;
+        self.retable();
         self
     }
 
@@ -787,7 +911,7 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         warm: Option<&EncoderEstimate<T>>,
     ) -> Result<EncoderEstimate<T>, Error> {
         let (period, k0, c0) = self.check_ticks(ticks, tick_period, counts)?;
-        let data = || relative(ticks, counts, period, (k0, c0), &self.compensation);
+        let data = || relative(ticks, counts, period, (k0, c0), Corr::Computed(&self.compensation));
         self.fit::<true, _, _>(&data, ticks.len(), c0, warm)
     }
 
@@ -807,6 +931,9 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         let (Some(&k0), Some(&c0)) = (ticks.first(), counts.first()) else {
             return Err(Error::TooFewSamples { needed: self.needed(), got: 0 });
         };
+        if let Some(ok) = self.check_ticks_exact(ticks, counts, period, k0, c0) {
+            return ok.map(|()| (period, k0, c0));
+        }
         let pairs = ticks.iter().zip(counts).map(|(&k, &c)| {
             let kr = k
                 .checked_sub(k0)
@@ -819,6 +946,44 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         });
         validate(n, self.needed(), pairs)?;
         Ok((period, k0, c0))
+    }
+
+    /// The checks of [`check_ticks`](Self::check_ticks) in integers, with the same outcome,
+    /// for a window whose tick differences are exact in `T` (below `1 / EPS`, and times below
+    /// it finite): there `(k - k0) period` increases with `k`, so integer comparisons decide
+    /// what the converted times would. `None` for another window (the caller then converts
+    /// every time). On the Cortex-M4F this saves a pass of conversions a solve.
+    fn check_ticks_exact(
+        &self,
+        ticks: &[i64],
+        counts: &[i64],
+        period: T,
+        k0: i64,
+        c0: i64,
+    ) -> Option<Result<(), Error>> {
+        let exact = T::EPS.recip();
+        if !(exact * period).finite() {
+            return None;
+        }
+        let n = ticks.len();
+        if n < self.needed() {
+            return Some(Err(Error::TooFewSamples { needed: self.needed(), got: n }));
+        }
+        let mut prev = 0_i64;
+        for (index, (&k, &c)) in ticks.iter().zip(counts).enumerate() {
+            let kr = k.checked_sub(k0)?;
+            if !(T::from_int(kr).abs() < exact) {
+                return None;
+            }
+            if let Err(e) = rel_count(c, c0) {
+                return Some(Err(e));
+            }
+            if index > 0 && kr <= prev {
+                return Some(Err(Error::NonIncreasingTime { index }));
+            }
+            prev = kr;
+        }
+        Some(Ok(()))
     }
 
     /// The rate of a sliding window of integer timestamps and counts (as
@@ -854,22 +1019,67 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         counts: &[i64],
         prev: Option<(&EncoderSlide<T>, &[i64], &[i64])>,
     ) -> Result<EncoderSlide<T>, Error> {
+        let comp = Corr::Computed(&self.compensation);
+        self.slide(ticks, tick_period, counts, comp, prev.map(|(p, lt, lc)| (p, lt, lc, comp)))
+    }
+
+    /// [`slide_ticks`](Self::slide_ticks) with each count's compensation given:
+    /// `corrections[i]` is [`compensation`](Self::compensation)`().counts_at(counts[i])`, and
+    /// `prev`'s fourth slice the same for the samples that left, computed once when each count
+    /// arrived (the stream's way: a harmonic costs a `sin` and a `cos` a sample, and a solve
+    /// passes over its window several times). The same answer as `slide_ticks`, bit for bit,
+    /// when they are.
+    ///
+    /// # Errors
+    /// As [`slide_ticks`](Self::slide_ticks); `LengthMismatch` when a slice of corrections
+    /// differs in length from its counts.
+    #[allow(clippy::type_complexity)]
+    pub fn slide_ticks_corrected(
+        &self,
+        ticks: &[i64],
+        tick_period: T,
+        counts: &[i64],
+        corrections: &[T],
+        prev: Option<(&EncoderSlide<T>, &[i64], &[i64], &[T])>,
+    ) -> Result<EncoderSlide<T>, Error> {
+        if corrections.len() != counts.len() {
+            return Err(Error::LengthMismatch { expected: counts.len(), got: corrections.len() });
+        }
+        if let Some((_, _, lc, lk)) = prev
+            && lk.len() != lc.len()
+        {
+            return Err(Error::LengthMismatch { expected: lc.len(), got: lk.len() });
+        }
+        let prev = prev.map(|(p, lt, lc, lk)| (p, lt, lc, Corr::Given(lk)));
+        self.slide(ticks, tick_period, counts, Corr::Given(corrections), prev)
+    }
+
+    #[allow(clippy::type_complexity)]
+    fn slide(
+        &self,
+        ticks: &[i64],
+        tick_period: T,
+        counts: &[i64],
+        corr: Corr<'_, T>,
+        prev: Option<(&EncoderSlide<T>, &[i64], &[i64], Corr<'_, T>)>,
+    ) -> Result<EncoderSlide<T>, Error> {
         let (period, k0, c0) = self.check_ticks(ticks, tick_period, counts)?;
         let (Some(&kl), Some(&cl)) = (ticks.last(), counts.last()) else {
             return Err(Error::TooFewSamples { needed: self.needed(), got: 0 });
         };
         let id =
             WindowId { period, first: (k0, c0), last: (kl, cl), sums: window_sums(ticks, counts) };
-        if let Some((p, lt, lc)) = prev {
+        if let Some((p, lt, lc, lk)) = prev {
             if lt.len() != lc.len() {
                 return Err(Error::LengthMismatch { expected: lt.len(), got: lc.len() });
             }
             let entered = continues(p, lt, lc, ticks, counts, id.sums)?;
-            if let Some(next) = self.slide_update(id, p, (lt, lc), (ticks, counts), entered) {
+            let left = (lt, lc, lk);
+            if let Some(next) = self.slide_update(id, p, left, (ticks, counts, corr), entered) {
                 return Ok(next);
             }
         }
-        let data = || relative(ticks, counts, period, (k0, c0), &self.compensation);
+        let data = || relative(ticks, counts, period, (k0, c0), corr);
         let warm = prev.map(|p| &p.0.estimate);
         let (estimate, solved) = self.fit_state::<true, _, _>(&data, ticks.len(), c0, warm)?;
         Ok(EncoderSlide { estimate, solved, origin: (k0, c0), moved: 0, updated: false, id })
@@ -885,12 +1095,12 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         &self,
         id: WindowId<T>,
         prev: &EncoderSlide<T>,
-        left: (&[i64], &[i64]),
-        window: (&[i64], &[i64]),
+        left: (&[i64], &[i64], Corr<'_, T>),
+        window: (&[i64], &[i64], Corr<'_, T>),
         entered: usize,
     ) -> Option<EncoderSlide<T>> {
         let solved = prev.solved?;
-        let ((left_ticks, left_counts), (ticks, counts)) = (left, window);
+        let ((left_ticks, left_counts, left_corr), (ticks, counts, corr)) = (left, window);
         let n = ticks.len();
         let common = n.checked_sub(entered)?;
         let moved = prev.moved + left_ticks.len();
@@ -907,11 +1117,11 @@ impl<T: Real, const R: usize> Encoder<T, R> {
             c.checked_sub(tc0)?;
         }
         let period = id.period;
-        let data = || relative(ticks, counts, period, prev.origin, &self.compensation);
+        let data = || relative(ticks, counts, period, prev.origin, corr);
         let problem = self.joint_line(&data, solved.frame);
         let x = solved.x;
         let out = problem.sums_over(
-            relative(left_ticks, left_counts, period, prev.origin, &self.compensation),
+            relative(left_ticks, left_counts, period, prev.origin, left_corr),
             x.x,
             x.y,
             x.z,
@@ -919,7 +1129,7 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         let new_ticks = ticks.get(common..)?;
         let new_counts = counts.get(common..)?;
         let inn = problem.sums_over(
-            relative(new_ticks, new_counts, period, prev.origin, &self.compensation),
+            relative(new_ticks, new_counts, period, prev.origin, corr.tail(common)),
             x.x,
             x.y,
             x.z,
@@ -934,11 +1144,7 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         // the line in the solve's frame: counts from the origin's at times from its tick
         let fo = solved.frame;
         let own = self
-            .frame(
-                &|| relative(ticks, counts, period, id.first, &self.compensation),
-                n,
-                self.counting,
-            )
+            .frame(&|| relative(ticks, counts, period, id.first, corr), n, self.counting)
             .ok()?;
         let l0 = fo.lambda0;
         let slope = (fo.b_ls + l0 * sol.x.y) * fo.inv_th;
@@ -1183,7 +1389,16 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         let l_max = self.options.max_scale_ratio.ln();
         // half a count in the frame's units (counts over lambda_0)
         let cell = if fr.counted { UniformGauss::new(T::cst(0.5) * fr.inv_l0).ok() } else { None };
-        Line { data, mix: &self.mixture, fr, fixed_l: T::zero(), l_min: -l_max, l_max, cell }
+        Line {
+            data,
+            mix: &self.mixture,
+            fr,
+            fixed_l: T::zero(),
+            l_min: -l_max,
+            l_max,
+            cell,
+            table: None,
+        }
     }
 
     /// The fit with `lambda` fixed at its known or calibrated value.
@@ -1205,7 +1420,10 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         if !l.finite() {
             return self.finish(self.least_squares::<WHOLE>(&fr, flags, first_count), &fr);
         }
-        let fixed = Line { fixed_l: l, l_min: l - T::one(), l_max: l + T::one(), ..*problem };
+        // the table is the law of this frame's held scale (`l` is then 0 to rounding)
+        let table = self.table.as_ref().filter(|t| fr.counted && t.fits(fr.inv_l0));
+        let fixed =
+            Line { fixed_l: l, l_min: l - T::one(), l_max: l + T::one(), table, ..*problem };
         let (a0, b0) = start.unwrap_or((-l.exp() * self.mixture_mean, T::zero()));
         let Ok(sol) = solve(&fixed, &SVector::<T, 2>::new(a0, b0), &self.options) else {
             return self.finish(self.least_squares::<WHOLE>(&fr, flags, first_count), &fr);

@@ -23,6 +23,7 @@
 #[cfg(any(test, feature = "std"))]
 extern crate std;
 
+pub mod count_table;
 mod erfcx_table;
 pub mod error;
 mod fastmath;

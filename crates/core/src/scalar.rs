@@ -52,10 +52,18 @@ pub trait Real: RealField + Copy + Default + core::fmt::Debug + core::fmt::Displ
     fn cst(x: f64) -> Self;
     /// Converts to `f64` (exact for both implementations).
     fn to_f64(self) -> f64;
+    /// Converts an integer, rounding to nearest (exactly as `x as f64` then [`cst`](Self::cst)
+    /// for `|x| < 2^53`). On the Cortex-M4F the `f32` conversion of a value that fits `i32` is
+    /// one instruction; through `f64` it is two software routines (about 70 instructions), and
+    /// the encoder converts two integers a sample on every pass over its window.
+    fn from_int(x: i64) -> Self;
     /// Converts a count.
     #[inline]
     fn count(n: usize) -> Self {
-        Self::cst(n as f64)
+        match i64::try_from(n) {
+            Ok(k) => Self::from_int(k),
+            Err(_) => Self::cst(n as f64),
+        }
     }
     /// The error function, erf(x) = 2/sqrt(pi) Int_0^x exp(-t^2) dt.
     fn erf(self) -> Self;
@@ -109,6 +117,10 @@ impl Real for f64 {
         (f64::from_bits((bits & 0x000f_ffff_ffff_ffff) | (1023 << 52)), k)
     }
 
+    #[inline]
+    fn from_int(x: i64) -> Self {
+        x as f64
+    }
     #[inline]
     fn cst(x: f64) -> Self {
         x
@@ -174,6 +186,13 @@ impl Real for f32 {
         (f32::from_bits((bits & 0x007f_ffff) | (127 << 23)), k)
     }
 
+    #[inline]
+    fn from_int(x: i64) -> Self {
+        match i32::try_from(x) {
+            Ok(v) => v as f32,
+            Err(_) => x as f32,
+        }
+    }
     #[inline]
     fn cst(x: f64) -> Self {
         x as f32

@@ -96,31 +96,48 @@ const LEFT: usize = 4;
 
 /// The encoder samples that left the window since its last solve (up to `LEFT`; past that,
 /// `lost`, and the next solve is one of its own).
-#[derive(Clone, Copy, Debug, Default)]
-struct Departed {
+#[derive(Clone, Copy, Debug)]
+struct Departed<T> {
     ticks: [i64; LEFT],
     counts: [i64; LEFT],
+    /// Their compensations (counts).
+    corrections: [T; LEFT],
     len: usize,
     lost: bool,
 }
 
-impl Departed {
-    fn push(&mut self, tick: i64, count: i64) {
-        if let (Some(k), Some(c)) = (self.ticks.get_mut(self.len), self.counts.get_mut(self.len)) {
-            *k = tick;
-            *c = count;
-            self.len += 1;
-        } else {
-            self.lost = true;
+impl<T: Real> Departed<T> {
+    fn new() -> Self {
+        Self {
+            ticks: [0; LEFT],
+            counts: [0; LEFT],
+            corrections: [T::zero(); LEFT],
+            len: 0,
+            lost: false,
         }
     }
 
-    /// The departures' ticks and counts, unless some were lost.
-    fn slices(&self) -> Option<(&[i64], &[i64])> {
+    fn push(&mut self, tick: i64, count: i64, correction: T) {
+        let i = self.len;
+        match (self.ticks.get_mut(i), self.counts.get_mut(i), self.corrections.get_mut(i)) {
+            (Some(k), Some(c), Some(x)) => {
+                *k = tick;
+                *c = count;
+                *x = correction;
+                self.len += 1;
+            }
+            _ => self.lost = true,
+        }
+    }
+
+    /// The departures' ticks, counts and corrections, unless some were lost.
+    #[allow(clippy::type_complexity)]
+    fn slices(&self) -> Option<(&[i64], &[i64], &[T])> {
         if self.lost {
             return None;
         }
-        Some((self.ticks.get(..self.len)?, self.counts.get(..self.len)?))
+        let n = self.len;
+        Some((self.ticks.get(..n)?, self.counts.get(..n)?, self.corrections.get(..n)?))
     }
 }
 
@@ -282,10 +299,12 @@ pub struct StreamingFusion<T: Real, const N: usize, const R: usize> {
     gyro: Window<T, N>,
     enc_ticks: Window<i64, N>,
     enc_counts: Window<i64, N>,
+    /// Each count's periodic-error compensation (counts), computed when it arrived.
+    enc_corr: Window<T, N>,
     /// The last encoder solve's state, and the samples that left the window since (up to
     /// `LEFT`; more, and the next solve is one of its own).
     enc_slide: Option<EncoderSlide<T>>,
-    enc_left: Departed,
+    enc_left: Departed<T>,
     centripetal: Window<T, N>,
     tangential: Window<T, N>,
     fresh: Fresh,
@@ -302,8 +321,9 @@ impl<T: Real, const N: usize, const R: usize> StreamingFusion<T, N, R> {
             gyro: Window::new(),
             enc_ticks: Window::new(),
             enc_counts: Window::new(),
+            enc_corr: Window::new(),
             enc_slide: None,
-            enc_left: Departed::default(),
+            enc_left: Departed::new(),
             centripetal: Window::new(),
             tangential: Window::new(),
             fresh: Fresh::default(),
@@ -323,10 +343,10 @@ impl<T: Real, const N: usize, const R: usize> StreamingFusion<T, N, R> {
         N
     }
 
-    /// Bytes of sample storage (the five windows: gyro, encoder timestamps and counts,
-    /// centripetal, tangential).
+    /// Bytes of sample storage (the six windows: gyro, encoder timestamps, counts and their
+    /// compensations, centripetal, tangential).
     pub const fn window_bytes() -> usize {
-        3 * N * core::mem::size_of::<T>() + 2 * N * core::mem::size_of::<i64>()
+        4 * N * core::mem::size_of::<T>() + 2 * N * core::mem::size_of::<i64>()
     }
 
     /// Empties every window and forgets the previous estimates (the next solves start cold);
@@ -340,6 +360,7 @@ impl<T: Real, const N: usize, const R: usize> StreamingFusion<T, N, R> {
             gyro,
             enc_ticks,
             enc_counts,
+            enc_corr,
             enc_slide,
             enc_left,
             centripetal,
@@ -352,8 +373,9 @@ impl<T: Real, const N: usize, const R: usize> StreamingFusion<T, N, R> {
         gyro.clear();
         enc_ticks.clear();
         enc_counts.clear();
+        enc_corr.clear();
         *enc_slide = None;
-        *enc_left = Departed::default();
+        *enc_left = Departed::new();
         centripetal.clear();
         tangential.clear();
         *fresh = Fresh::default();
@@ -386,9 +408,11 @@ impl<T: Real, const N: usize, const R: usize> StreamingFusion<T, N, R> {
         {
             return Err(Error::NonIncreasingTime { index: self.enc_ticks.len() });
         }
+        let correction = self.cfg.encoder.compensation().counts_at(count);
         let left = self.enc_ticks.push_sliding(tick).zip(self.enc_counts.push_sliding(count));
+        let left_corr = self.enc_corr.push_sliding(correction);
         if let Some((k, c)) = left {
-            self.enc_left.push(k, c);
+            self.enc_left.push(k, c, left_corr.unwrap_or(T::zero()));
         }
         self.fresh.encoder = true;
         Ok(())
@@ -584,12 +608,13 @@ impl<T: Real, const N: usize, const R: usize> StreamingFusion<T, N, R> {
         }
         let ticks = self.enc_ticks.make_contiguous();
         let counts = self.enc_counts.make_contiguous();
+        let corr = self.enc_corr.make_contiguous();
         let period = self.cfg.encoder_tick_period;
         let prev = match (&self.enc_slide, self.enc_left.slices()) {
-            (Some(p), Some((lt, lc))) => Some((p, lt, lc)),
+            (Some(p), Some((lt, lc, lk))) => Some((p, lt, lc, lk)),
             _ => None,
         };
-        match self.cfg.encoder.slide_ticks(ticks, period, counts, prev) {
+        match self.cfg.encoder.slide_ticks_corrected(ticks, period, counts, corr, prev) {
             Ok(next) => {
                 self.last.encoder = Some(next.estimate);
                 self.enc_slide = Some(next);
@@ -600,7 +625,7 @@ impl<T: Real, const N: usize, const R: usize> StreamingFusion<T, N, R> {
                 self.last.errors.encoder = Some(e);
             }
         }
-        self.enc_left = Departed::default();
+        self.enc_left = Departed::new();
         self.last.solved.encoder = true;
         self.fresh.encoder = false;
     }
