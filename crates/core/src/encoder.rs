@@ -47,10 +47,6 @@ use crate::uniform_gauss::UniformGauss;
 /// continuous standard deviations off the line costs 50 by itself.
 const INCONSISTENT_NATS: f64 = 20.0;
 
-/// The mixture standard deviations (in the angles' unit) for which
-/// [`Encoder::estimate_real`] solves a window in the angles' own unit.
-const REAL_UNIT_BAND: (f64, f64) = (1.0 / 16.0, 16.0);
-
 /// One encoder reading: a timestamp and an absolute count.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct EncoderSample<T> {
@@ -63,15 +59,29 @@ pub struct EncoderSample<T> {
 /// The encoder's rate estimator with a calibrated error mixture of at most `R` components.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Encoder<T, const R: usize> {
+    /// The mixture as given (in counts).
     mixture: GaussMixture<T, R>,
+    /// The frame's unit `u`, in counts: the power of two at or below the mixture's standard
+    /// deviation. Every window is solved in units of `u` (counts, angles, the mixture and
+    /// every quantity below divided by it, exactly), so that the solver sees a mixture of
+    /// standard deviation in `[1, 2)` whatever the counts' resolution (docs/accuracy.md,
+    /// "Invariance to units and resolution").
+    unit: T,
+    /// `1 / unit`.
+    inv_unit: T,
+    /// The mixture in the frame's unit (`mixture / u`).
+    frame_mixture: GaussMixture<T, R>,
+    /// Frame units (`u`) per radian.
     counts_per_rad: T,
     noise: NoiseScale<T>,
     options: FitOptions<T>,
-    /// Location information of the unscaled mixture.
+    /// Location information of the unscaled mixture, in the frame's unit.
     information: T,
+    /// The mixture's mean and standard deviation in the frame's unit.
     mixture_mean: T,
     mixture_sd: T,
-    /// Per-sample information of the integer counts about the line (0: no floor).
+    /// Per-sample information of the integer counts about the line (0: no floor), in the
+    /// frame's unit.
     count_information: T,
     /// Whether whole counts are fitted under the count law (the mixture is the continuous
     /// error, the count its rounding).
@@ -355,23 +365,27 @@ impl<T: Real> EncoderSlide<T> {
 
 /// `(t, c)` relative to `origin = (tick, count)`: `((k - tick) period, c - count)`, the
 /// differences in integer arithmetic (the caller has checked that they do not overflow).
+/// The counts in the frame's unit (`inv_unit` frame units per count).
 fn relative<'a, T: Real>(
     ticks: &'a [i64],
     counts: &'a [i64],
     period: T,
     origin: (i64, i64),
     comp: &'a Compensation<T>,
+    inv_unit: T,
 ) -> impl Iterator<Item = (T, T)> + 'a {
     ticks.iter().zip(counts).map(move |(&k, &c)| {
-        (count_to_real::<T>(k.wrapping_sub(origin.0)) * period, compensated(c, origin.1, comp))
+        let t = count_to_real::<T>(k.wrapping_sub(origin.0)) * period;
+        (t, compensated(c, origin.1, comp, inv_unit))
     })
 }
 
-/// The count `c` relative to `c0`, less the calibrated periodic error at `c` (in counts): the
-/// difference is taken in integers first, so a large absolute count loses nothing.
+/// The count `c` relative to `c0`, less the calibrated periodic error at `c` (in counts), in
+/// the frame's unit (`inv_unit` per count, a power of two: exact): the difference is taken in
+/// integers first, so a large absolute count loses nothing.
 #[inline]
-fn compensated<T: Real>(c: i64, c0: i64, comp: &Compensation<T>) -> T {
-    count_to_real::<T>(c.wrapping_sub(c0)) - comp.counts_at(c)
+fn compensated<T: Real>(c: i64, c0: i64, comp: &Compensation<T>, inv_unit: T) -> T {
+    (count_to_real::<T>(c.wrapping_sub(c0)) - comp.counts_at(c)) * inv_unit
 }
 
 /// How many of `ticks` entered after `prev`'s window, if the window is `prev`'s without the
@@ -471,6 +485,27 @@ fn count_to_real<T: Real>(c: i64) -> T {
     T::cst(c as f64)
 }
 
+/// `mixture` with its means and standard deviations times `inv` (a power of two: exact) and
+/// its weights as they are.
+fn scaled_mixture<T: Real, const R: usize>(
+    m: &GaussMixture<T, R>,
+    inv: T,
+) -> Result<GaussMixture<T, R>, Error> {
+    let (mut means, mut sigmas) = ([T::zero(); R], [T::one(); R]);
+    for ((mu, sd), (&m0, &s0)) in
+        means.iter_mut().zip(sigmas.iter_mut()).zip(m.means().iter().zip(m.sigmas()))
+    {
+        *mu = m0 * inv;
+        *sd = s0 * inv;
+    }
+    let len = m.len();
+    let bad = Error::Degenerate { what: "the mixture is not representable in counts" };
+    let (Some(means), Some(sigmas)) = (means.get(..len), sigmas.get(..len)) else {
+        return Err(bad);
+    };
+    GaussMixture::with_exact_weights(m.weights(), means, sigmas).map_err(|_| bad)
+}
+
 impl<T: Real, const R: usize> Encoder<T, R> {
     /// An encoder with the calibrated error mixture (in counts) and `counts_per_rad` counts per
     /// radian; `lambda` estimated, with the calibrated value 1 as the fallback.
@@ -484,18 +519,28 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         if !(information.finite() && information > T::zero() && mixture_sd > T::zero()) {
             return Err(Error::Degenerate { what: "the mixture's information is not finite" });
         }
-        Ok(Self {
+        let unit = mixture_sd.pow2_floor();
+        let inv_unit = unit.recip();
+        let frame_mixture = scaled_mixture(&mixture, inv_unit)?;
+        let enc = Self {
             mixture,
-            counts_per_rad,
+            unit,
+            inv_unit,
+            frame_mixture,
+            counts_per_rad: T::one(),
             noise: NoiseScale::Calibrated(T::one()),
             options: FitOptions::new(),
-            information,
-            mixture_mean: mixture.mean(),
-            mixture_sd,
+            information: information * unit * unit,
+            mixture_mean: mixture.mean() * inv_unit,
+            mixture_sd: mixture_sd * inv_unit,
             count_information: T::zero(),
             counting: false,
             compensation: Compensation::none(),
-        })
+        };
+        if !(unit > T::zero() && inv_unit.finite() && enc.information.finite()) {
+            return Err(Error::Degenerate { what: "the mixture is not representable in counts" });
+        }
+        enc.with_counts_per_rad(counts_per_rad)
     }
 
     /// The same encoder with another scale `counts_per_rad`, keeping what [`new`](Self::new)
@@ -505,7 +550,11 @@ impl<T: Real, const R: usize> Encoder<T, R> {
     /// # Errors
     /// `InvalidParameter { name: "counts_per_rad" }` unless it is finite and positive.
     pub fn with_counts_per_rad(mut self, counts_per_rad: T) -> Result<Self, Error> {
-        self.counts_per_rad = positive("counts_per_rad", counts_per_rad)?;
+        let k = positive("counts_per_rad", counts_per_rad)? * self.inv_unit;
+        if !(k.finite() && k > T::zero()) {
+            return Err(Error::invalid("counts_per_rad", crate::error::Reason::OutOfRange));
+        }
+        self.counts_per_rad = k;
         Ok(self)
     }
 
@@ -538,7 +587,12 @@ impl<T: Real, const R: usize> Encoder<T, R> {
     /// `InvalidParameter { name: "count_information" }` for a negative or non-finite value
     /// (`+inf`, a noiseless reading, is refused too: it floors nothing, so pass 0).
     pub fn with_count_information(mut self, information: T) -> Result<Self, Error> {
-        self.count_information = crate::error::non_negative("count_information", information)?;
+        let i = crate::error::non_negative("count_information", information)?;
+        let i = i * self.unit * self.unit;
+        if !i.finite() {
+            return Err(Error::invalid("count_information", crate::error::Reason::OutOfRange));
+        }
+        self.count_information = i;
         Ok(self)
     }
 
@@ -595,12 +649,12 @@ impl<T: Real, const R: usize> Encoder<T, R> {
 
     /// Counts per radian.
     pub fn counts_per_rad(&self) -> T {
-        self.counts_per_rad
+        self.counts_per_rad * self.unit
     }
 
     /// The mixture's location information per sample (at `lambda = 1`).
     pub fn information(&self) -> T {
-        self.information
+        self.information * self.inv_unit * self.inv_unit
     }
 
     /// The Cramér-Rao bound on the variance of the rate (rad/s)^2 for the sample times `times`
@@ -641,10 +695,9 @@ impl<T: Real, const R: usize> Encoder<T, R> {
             .map(|(i, (&t, &c))| Ok((rel_time(i, t, t0)?, rel_count(c, c0)?)));
         validate(n, self.needed(), pairs)?;
         let data = || {
-            times
-                .iter()
-                .zip(counts)
-                .map(move |(&t, &c)| (t - t0, compensated(c, c0, &self.compensation)))
+            times.iter().zip(counts).map(move |(&t, &c)| {
+                (t - t0, compensated(c, c0, &self.compensation, self.inv_unit))
+            })
         };
         self.fit::<true, _, _>(&data, n, c0, warm)
     }
@@ -669,7 +722,9 @@ impl<T: Real, const R: usize> Encoder<T, R> {
             .map(|(i, s)| Ok((rel_time(i, s.time, t0)?, rel_count(s.count, c0)?)));
         validate(n, self.needed(), pairs)?;
         let data = || {
-            samples.iter().map(move |s| (s.time - t0, compensated(s.count, c0, &self.compensation)))
+            samples.iter().map(move |s| {
+                (s.time - t0, compensated(s.count, c0, &self.compensation, self.inv_unit))
+            })
         };
         self.fit::<true, _, _>(&data, n, c0, warm)
     }
@@ -680,15 +735,13 @@ impl<T: Real, const R: usize> Encoder<T, R> {
     /// sample, in `T`, before anything else, so a large absolute angle costs only the rounding
     /// of that one subtraction.
     ///
-    /// The solver's criteria are set for whole counts, with a mixture whose standard deviation
-    /// is a fraction of a count to a few counts: where the mixture's standard deviation lies
-    /// outside `[1/16, 16)` (angles in radians or degrees, say), the window is solved in units
-    /// of the largest power of two not above it (the differences and the mixture divided by it
-    /// exactly), so the answer does not depend on the angles' unit beyond the solver's
-    /// tolerance; the log-likelihood is reported in the angles' unit. Inside that range, whole
-    /// numbers of magnitude below `2^52` (exact in `f64`) give [`estimate`](Self::estimate)'s
-    /// computation bit for bit, but for the least-squares fallback, whose variance here is the
-    /// residuals' alone, with no floor at the `1/12` of rounding to whole counts.
+    /// As every window, it is solved in units of the largest power of two not above the
+    /// mixture's standard deviation (the differences and the mixture divided by it exactly),
+    /// so the answer does not depend on the angles' unit; the log-likelihood is reported in the
+    /// angles' unit. Whole numbers of magnitude below `2^52` (exact in `f64`) give
+    /// [`estimate`](Self::estimate)'s computation bit for bit, but for the least-squares
+    /// fallback, whose variance here is the residuals' alone, with no floor at the `1/12` of
+    /// rounding to whole counts.
     ///
     /// The estimate's `first_count` is 0 and its angles are counted from the first sample's.
     ///
@@ -719,57 +772,14 @@ impl<T: Real, const R: usize> Encoder<T, R> {
             Ok((tr, ar))
         });
         validate(n, self.needed(), pairs)?;
-        // the solver's criteria are set for whole counts and a mixture of a fraction of a count
-        // to a few counts: outside that, solve in units of a power of two near the mixture's
-        // spread (an exact scaling), and move the log-likelihood back to the angles' unit
-        let sd = self.mixture_sd;
-        let unit = if sd >= T::cst(REAL_UNIT_BAND.0) && sd < T::cst(REAL_UNIT_BAND.1) {
-            T::one()
-        } else {
-            sd.pow2_floor()
-        };
-        let enc = self.in_units_of(unit)?;
-        let inv = unit.recip();
+        let inv = self.inv_unit;
         let data = || times.iter().zip(angles).map(move |(&t, &a)| (t - t0, (a - a0) * inv));
-        let mut est = enc.fit::<false, _, _>(&data, n, 0, warm)?;
-        est.rate.log_likelihood -= T::count(n) * unit.ln();
-        Ok(est)
+        self.fit::<false, _, _>(&data, n, 0, warm)
     }
 
-    /// This encoder for angles divided by `unit` (a power of two, so every scaling is exact):
-    /// the mixture, its moments and information, and `counts_per_rad` in that unit.
-    fn in_units_of(&self, unit: T) -> Result<Self, Error> {
-        if unit == T::one() {
-            return Ok(*self);
-        }
-        let inv = unit.recip();
-        let m = &self.mixture;
-        let (mut means, mut sigmas) = ([T::zero(); R], [T::one(); R]);
-        for ((mu, sd), (&m0, &s0)) in
-            means.iter_mut().zip(sigmas.iter_mut()).zip(m.means().iter().zip(m.sigmas()))
-        {
-            *mu = m0 * inv;
-            *sd = s0 * inv;
-        }
-        let len = m.len();
-        let mixture =
-            GaussMixture::new(m.weights(), &means[..len], &sigmas[..len]).map_err(|_| {
-                Error::Degenerate { what: "the mixture is not representable in counts" }
-            })?;
-        let counts_per_rad = self.counts_per_rad * inv;
-        let information = self.information * unit * unit;
-        if !(counts_per_rad.finite() && counts_per_rad > T::zero() && information.finite()) {
-            return Err(Error::Degenerate { what: "the mixture is not representable in counts" });
-        }
-        Ok(Self {
-            mixture,
-            counts_per_rad,
-            information,
-            mixture_mean: self.mixture_mean * inv,
-            mixture_sd: self.mixture_sd * inv,
-            count_information: self.count_information * unit * unit,
-            ..*self
-        })
+    /// The variance of rounding to whole counts, `1/12`, in the frame's unit.
+    fn rounding_variance(&self) -> T {
+        T::cst(1.0 / 12.0) * self.inv_unit * self.inv_unit
     }
 
     /// The rate from integer timestamps `ticks` of `tick_period` seconds and absolute `counts`:
@@ -787,7 +797,7 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         warm: Option<&EncoderEstimate<T>>,
     ) -> Result<EncoderEstimate<T>, Error> {
         let (period, k0, c0) = self.check_ticks(ticks, tick_period, counts)?;
-        let data = || relative(ticks, counts, period, (k0, c0), &self.compensation);
+        let data = || relative(ticks, counts, period, (k0, c0), &self.compensation, self.inv_unit);
         self.fit::<true, _, _>(&data, ticks.len(), c0, warm)
     }
 
@@ -869,7 +879,7 @@ impl<T: Real, const R: usize> Encoder<T, R> {
                 return Ok(next);
             }
         }
-        let data = || relative(ticks, counts, period, (k0, c0), &self.compensation);
+        let data = || relative(ticks, counts, period, (k0, c0), &self.compensation, self.inv_unit);
         let warm = prev.map(|p| &p.0.estimate);
         let (estimate, solved) = self.fit_state::<true, _, _>(&data, ticks.len(), c0, warm)?;
         Ok(EncoderSlide { estimate, solved, origin: (k0, c0), moved: 0, updated: false, id })
@@ -907,11 +917,19 @@ impl<T: Real, const R: usize> Encoder<T, R> {
             c.checked_sub(tc0)?;
         }
         let period = id.period;
-        let data = || relative(ticks, counts, period, prev.origin, &self.compensation);
+        let data =
+            || relative(ticks, counts, period, prev.origin, &self.compensation, self.inv_unit);
         let problem = self.joint_line(&data, solved.frame);
         let x = solved.x;
         let out = problem.sums_over(
-            relative(left_ticks, left_counts, period, prev.origin, &self.compensation),
+            relative(
+                left_ticks,
+                left_counts,
+                period,
+                prev.origin,
+                &self.compensation,
+                self.inv_unit,
+            ),
             x.x,
             x.y,
             x.z,
@@ -919,7 +937,7 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         let new_ticks = ticks.get(common..)?;
         let new_counts = counts.get(common..)?;
         let inn = problem.sums_over(
-            relative(new_ticks, new_counts, period, prev.origin, &self.compensation),
+            relative(new_ticks, new_counts, period, prev.origin, &self.compensation, self.inv_unit),
             x.x,
             x.y,
             x.z,
@@ -935,7 +953,7 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         let fo = solved.frame;
         let own = self
             .frame(
-                &|| relative(ticks, counts, period, id.first, &self.compensation),
+                &|| relative(ticks, counts, period, id.first, &self.compensation, self.inv_unit),
                 n,
                 self.counting,
             )
@@ -943,7 +961,7 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         let l0 = fo.lambda0;
         let slope = (fo.b_ls + l0 * sol.x.y) * fo.inv_th;
         let dt = count_to_real::<T>(id.first.0.wrapping_sub(tk0)) * period;
-        let dc = count_to_real::<T>(id.first.1.wrapping_sub(tc0));
+        let dc = count_to_real::<T>(id.first.1.wrapping_sub(tc0)) * self.inv_unit;
         // from the frame's mean time to this window's, and the angle there from its first count
         let delta = own.tbar + dt - fo.tbar;
         let theta = fo.a_ls + l0 * sol.x.x + slope * delta - dc;
@@ -960,7 +978,7 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         let mut est =
             self.assemble(&own, a, b, var_theta, var_b, lambda, sol.report, flags, id.first.1);
         // the likelihood in the solve's units
-        est.rate.log_likelihood = -sol.report.value - T::count(n) * l0.ln();
+        est.rate.log_likelihood = -sol.report.value - T::count(n) * (l0 * self.unit).ln();
         self.floor_counts(&mut est, &own);
         Some(EncoderSlide {
             estimate: Self::checked(est).ok()?,
@@ -976,7 +994,7 @@ impl<T: Real, const R: usize> Encoder<T, R> {
     /// the mixture (under the count law less the rounding's `1/12`); `None` when that is not
     /// finite and positive.
     fn residual_scale(&self, resid_var: T, counted: bool) -> Option<T> {
-        let v = if counted { resid_var - T::cst(1.0 / 12.0) } else { resid_var };
+        let v = if counted { resid_var - self.rounding_variance() } else { resid_var };
         let l = v.sqrt() / self.mixture_sd;
         (l > T::zero() && l.finite()).then_some(l)
     }
@@ -1181,9 +1199,10 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         F: Fn() -> I,
     {
         let l_max = self.options.max_scale_ratio.ln();
-        // half a count in the frame's units (counts over lambda_0)
-        let cell = if fr.counted { UniformGauss::new(T::cst(0.5) * fr.inv_l0).ok() } else { None };
-        Line { data, mix: &self.mixture, fr, fixed_l: T::zero(), l_min: -l_max, l_max, cell }
+        // half a count in the frame's units (counts over u lambda_0)
+        let half = T::cst(0.5) * self.inv_unit;
+        let cell = if fr.counted { UniformGauss::new(half * fr.inv_l0).ok() } else { None };
+        Line { data, mix: &self.frame_mixture, fr, fixed_l: T::zero(), l_min: -l_max, l_max, cell }
     }
 
     /// The fit with `lambda` fixed at its known or calibrated value.
@@ -1231,7 +1250,7 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         first_count: i64,
     ) -> EncoderEstimate<T> {
         let k = self.counts_per_rad;
-        let v = if WHOLE { fr.resid_var.max(T::cst(1.0 / 12.0)) } else { fr.resid_var };
+        let v = if WHOLE { fr.resid_var.max(self.rounding_variance()) } else { fr.resid_var };
         let nf = T::count(fr.n);
         let rate_var = v / fr.sum_tau2 / (fr.t_half * fr.t_half) / (k * k);
         let rate = Estimate {
@@ -1276,7 +1295,7 @@ impl<T: Real, const R: usize> Encoder<T, R> {
             variance: var_b / (fr.t_half * fr.t_half) / (k * k),
             variance_source: VarianceSource::Observed,
             noise_scale: lambda,
-            log_likelihood: -report.value - T::count(fr.n) * l0.ln(),
+            log_likelihood: -report.value - T::count(fr.n) * (l0 * self.unit).ln(),
             samples: fr.n,
             report,
             flags,

@@ -45,8 +45,13 @@ const TOL_SE: f64 = 1e-3;
 /// `f32`: see the module doc.
 const TOL_SE_F32: f64 = 1e-2;
 
+/// `T` holds a window when its rate's resolution `|omega| eps / 2` is at most this many
+/// standard errors (always in `f64`; in `f32` the tolerance is then at most
+/// `TOL_SE_F32 + 0.04`).
+const MAX_RESOLUTION: f64 = 0.01;
+
 /// Proptest cases per property (each case fits 2 x 31 or 2 x 19 windows per configuration).
-const CASES: u32 = 12;
+const CASES: u32 = 48;
 
 /// What one fit reports, in the reference unit.
 #[derive(Clone, Copy, Debug)]
@@ -68,8 +73,16 @@ impl Fit {
     }
 }
 
-/// The comparison of a fit with the reference: `Err` names what differs.
-fn same(what: &str, reference: &Fit, fit: &Fit, tol: f64) -> Result<(), TestCaseError> {
+/// The rate's own resolution in `T`, `|omega| eps / 2`, in standard errors of the reference.
+fn resolution<T: Real>(reference: &Fit) -> f64 {
+    reference.value.abs() * 0.5 * T::EPS.to_f64() / reference.se
+}
+
+/// The comparison of a fit with the reference: `Err` names what differs. In `T` the rate is
+/// compared within `tol` plus four roundings of itself (the slope's pilot, its ML correction,
+/// the time scale, the count scale: `4 |omega| eps / 2`), which is nothing in `f64`.
+fn same<T: Real>(what: &str, reference: &Fit, fit: &Fit, tol: f64) -> Result<(), TestCaseError> {
+    let tol = tol + 4.0 * resolution::<T>(reference);
     let d = (fit.value - reference.value).abs() / reference.se;
     let s = (fit.se / reference.se - 1.0).abs();
     let it = fit.iterations.abs_diff(reference.iterations);
@@ -105,18 +118,19 @@ struct EncWindow {
     noise: NoiseScale<f64>,
 }
 
-fn enc_window(seed: u64, n: usize, res_log2: i32, noise: u8) -> EncWindow {
+fn enc_window(seed: u64, n: usize, res_log2: i32, rate: f64, noise: u8) -> EncWindow {
     let res = 2f64.powi(res_log2);
     let mut r = rng(seed);
     let hop = (n / 20).max(1);
     let mix = encoder_mixture();
     let tick0 = (seed % 1_000_003) as i64 * 977;
     let count0 = (seed % 65_537) as i64 * 32_749 - (1 << 30);
-    // 1.3e6 counts/s at resolution 1 (mixture 10 counts), a window of n * 100 us
-    let w = encoder(&mut r, &mix, n + hop, tick0, 100, 20, 1e-6, 0, 1.3e6, 1.0);
+    // `rate` rad/s, 1e6 counts/rad at resolution 1 (mixture 10 counts), a window of n * 100 us
+    let w = encoder(&mut r, &mix, n + hop, tick0, 100, 20, 1e-6, 0, rate * 1e6, 1.0);
     // the reference counts: the draws at resolution `res` (the same line and error, measured
     // in counts of `1 / res` of these), plus an offset
-    let counts: Vec<i64> = w.counts.iter().map(|&c| count0 + (c as f64 * res).round() as i64).collect();
+    let counts: Vec<i64> =
+        w.counts.iter().map(|&c| count0 + (c as f64 * res).round() as i64).collect();
     let noise = match noise % 3 {
         0 => NoiseScale::Calibrated(1.0),
         1 => NoiseScale::Estimated,
@@ -179,14 +193,19 @@ fn enc_fits<T: Real>(w: &EncWindow, kc: i32, kt: i32) -> Vec<(&'static str, Fit)
 
 fn check_encoder<T: Real>(w: &EncWindow, tol: f64) -> Result<(), TestCaseError> {
     let reference = enc_fits::<T>(w, 0, 0);
+    if reference.iter().any(|(_, r)| resolution::<T>(r) > MAX_RESOLUTION) {
+        // T does not hold the window's rate: nothing to compare
+        eprintln!("skipped: the rate's resolution in this type is above {MAX_RESOLUTION} SE");
+        return Ok(());
+    }
     for kc in 1..=30 {
         for ((what, r), (_, f)) in reference.iter().zip(enc_fits::<T>(w, kc, 0)) {
-            same(&format!("{what}, counts x 2^{kc}"), r, &f, tol)?;
+            same::<T>(&format!("{what}, counts x 2^{kc}"), r, &f, tol)?;
         }
     }
     for kt in -6..=6 {
         for ((what, r), (_, f)) in reference.iter().zip(enc_fits::<T>(w, 0, kt)) {
-            same(&format!("{what}, times x 10^{kt}"), r, &f, tol)?;
+            same::<T>(&format!("{what}, times x 10^{kt}"), r, &f, tol)?;
         }
     }
     Ok(())
@@ -255,10 +274,8 @@ fn ug_fits<T: Real>(w: &UgWindow, k: i32) -> Vec<(&'static str, Fit)> {
         .unwrap()
         .with_options(FitOptions::new());
     let cold = loc.fit(a, None).unwrap();
-    let start = Start {
-        location: cold.value,
-        sigma: Some(cold.noise_scale).filter(|v| *v > T::zero()),
-    };
+    let start =
+        Start { location: cold.value, sigma: Some(cold.noise_scale).filter(|v| *v > T::zero()) };
     let warm = loc.fit(z, Some(start)).unwrap();
     out.push(("location cold", Fit::of(&cold, 1.0 / s)));
     out.push(("location warm", Fit::of(&warm, 1.0 / s)));
@@ -269,7 +286,7 @@ fn check_ug<T: Real>(w: &UgWindow, tol: f64) -> Result<(), TestCaseError> {
     let reference = ug_fits::<T>(w, 0);
     for k in -9..=9 {
         for ((what, r), (_, f)) in reference.iter().zip(ug_fits::<T>(w, k)) {
-            same(&format!("{what}, samples x 10^{k}"), r, &f, tol)?;
+            same::<T>(&format!("{what}, samples x 10^{k}"), r, &f, tol)?;
         }
     }
     Ok(())
@@ -288,18 +305,20 @@ proptest! {
     /// (`2^3`: 80 counts) resolutions at `k = 0`, so that `2^30` reaches `8.6e10` counts.
     #[test]
     fn encoder_f64_is_invariant(
-        seed in any::<u64>(), n in 32usize..=1000, res in -5i32..=3, noise in 0u8..3,
+        seed in any::<u64>(), n in 32usize..=1000, res in -5i32..=3, rate in -2.0f64..2.0,
+        noise in 0u8..3,
     ) {
-        check_encoder::<f64>(&enc_window(seed, n, res, noise), TOL_SE)?;
+        check_encoder::<f64>(&enc_window(seed, n, res, rate, noise), TOL_SE)?;
     }
 
     /// Encoder, f32: the same windows (count differences below 2^24 at `k = 0`: at most
     /// `1.3e6 x 0.1 s x 8` counts).
     #[test]
     fn encoder_f32_is_invariant(
-        seed in any::<u64>(), n in 32usize..=1000, res in -5i32..=3, noise in 0u8..3,
+        seed in any::<u64>(), n in 32usize..=1000, res in -5i32..=3, rate in -2.0f64..2.0,
+        noise in 0u8..3,
     ) {
-        check_encoder::<f32>(&enc_window(seed, n, res, noise), TOL_SE_F32)?;
+        check_encoder::<f32>(&enc_window(seed, n, res, rate, noise), TOL_SE_F32)?;
     }
 
     /// Uniform + Gaussian sensors, f64: `h = d / sigma` from 0.1 to 10, rates with
