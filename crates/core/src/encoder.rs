@@ -14,9 +14,16 @@
 //! `2^31` and more):
 //!
 //! - counts are taken as `i64` and the first count is subtracted in integer arithmetic before
-//!   any conversion; times are taken relative to the first sample (in `T`, or exactly in
-//!   integer ticks with [`Encoder::estimate_ticks`]) and then centred on their mean and scaled
-//!   by half the window's span, `tau_i = (t_i - tbar) / t_half`;
+//!   any conversion, then (with the mixture) expressed in the frame's unit `u`, the power of
+//!   two at or below the mixture's standard deviation (an exact scaling), so that the solver's
+//!   absolute limits (its step cap, its Levenberg floor, its gradient and rounding tests, the
+//!   inconsistency threshold in nats per sample) meet the same problem at every count
+//!   resolution (counts and mixture times `2^k` give the solver the same problem, but for
+//!   what is fixed in whole counts: the count law's cell and the least-squares fallback's
+//!   `1/12` floor);
+//! - times are taken relative to the first sample (in `T`, or exactly in integer ticks with
+//!   [`Encoder::estimate_ticks`]) and then centred on their mean and scaled by half the
+//!   window's span, `tau_i = (t_i - tbar) / t_half`;
 //! - a least-squares pilot `c = a + beta tau` is fitted first, and the ML parameters are
 //!   corrections to it in units of the pilot's noise scale `lambda_0`:
 //!   `theta = a + lambda_0 a'`, `beta = beta_ls + lambda_0 b'`, `lambda = lambda_0 e^{l'}`;
@@ -363,9 +370,9 @@ impl<T: Real> EncoderSlide<T> {
     }
 }
 
-/// `(t, c)` relative to `origin = (tick, count)`: `((k - tick) period, c - count)`, the
-/// differences in integer arithmetic (the caller has checked that they do not overflow).
-/// The counts in the frame's unit (`inv_unit` frame units per count).
+/// `(t, c)` relative to `origin = (tick, count)`: `((k - tick) period, (c - count) / u)`, the
+/// differences in integer arithmetic (the caller has checked that they do not overflow), the
+/// counts in the frame's unit (`inv_unit = 1 / u` per count).
 fn relative<'a, T: Real>(
     ticks: &'a [i64],
     counts: &'a [i64],

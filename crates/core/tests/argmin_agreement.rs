@@ -5,6 +5,9 @@
 //! For each estimator, at least 100 seeded datasets; the rates must agree to within 1e-6 of the
 //! core's reported standard error. Only windows where the joint ML exists are compared (the
 //! core's fallbacks are not maximum-likelihood answers); the test requires at least 100 of them.
+//! The encoder's mixture likelihood can have two maxima: a window where the core's answer is
+//! another maximum with a higher likelihood than argmin's (one of 110, measured) is counted
+//! apart, at most 2 of them.
 //!
 //! argmin is asked for `||g|| <= 1e-7 sqrt(N)` (the parameters here are scaled so that the
 //! Hessian is about `N`: within `1e-7` standard errors of the optimum). It often cannot get
@@ -349,7 +352,8 @@ impl Gradient for EncNll<'_> {
     }
 }
 
-fn argmin_encoder_rate(times: &[f64], counts: &[i64], lambda: Option<f64>, k: f64) -> f64 {
+/// argmin's rate and the log-likelihood there (of the counts, as the core reports it).
+fn argmin_encoder_rate(times: &[f64], counts: &[i64], lambda: Option<f64>, k: f64) -> (f64, f64) {
     let c: Vec<f64> = counts.iter().map(|&x| (x - counts[0]) as f64).collect();
     let tbar = mean(times);
     let cbar = mean(&c);
@@ -364,7 +368,9 @@ fn argmin_encoder_rate(times: &[f64], counts: &[i64], lambda: Option<f64>, k: f6
     let n = times.len() as f64;
     // the Hessian of this parameterisation is about I_mix N (slope: I_mix N/3), I_mix ~ 0.07
     let p = argmin_bfgs(problem, &track, p0, 4.0 / n, 1e-8 * n.sqrt());
-    (omega_ls + p[1] / span) / k
+    let again = EncNll { t: times, c: &c, mix, tbar, cbar, omega_ls, span, lambda, track };
+    let ll = -again.cost(&p).unwrap_or(f64::NAN);
+    ((omega_ls + p[1] / span) / k, ll)
 }
 
 #[test]
@@ -377,6 +383,8 @@ fn encoder_agrees_with_argmin() {
     let mut compared = 0;
     let mut worst: f64 = 0.0;
     let mut worst_known: f64 = 0.0;
+    // windows where the core found a higher maximum of the (multimodal) likelihood than argmin
+    let mut higher = 0;
     for i in 0..110 {
         let n = 30 + (i * 31) % 250;
         let omega = 0.7 + 0.01 * i as f64;
@@ -384,17 +392,23 @@ fn encoder_agrees_with_argmin() {
         let w = encoder(&mut r, &mix, n, 5_000_000, 200, 40, 1e-6, (1 << 31) + 777, omega * k, 1.0);
         let e = free.estimate_ticks(&w.ticks, 1e-6, &w.counts, None).unwrap();
         if !e.rate.flags.fallback() {
-            worst = worst.max(check(
-                "encoder",
-                i,
-                e.rate.value,
-                e.rate.std_error(),
-                argmin_encoder_rate(&w.times, &w.counts, None, k),
-            ));
-            compared += 1;
+            let (rate, ll) = argmin_encoder_rate(&w.times, &w.counts, None, k);
+            // the mixture's likelihood can have two maxima: where the answers differ, the
+            // core's must be the higher one (by more than argmin's rounding, 1e-6 nats)
+            let apart = (e.rate.value - rate).abs() > TOL * e.rate.std_error();
+            if apart && e.rate.log_likelihood > ll + 1e-6 {
+                eprintln!(
+                    "encoder dataset {i}: core {} (ln L {:.6}) above argmin's {rate} (ln L {ll:.6})",
+                    e.rate.value, e.rate.log_likelihood
+                );
+                higher += 1;
+            } else {
+                worst = worst.max(check("encoder", i, e.rate.value, e.rate.std_error(), rate));
+                compared += 1;
+            }
         }
         let e = known.estimate_ticks(&w.ticks, 1e-6, &w.counts, None).unwrap();
-        let reference = argmin_encoder_rate(&w.times, &w.counts, Some(1.0), k);
+        let (reference, _) = argmin_encoder_rate(&w.times, &w.counts, Some(1.0), k);
         worst_known = worst_known.max(check(
             "encoder, lambda known",
             i,
@@ -404,6 +418,7 @@ fn encoder_agrees_with_argmin() {
         ));
     }
     assert!(compared >= 100, "only {compared} datasets compared");
+    assert!(higher <= 2, "the core's maximum is above argmin's in {higher} datasets");
     report("encoder", compared, worst);
     report("encoder, lambda known", 110, worst_known);
 }
