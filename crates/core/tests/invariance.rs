@@ -21,13 +21,20 @@
 //!   noise scale times `10^k`, `k = -9..=9`.
 //!
 //! In `f32` the same, wherever `f32` holds the window: the encoder's count differences (at the
-//! reference resolution) below `2^24`, which a power-of-two scaling keeps exact; float times and
-//! samples then carry one rounding of `2^-24` relative, which perturbs the data by
-//! `2^-24 |y| / sigma` noise units; the windows here keep `|y| / sigma` below `10^3`, so that
-//! is below `1e-4` standard errors per sample. The tolerance is `TOL_SE_F32 = 0.01` standard
+//! reference resolution) below `2^24`, which a power-of-two scaling keeps exact, and the rate's
+//! own resolution `|omega| 2^-24` at most `MAX_RESOLUTION = 0.01` of its standard error (a
+//! window whose rate `f32` cannot resolve to that is skipped: 3 of the 48 encoder cases). Float
+//! times and samples carry one rounding of `2^-24` relative, which perturbs the data by
+//! `2^-24 |y| / sigma` noise units; the windows here keep `|y| / sigma` below `10^3`, so that is
+//! below `1e-4` standard errors per sample. The tolerance is `TOL_SE_F32 = 0.01` standard
 //! errors, the `f32` solver's own stopping rule (a squared decrement of `1e-4`,
-//! `Options::default_tol_decrement`): two fits of the same window each stopped anywhere within
-//! it may differ by that much.
+//! `Options::default_tol_decrement`: two fits of the same window each stopped anywhere within
+//! it may differ by that much), plus four roundings of the rate itself (`4 |omega| 2^-24`, see
+//! `same`).
+//!
+//! 48 cases per property, fixed seed; the file runs in about 10 s in release
+//! (`cargo test --release -p ratefuse-core --test invariance`). `resolution_table` (ignored:
+//! `-- --ignored --nocapture`) prints the before/after table of docs/accuracy.md.
 
 mod estimation;
 
@@ -339,4 +346,57 @@ proptest! {
     ) {
         check_ug::<f32>(&ug_window(seed, n, h, rate, noise), TOL_SE_F32)?;
     }
+}
+
+/// The table of docs/accuracy.md ("Invariance to units and resolution"): cold fits (ticks,
+/// calibrated `lambda`, the default) of 200 windows of N = 100 and N = 1000 at counts and
+/// mixture times `2^k` (standard deviation `10 x 2^k` counts), against `k = 0`: iterations
+/// (mean, max), windows stopped at the iteration limit or by a fallback, and the largest
+/// difference in rate (reference standard errors) and in standard error (relative). Run with
+/// `--ignored --nocapture`; it fails unless every window matches its reference within
+/// `TOL_SE` and the iteration count within 1.
+#[test]
+#[ignore = "the measurement behind docs/accuracy.md; about 10 s in release"]
+fn resolution_table() {
+    let mut bad = 0;
+    for n in [100, 1000] {
+        eprintln!("N = {n}");
+        eprintln!(
+            "| k | sd (counts) | iterations mean | max | at limit | fallback | rate diff (SE) | SE diff (rel) |"
+        );
+        let windows: Vec<EncWindow> =
+            (0..200).map(|i| enc_window(1800 + i, n, 0, 1.3, 0)).collect();
+        let fit = |w: &EncWindow, k: i32| {
+            let enc = enc_at::<f64>(w, k);
+            let counts: Vec<i64> = w.counts.iter().map(|&c| c << k).collect();
+            enc.estimate_ticks(&w.ticks[..n], 1e-6, &counts[..n], None).unwrap().rate
+        };
+        let reference: Vec<_> = windows.iter().map(|w| fit(w, 0)).collect();
+        for k in [0, 4, 8, 10, 12, 14, 16, 20, 24, 30] {
+            let (mut sum, mut max, mut limit, mut fallback) = (0, 0, 0, 0);
+            let (mut d_max, mut s_max) = (0.0_f64, 0.0_f64);
+            for (w, r) in windows.iter().zip(&reference) {
+                let e = fit(w, k);
+                sum += e.report.iterations;
+                max = max.max(e.report.iterations);
+                limit +=
+                    usize::from(e.report.termination == ratefuse_core::Termination::MaxIterations);
+                fallback += usize::from(e.flags.fallback());
+                let d = (e.value - r.value).abs() / r.std_error();
+                let s = (e.std_error() / r.std_error() - 1.0).abs();
+                d_max = d_max.max(d);
+                s_max = s_max.max(s);
+                if d > TOL_SE || s > TOL_SE || e.report.iterations.abs_diff(r.report.iterations) > 1
+                {
+                    bad += 1;
+                }
+            }
+            eprintln!(
+                "| {k} | {:.3e} | {:.2} | {max} | {limit} | {fallback} | {d_max:.2e} | {s_max:.2e} |",
+                10.0 * 2f64.powi(k),
+                sum as f64 / 200.0
+            );
+        }
+    }
+    assert_eq!(bad, 0, "{bad} windows differ from their reference");
 }
