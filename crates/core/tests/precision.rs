@@ -125,12 +125,11 @@ fn encoder_f32_matches_f64_with_counts_up_to_2_pow_31() {
     eprintln!("encoder: worst {worst:.2e} standard errors");
 }
 
-/// `estimate_real` on the same counts as reals (exact in `f64` below `2^52`), with a mixture
-/// whose standard deviation lies in `[1/16, 16)` (solved in the counts' own unit), is
-/// `estimate` bit for bit wherever no least-squares fallback made the estimate (its variance
-/// floor at the `1/12` of rounding applies to whole counts only). With a wider mixture (solved
-/// in units of 16 counts) and in degrees (the mixture and `counts_per_rad` in degrees, solved
-/// in units of 2^-17 degrees), the same likelihood is solved in another unit, and the two
+/// `estimate_real` on the same counts as reals (exact in `f64` below `2^52`) is `estimate` bit
+/// for bit wherever no least-squares fallback made the estimate (its variance floor at the
+/// `1/12` of rounding applies to whole counts only): both solve in the power of two at or
+/// below the mixture's standard deviation. With a wider mixture and in degrees (the mixture and
+/// `counts_per_rad` in degrees), the same likelihood is solved in another unit, and the two
 /// solves agree within the solver's tolerance, from 100 samples on (see the loop for the
 /// 10-sample windows): the rate within 1e-6 standard errors and the standard error within 1e-3
 /// of itself (measured: both below 1e-10; the margin is for the observed information, taken
