@@ -17,7 +17,8 @@
 //! by a polynomial they determine: value, slope and curvature of one
 //! polynomial (so Newton's steps and the line search see one consistent function): the slope is
 //! the cubic Hermite interpolant of the nodes' slopes and curvatures (error `O(h^4)`), the
-//! curvature its derivative (`O(h^3)`) and the value its integral (`O(h^5)`). (A quintic in
+//! curvature its derivative (`O(h^3)`) and the value its integral from the first node (one
+//! function, twice continuously differentiable). (A quintic in
 //! the value loses too much to cancellation in `f32`: its curvature is a difference of terms
 //! 80 times larger.) Outside
 //! the support (an outlier more than [`SPAN_SDS`] standard deviations beyond the cell from
@@ -57,6 +58,11 @@ pub const TOLERANCE: f64 = 1e-4;
 /// at most 0.1 %, ten times below the firmware's 1 % (the cubic's `O(h^3)` error at 129 nodes
 /// is 1.4e-4 for the default stand's law, measured in the tests).
 pub const CURVATURE_TOLERANCE: f64 = 1e-3;
+
+/// Largest error of the value accepted, nats: it is the slope's integral from the first node,
+/// so its error is the slope's accumulated, far below what a solve's stopping rule or the
+/// inconsistent-window test (20 nats a sample) could see.
+pub const VALUE_TOLERANCE: f64 = 1e-3;
 
 /// Value, slope and curvature of the tabulated law at one point.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -106,16 +112,21 @@ fn hermite<T: Real>(n0: (T, T, T), n1: (T, T, T), t: T, step: T) -> (T, T, T) {
 }
 
 impl<T: Real> CountTable<T> {
-    /// The table of `mixture`'s count law at the held scale `lambda0` (counts; the frame's
-    /// unit), validated against the exact law; `None` when `lambda0` is not finite and
-    /// positive, the law is not finite on the support, or the interpolation misses
-    /// [`TOLERANCE`] (components too different in width for [`NODES`] points).
-    pub fn build<const R: usize>(mixture: &GaussMixture<T, R>, lambda0: T) -> Option<Self> {
+    /// The table of `mixture`'s count law at the held scale `lambda0`, for counts whose half
+    /// cell is `half` in the mixture's unit (1/2 for a mixture in counts; the encoder's frame
+    /// has its own unit), validated against the exact law; `None` when `lambda0` or `half` is
+    /// not finite and positive, the law is not finite on the support, or the interpolation
+    /// misses [`TOLERANCE`] (components too different in width for [`NODES`] points).
+    pub fn build<const R: usize>(
+        mixture: &GaussMixture<T, R>,
+        half: T,
+        lambda0: T,
+    ) -> Option<Self> {
         let inv_l0 = lambda0.recip();
         if !(lambda0 > T::zero() && inv_l0.finite() && lambda0.finite()) {
             return None;
         }
-        let cell = UniformGauss::new(T::cst(0.5) * inv_l0).ok()?;
+        let cell = UniformGauss::new(half * inv_l0).ok()?;
         let half = cell.half_width();
         let (mut lo, mut hi) = (T::INF, -T::INF);
         let reach = T::cst(SPAN_SDS);
@@ -156,6 +167,25 @@ impl<T: Real> CountTable<T> {
         if !(curv > T::zero() && curv.finite()) {
             return None;
         }
+        // the value as the integral of the interpolated slope from the first node, so that
+        // value, slope and curvature are one twice-differentiable function (a solve's line
+        // search and its Newton steps then agree to the last bit, and two solves of a window
+        // from different starts stop at the same point)
+        for i in 0..NODES - 1 {
+            let (Some(&f0), Some(&p0), Some(&g0), Some(&p1), Some(&g1)) = (
+                table.f.get(i),
+                table.g.get(i),
+                table.c.get(i),
+                table.g.get(i + 1),
+                table.c.get(i + 1),
+            ) else {
+                return None;
+            };
+            let (v, _, _) = hermite((f0, p0, g0), (f0, p1, g1), T::one(), step);
+            if let Some(f1) = table.f.get_mut(i + 1) {
+                *f1 = v;
+            }
+        }
         let tol = T::cst(TOLERANCE);
         let (tol_e, tol_ee) = (tol * curv.sqrt(), T::cst(CURVATURE_TOLERANCE) * curv);
         for i in 0..NODES - 1 {
@@ -164,7 +194,8 @@ impl<T: Real> CountTable<T> {
                 let exact = mixture.count_derivs(e, T::one(), &cell);
                 let approx = table.derivs(e)?;
                 let ok = (approx.d_e - exact.d_e).abs() <= tol_e
-                    && (approx.d_ee - exact.d_ee).abs() <= tol_ee;
+                    && (approx.d_ee - exact.d_ee).abs() <= tol_ee
+                    && (approx.ln_f - exact.ln_f).abs() <= T::cst(VALUE_TOLERANCE);
                 if !ok {
                     return None;
                 }
@@ -237,8 +268,8 @@ mod tests {
     fn table_matches_the_exact_law() {
         for mix in mixtures() {
             for &l0 in &[0.7, 1.0, 1.7] {
-                let tab =
-                    CountTable::build(&mix, l0).unwrap_or_else(|| panic!("no table: {mix:?} {l0}"));
+                let tab = CountTable::build(&mix, 0.5, l0)
+                    .unwrap_or_else(|| panic!("no table: {mix:?} {l0}"));
                 let cell = UniformGauss::new(0.5 / l0).unwrap();
                 let (lo, hi) = tab.support();
                 let curv = tab.c.iter().map(|c| (c / tab.step).abs()).fold(0.0, f64::max);
@@ -261,13 +292,13 @@ mod tests {
     #[test]
     fn a_law_the_nodes_cannot_resolve_gets_no_table() {
         let mix = GaussMixture::<f64, 2>::new(&[0.5, 0.5], &[0.0, 0.0], &[0.01, 50.0]).unwrap();
-        assert!(CountTable::build(&mix, 1.0).is_none());
+        assert!(CountTable::build(&mix, 0.5, 1.0).is_none());
         // a noise of 1/500 of a count: its cell's edges are too sharp for the nodes
         let sharp = GaussMixture::<f64, 1>::gaussian(0.002).unwrap();
-        assert!(CountTable::build(&sharp, 1.0).is_none());
+        assert!(CountTable::build(&sharp, 0.5, 1.0).is_none());
         let one = GaussMixture::<f64, 1>::gaussian(0.2).unwrap();
-        assert!(CountTable::build(&one, 0.0).is_none());
-        assert!(CountTable::build(&one, f64::NAN).is_none());
+        assert!(CountTable::build(&one, 0.5, 0.0).is_none());
+        assert!(CountTable::build(&one, 0.5, f64::NAN).is_none());
     }
 
     /// f32: the table built in f32 against the exact law in f64.
@@ -275,7 +306,7 @@ mod tests {
     fn f32_table_is_close_to_the_f64_law() {
         let mix = GaussMixture::<f32, 2>::new(&[0.7, 0.3], &[-0.05, 0.12], &[0.15, 0.3]).unwrap();
         let mix64 = GaussMixture::<f64, 2>::new(&[0.7, 0.3], &[-0.05, 0.12], &[0.15, 0.3]).unwrap();
-        let tab = CountTable::build(&mix, 1.0_f32).expect("a table");
+        let tab = CountTable::build(&mix, 0.5, 1.0_f32).expect("a table");
         let cell = UniformGauss::new(0.5).unwrap();
         let (lo, hi) = tab.support();
         for k in 0..1000 {
