@@ -57,12 +57,18 @@ impl<T: Real> NoiseScale<T> {
 }
 
 /// Which solver an estimator runs.
+///
+/// Non-exhaustive: [`Method::Bfgs`] exists only with the `bfgs` feature (on by default and with
+/// `std`), so a match elsewhere must not depend on which features the build unified.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[non_exhaustive]
 pub enum Method {
     /// Damped Newton ([`newton`](crate::solver::newton())): the default, 3-4 passes from a pilot.
     #[default]
     Newton,
     /// BFGS ([`bfgs`](crate::solver::bfgs())); one more pass at the end for the Hessian.
+    /// Needs the `bfgs` feature.
+    #[cfg(feature = "bfgs")]
     Bfgs,
 }
 

@@ -57,7 +57,9 @@ use nalgebra::{SMatrix, SVector};
 use crate::Real;
 use crate::error::{Error, positive};
 use crate::estimate::{Estimate, FitOptions, Flags, Method, NoiseScale, VarianceSource};
-use crate::solver::{Problem, Report, Solution, Termination, bfgs, newton};
+#[cfg(feature = "bfgs")]
+use crate::solver::bfgs;
+use crate::solver::{Problem, Report, Solution, Termination, newton};
 use crate::uniform_gauss::{UgDerivs, UniformGauss};
 
 /// ML location of uniform(+-d) + Gaussian(sigma) samples with known `d`.
@@ -457,6 +459,7 @@ pub(crate) fn solve<T: Real, const P: usize, Q: Problem<T, P>>(
 ) -> Result<Solution<T, P>, Error> {
     match options.method {
         Method::Newton => newton(problem, x0, &options.solver),
+        #[cfg(feature = "bfgs")]
         Method::Bfgs => {
             let mut sol = bfgs(problem, x0, &options.solver)?;
             let mut g = SVector::<T, P>::zeros();

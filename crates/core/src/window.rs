@@ -175,13 +175,43 @@ impl<S: Copy + Default, const N: usize> Window<S, N> {
     }
 
     /// Rotates the storage so the samples form one slice, oldest first, and returns it.
-    /// `O(N)` moves, no allocation.
+    /// No allocation; `O(N)` moves per [`ROTATE_CHUNK`] samples of rotation, one `memmove` for
+    /// the sliding window's usual rotation by one or two samples.
     pub fn make_contiguous(&mut self) -> &[S] {
-        if self.head + self.len > N || self.head != 0 {
-            self.buf.rotate_left(self.head.min(N));
+        // `head + len > N` implies `head != 0`
+        if self.head != 0 {
+            rotate_left(&mut self.buf, self.head);
             self.head = 0;
         }
         self.buf.get(..self.len).unwrap_or(&[])
+    }
+}
+
+/// Samples moved through the stack per pass of [`rotate_left`].
+const ROTATE_CHUNK: usize = 8;
+
+/// `buf.rotate_left(k)` (no-op for `k >= buf.len()`, which a window never asks for), in passes
+/// of at most [`ROTATE_CHUNK`] samples: the first ones saved, the rest moved down by one
+/// `copy_within`, the saved ones put at the end. `core`'s `rotate_left` is the same result at
+/// 1.7 kB of Cortex-M4 code for each sample type (three algorithms); this is a few hundred
+/// bytes, with no panic path (every bound is checked before it is used).
+fn rotate_left<S: Copy + Default>(buf: &mut [S], k: usize) {
+    let n = buf.len();
+    if k >= n {
+        return;
+    }
+    let mut left = k;
+    while left > 0 {
+        let step = left.min(ROTATE_CHUNK);
+        let mut saved = [S::default(); ROTATE_CHUNK];
+        for (s, x) in saved.iter_mut().zip(buf.iter()).take(step) {
+            *s = *x;
+        }
+        buf.copy_within(step.., 0);
+        for (x, s) in buf.iter_mut().skip(n - step).zip(saved.iter()) {
+            *x = *s;
+        }
+        left -= step;
     }
 }
 
@@ -191,5 +221,57 @@ impl<'a, S: Copy + Default, const N: usize> IntoIterator for &'a Window<S, N> {
 
     fn into_iter(self) -> Self::IntoIter {
         self.iter()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every rotation of every length up to 3 chunks and a bit, against `core`'s `rotate_left`
+    /// (exact: the same permutation of distinct values).
+    #[test]
+    fn rotate_left_is_cores_rotation() {
+        for n in 0..=(3 * ROTATE_CHUNK + 3) {
+            for k in 0..n {
+                let mut ours: std::vec::Vec<u32> = (0..n as u32).collect();
+                let mut expected = ours.clone();
+                expected.rotate_left(k);
+                rotate_left(&mut ours, k);
+                assert_eq!(ours, expected, "n = {n}, k = {k}");
+            }
+        }
+    }
+
+    /// A window of 128 (the firmware's), slid by every count of pushes from 0 to 3 windows
+    /// between two `make_contiguous` calls, holds the last 128 samples oldest first; a block
+    /// window after `discard_oldest` holds what is left, oldest first.
+    #[test]
+    fn make_contiguous_gives_the_samples_oldest_first() {
+        const N: usize = 128;
+        let mut w = Window::<i64, N>::new();
+        let mut next = 0_i64;
+        for pushes in 0..=3 * N {
+            for _ in 0..pushes {
+                w.push_sliding(next);
+                next += 1;
+            }
+            let first = (next - w.len() as i64).max(0);
+            let expected: std::vec::Vec<i64> = (first..next).collect();
+            assert_eq!(w.make_contiguous(), expected.as_slice(), "after {pushes} pushes");
+            assert_eq!(w.iter().copied().collect::<std::vec::Vec<_>>(), expected);
+        }
+        let mut b = Window::<f32, N>::new();
+        for k in 0..N {
+            assert!(b.push(k as f32).is_ok());
+        }
+        for hop in [1, ROTATE_CHUNK, ROTATE_CHUNK + 1, N / 2, N - 1] {
+            let mut c = b;
+            c.discard_oldest(hop);
+            let expected: std::vec::Vec<f32> = (hop..N).map(|k| k as f32).collect();
+            assert_eq!(c.make_contiguous(), expected.as_slice(), "hop {hop}");
+            assert!(c.push(-1.0).is_ok());
+            assert_eq!(c.make_contiguous().last(), Some(&-1.0));
+        }
     }
 }

@@ -25,9 +25,11 @@ use nalgebra::{SMatrix, SVector};
 use crate::Real;
 use crate::error::{Error, Reason};
 
+#[cfg(feature = "bfgs")]
 pub mod bfgs;
 pub mod newton;
 
+#[cfg(feature = "bfgs")]
 pub use bfgs::bfgs;
 pub use newton::{newton, newton_from};
 
