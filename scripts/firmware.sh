@@ -32,6 +32,11 @@ cargo run --release --locked --target "$target" 2>&1 | tee "$log"
 run_status=${PIPESTATUS[0]}
 set -e
 grep -q '^check=pass$' "$log" || run_status=${run_status/#0/1}
+# the replay proof: every tick's f32 results on the MCU have the bits of the same stream run
+# in f32 on the host (build.rs), the bits that data/outputs_f32.csv holds and that
+# python/tests/test_stream.py replays through ratefuse.Stream
+bitwise_status=0
+grep -q 'bitwise_host_f32=equal$' "$log" || bitwise_status=1
 
 step "flash and RAM (llvm-size)"
 cargo build --release --locked --target "$target" --bins
@@ -68,5 +73,6 @@ fi
 
 step "summary"
 echo "firmware run: $([ "$run_status" = 0 ] && echo pass || echo "fail ($run_status)")"
+echo "bitwise equal to the host's f32 stream: $([ "$bitwise_status" = 0 ] && echo pass || echo fail)"
 echo "no-panic check: $([ "$panic_status" = 0 ] && echo pass || echo fail)"
-[ "$run_status" = 0 ] && [ "$panic_status" = 0 ]
+[ "$run_status" = 0 ] && [ "$bitwise_status" = 0 ] && [ "$panic_status" = 0 ]

@@ -109,15 +109,19 @@ pub struct Report {
     /// The first push or configuration error.
     pub error: Option<Error>,
     /// Digest of every tick's results ([`setup::digest`]), to compare with the same stream's
-    /// on the host in f32 ([`data::HOST_F32_DIGEST`]). Reported, not checked: the host's
-    /// uniform + Gaussian pass runs four samples a lane (64-bit hosts only) and sums in
-    /// another order than the MCU's one-sample pass, so the last bits may differ.
+    /// on the host in f32 ([`data::HOST_F32_DIGEST`]): equal when the MCU computed the host's
+    /// bits on every tick (scripts/firmware.sh requires it). The host computes every
+    /// elementary function with the same `libm` code as the MCU (the core's nalgebra has
+    /// `libm-force`), and IEEE 754 basic operations round the same on both.
     pub digest: u64,
     /// The first tick whose result's bits differ from the host's f32 run, and its record.
     pub first_differing: Option<(usize, [f64; REF_FIELDS])>,
+    /// Ticks whose result's bits differ from the host's f32 run (by their per-tick digests,
+    /// [`data::HOST_F32_TICK`]).
+    pub differing_ticks: u32,
     /// Per regime ([`data::PHASES`]): instructions of `update` and of each stage (as
     /// [`Report::stage`]).
-    pub phase: [[Stats; 7]; 3],
+    pub phase: [[Stats; 7]; data::PHASE_COUNT],
     /// The stack pointer at the call of `update` (the stack below it is the update's).
     pub update_sp: usize,
     /// The costliest solve of each sensor (gyro, encoder, centripetal): tick, instructions,
@@ -144,6 +148,11 @@ pub fn sqrt(x: f64) -> f64 {
 }
 
 impl Report {
+    /// Whether every tick's result has the host f32 run's bits.
+    pub fn bitwise_equal(&self) -> bool {
+        self.differing_ticks == 0 && self.digest == data::HOST_F32_DIGEST
+    }
+
     /// Whether every compared value is within tolerance and nothing mismatched.
     pub fn pass(&self) -> bool {
         let tol2 = TOL_SE * TOL_SE;
@@ -233,10 +242,11 @@ fn account(
     let record = setup::record(&result);
     rep.digest = setup::digest(rep.digest, &record);
     let host = data::HOST_F32_TICK.get(k).copied();
-    if rep.first_differing.is_none()
-        && host != Some(setup::digest(setup::DIGEST_SEED, &record) as u32)
-    {
-        rep.first_differing = Some((k, record));
+    if host != Some(setup::digest(setup::DIGEST_SEED, &record) as u32) {
+        rep.differing_ticks += 1;
+        if rep.first_differing.is_none() {
+            rep.first_differing = Some((k, record));
+        }
     }
     rep.ticks += 1;
     let cost = elapsed(t1, t2) * INSTRUCTIONS_PER_TICK;

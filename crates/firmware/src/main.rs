@@ -35,6 +35,7 @@ fn fixed(key: &str, x: f64) {
 fn print(rep: &Report, stack_bytes: usize, update_stack: usize) {
     hprintln!("target=thumbv7em-none-eabihf machine=mps2-an386 cpu=cortex-m4");
     hprintln!("scalar=f32 window={} mixture_capacity={}", setup::N, setup::R);
+    hprintln!("encoder_harmonics_compensated={}", data::CONSTANTS.harmonics_len);
     hprintln!("recording_seed={} ticks={} fused_ticks={}", data::SEED, rep.ticks, rep.fused_ticks);
     hprintln!(
         "instruction_unit=guest_instructions (SysTick x 5 under -icount shift=3; a proxy for cycles)"
@@ -84,10 +85,11 @@ fn print(rep: &Report, stack_bytes: usize, update_stack: usize) {
         }
     }
     hprintln!(
-        "f32_digest_mcu={:#018x} f32_digest_host={:#018x} bitwise_host_f32={}",
+        "f32_digest_mcu={:#018x} f32_digest_host={:#018x} f32_differing_ticks={} bitwise_host_f32={}",
         rep.digest,
         data::HOST_F32_DIGEST,
-        if rep.digest == data::HOST_F32_DIGEST { "equal" } else { "differs" }
+        rep.differing_ticks,
+        if rep.bitwise_equal() { "equal" } else { "differs" }
     );
     if let Some((k, r)) = rep.first_differing {
         hprintln!("f32_first_differing_tick={}", k);

@@ -3,9 +3,11 @@
 //! script includes this file too (`#[path]`), so the host reference runs exactly this code.
 
 use ratefuse_core::estimate::{FitOptions, NoiseScale};
+use ratefuse_core::harmonics::MAX_HARMONICS;
 use ratefuse_core::stream::{StreamConfig, StreamingFusion};
 use ratefuse_core::{
-    Budgets, Centripetal, Encoder, Error, GaussMixture, Gyro, Options, Real, Reason, Tangential,
+    Budgets, Centripetal, Compensation, Encoder, Error, GaussMixture, Gyro, Harmonic, Options,
+    Real, Reason, Tangential,
 };
 
 /// Samples per window (every sensor).
@@ -62,6 +64,16 @@ pub struct Constants {
     pub encoder_counting: bool,
     /// The systematic budgets, in rate units (the calibration's `budgets()`).
     pub budgets: Budgets<f64>,
+    /// The encoder's calibrated periodic angle errors (the calibration's `encoder.harmonics`,
+    /// measured by a constant-rate run of the stand): `(order, sin, cos)`, rad, the first
+    /// `harmonics_len` in use. The encoder subtracts them from its counts.
+    pub harmonics: [(u64, f64, f64); MAX_HARMONICS],
+    /// Harmonics in use (at most `MAX_HARMONICS`).
+    pub harmonics_len: usize,
+    /// Encoder counts per revolution (the harmonics' phase is formed from the count modulo it).
+    pub counts_per_revolution: u64,
+    /// The encoder's count at zero scale angle.
+    pub count_offset: i64,
 }
 
 fn cst<T: Real>(x: f64) -> T {
@@ -70,7 +82,9 @@ fn cst<T: Real>(x: f64) -> T {
 
 /// The stream's configuration in `T`, built the way the host's `Pipeline::new` builds its
 /// estimators (calibrated noise scales, the core's default fit options, the encoder's count
-/// floor, the policy with the calibration's budgets).
+/// floor and harmonic compensation, the policy with the calibration's budgets). build.rs
+/// checks that it equals `ratefuse_sim::replay::stream_config` of the calibration it exports
+/// (data/calibration.toml), the configuration `ratefuse.Stream` builds in Python.
 ///
 /// # Errors
 /// The core's error for an invalid constant.
@@ -100,11 +114,18 @@ pub fn config<T: Real>(c: &Constants) -> Result<StreamConfig<T, R>, Error> {
         mu.get(..len).ok_or(too_many)?,
         s.get(..len).ok_or(too_many)?,
     )?;
+    let mut terms = [Harmonic { order: 0, sin: T::zero(), cos: T::zero() }; MAX_HARMONICS];
+    for (t, &(order, sin, cos)) in terms.iter_mut().zip(&c.harmonics) {
+        *t = Harmonic { order, sin: cst(sin), cos: cst(cos) };
+    }
+    let terms = terms.get(..c.harmonics_len).ok_or(Error::invalid("harmonics", Reason::TooMany))?;
+    let compensation = Compensation::new(terms, c.counts_per_revolution, c.count_offset)?;
     let encoder = Encoder::new(mixture, cst(c.counts_per_rad))?
         .with_noise(NoiseScale::Calibrated(T::one()))?
         .with_options(opts)
         .with_count_information(cst(c.encoder_count_information))?
-        .with_counting(c.encoder_counting);
+        .with_counting(c.encoder_counting)
+        .with_compensation(compensation);
     let r = cst::<T>(c.radius);
     let (d, m, b) = ug(&c.centripetal);
     let centripetal = Centripetal::new(d, m, b, r)?
@@ -158,6 +179,16 @@ pub struct Cursor {
     e: usize,
     c: usize,
     t: usize,
+}
+
+impl Cursor {
+    /// Whether every sample of `d` has been pushed.
+    pub fn done(&self, d: &Data<'_>) -> bool {
+        self.g == d.gyro.len()
+            && self.e == d.enc_time.len()
+            && self.c == d.cen.len()
+            && self.t == d.tan.len()
+    }
 }
 
 fn due(at: &[u16], i: usize, tick: usize) -> bool {
