@@ -261,15 +261,28 @@ fn main() {
     let cal_toml = cal_lsb.to_toml_string().expect("calibration TOML");
     let cal_back = Calibration::from_toml_str(&cal_toml, "calibration.toml").expect("read back");
     assert!(cal_back == cal_lsb, "the calibration TOML does not read back to itself");
-    assert!(
-        stream_config::<f32>(&cal_back, TIMER_PERIOD, tan_period).expect("f32")
-            == setup::config::<f32>(&constants).expect("f32"),
-        "the firmware's f32 configuration is not ratefuse_sim::replay::stream_config's"
+    // compared by their Debug text (every float printed to round trip: equal text, equal
+    // bits; PartialEq would fail on a NaN field)
+    let same = |a: String, b: String, what: &str| {
+        if a != b {
+            let at = a.bytes().zip(b.bytes()).position(|(x, y)| x != y).unwrap_or(0);
+            panic!(
+                "the firmware's {what} configuration is not ratefuse_sim::replay::stream_config's: \
+                 firmware ...{}... vs replay ...{}...",
+                &a[at.saturating_sub(200)..(at + 200).min(a.len())],
+                &b[at.saturating_sub(200)..(at + 200).min(b.len())]
+            );
+        }
+    };
+    same(
+        format!("{:?}", setup::config::<f32>(&constants).expect("f32")),
+        format!("{:?}", stream_config::<f32>(&cal_back, TIMER_PERIOD, tan_period).expect("f32")),
+        "f32",
     );
-    assert!(
-        stream_config::<f64>(&cal_back, TIMER_PERIOD, tan_period).expect("f64")
-            == setup::config::<f64>(&constants).expect("f64"),
-        "the firmware's f64 configuration is not ratefuse_sim::replay::stream_config's"
+    same(
+        format!("{:?}", setup::config::<f64>(&constants).expect("f64")),
+        format!("{:?}", stream_config::<f64>(&cal_back, TIMER_PERIOD, tan_period).expect("f64")),
+        "f64",
     );
 
     // the samples as the MCU receives them
@@ -555,10 +568,6 @@ fn main() {
     list(&mut out, "REF", &format!("[f64; {REF_FIELDS}]"), &refs, |r| {
         format!("[{}]", r.iter().map(|&x| f64_lit(x)).collect::<Vec<_>>().join(", "))
     });
-    // regimes, by the ticks whose every window lies in one segment of the motion (the
-    // accelerometer windows, 2N samples at 500 Hz, are the longest)
-    let span = (2 * N) as f64 / CONTROL_HZ;
-    let t = |s: f64| (s * CONTROL_HZ).round() as usize;
     // regimes, by segment of the motion: a steady one (rest, constant rate, the sinusoid) by
     // the ticks whose every window lies inside it, a transient (a ramp) by the ticks whose
     // windows overlap it; the accelerometer windows (2N samples at 500 Hz) are the longest
