@@ -147,8 +147,8 @@ fn tick_of(t: f64) -> u16 {
 fn main() {
     println!("cargo:rustc-link-arg-bins=-Tlink.x");
     let out_dir = PathBuf::from(std::env::var("OUT_DIR").expect("OUT_DIR"));
-    let data_dir =
-        PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").expect("CARGO_MANIFEST_DIR")).join("data");
+    let data_dir = PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").expect("CARGO_MANIFEST_DIR"))
+        .join("data");
     std::fs::copy("memory.x", out_dir.join("memory.x")).expect("memory.x");
     println!("cargo:rustc-link-search={}", out_dir.display());
     println!("cargo:rerun-if-changed=memory.x");
@@ -170,10 +170,8 @@ fn main() {
     // stand (its instance: the same disc and read head), one revolution at one revolution a
     // second from a time of a run twice as long (so that it starts at an angle unrelated to the
     // recording's), with noise of its own
-    let run = Motion::Constant {
-        rate: harmonic_cal::RUN_RATE,
-        duration: 2.0 * harmonic_cal::RUN_S,
-    };
+    let run =
+        Motion::Constant { rate: harmonic_cal::RUN_RATE, duration: 2.0 * harmonic_cal::RUN_S };
     let sim_cal = Simulator::new(&profile, &run, scenario, SEED).expect("calibration run");
     let mut rec_cal = sim_cal.new_recording();
     sim.instance(0).sample_encoder(
@@ -420,7 +418,8 @@ fn main() {
             let _ = write!(outputs, ",{:08x}", b.to_bits());
         }
         let used = rec[setup::field::USED];
-        let _ = writeln!(outputs, ",{}", if used.is_nan() { String::new() } else { used.to_string() });
+        let _ =
+            writeln!(outputs, ",{}", if used.is_nan() { String::new() } else { used.to_string() });
     }
     assert!(cur.done(&data), "samples left unpushed");
 

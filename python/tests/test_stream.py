@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import csv
 import math
-import tomllib
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -171,6 +171,23 @@ def _digest(records: list[list[float]]) -> int:
     return h
 
 
+def _options(path: Path) -> dict[str, Any]:
+    """stream.toml's `key = value` lines (tomllib is Python 3.11+; the package supports 3.9)."""
+    out: dict[str, Any] = {}
+    for line in path.read_text().splitlines():
+        if not line.strip() or line.lstrip().startswith("#"):
+            continue
+        key, value = (x.strip() for x in line.split("=", 1))
+        if value.startswith('"'):
+            out[key] = value.strip('"')
+        else:
+            try:
+                out[key] = int(value)
+            except ValueError:
+                out[key] = float(value)
+    return out
+
+
 def _tick_values(t: rf.StreamTick | None) -> list[float]:
     if t is None:
         return [math.nan] * 11
@@ -182,7 +199,7 @@ def _tick_values(t: rf.StreamTick | None) -> list[float]:
 
 
 def test_float32_replays_the_firmwares_run_bit_for_bit() -> None:
-    opts = tomllib.loads((FIRMWARE_DATA / "stream.toml").read_text())
+    opts = _options(FIRMWARE_DATA / "stream.toml")
     s = rf.Stream(
         str(FIRMWARE_DATA / "calibration.toml"),
         window=opts["window"],

@@ -31,13 +31,49 @@ use crate::error::{Error, Reason, finite};
 /// integers, so exact for any count and order. What the compensation subtracts at and what a
 /// harmonic calibration regresses on (`ratefuse_sim::harmonic_cal`). 0 for a non-positive `C`.
 pub fn phase<T: Real>(count: i64, order: u64, counts_per_revolution: i64, count_offset: i64) -> T {
-    let c = i128::from(counts_per_revolution);
-    // checked: no division-by-zero path for the MCU's no-panic link check
-    let Some(p) = (i128::from(count) - i128::from(count_offset)).checked_rem_euclid(c) else {
+    let Some(m) = phase_count(count, order, counts_per_revolution, count_offset) else {
         return T::zero();
     };
+    T::two_pi() * (T::cst(m as f64) / T::cst(counts_per_revolution as f64))
+}
+
+/// `(order (count - count_offset)) mod C` (in `[0, |C|)`), `None` for `C = 0`. In 64-bit
+/// integers where nothing overflows (every count and order of a real encoder), in 128 bits
+/// otherwise: the same integer either way (test `phase_count_is_the_wide_one`). An MCU has no
+/// 128-bit division: the Cortex-M4F's software one cost about 8 k instructions per harmonic
+/// and sample, the 64-bit path a fraction of it.
+#[inline]
+fn phase_count(
+    count: i64,
+    order: u64,
+    counts_per_revolution: i64,
+    count_offset: i64,
+) -> Option<i64> {
+    let c = counts_per_revolution;
+    if c > 0
+        && let Some(d) = count.checked_sub(count_offset)
+        && let Some(p) = d.checked_rem_euclid(c)
+        && let Some(prod) = order.checked_mul(p.unsigned_abs())
+    {
+        // p in [0, C), so prod mod C is the Euclidean remainder; below C, it fits an i64
+        return prod.checked_rem(c.unsigned_abs()).and_then(|m| i64::try_from(m).ok());
+    }
+    phase_count_wide(count, order, counts_per_revolution, count_offset)
+}
+
+/// [`phase_count`] in 128-bit integers (any count, order and `C`; checked: no division-by-zero
+/// path for the MCU's no-panic link check).
+fn phase_count_wide(
+    count: i64,
+    order: u64,
+    counts_per_revolution: i64,
+    count_offset: i64,
+) -> Option<i64> {
+    let c = i128::from(counts_per_revolution);
+    let p = (i128::from(count) - i128::from(count_offset)).checked_rem_euclid(c)?;
     let m = (i128::from(order) * p).checked_rem_euclid(c).unwrap_or(0);
-    T::two_pi() * (T::cst(m as f64) / T::cst(c as f64))
+    // |m| < |C| <= 2^63
+    i64::try_from(m).ok()
 }
 
 /// Most harmonics a [`Compensation`] holds.
@@ -162,6 +198,39 @@ impl<T: Real> Compensation<T> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn phase_count_is_the_wide_one() {
+        // the 64-bit path against the 128-bit one: counts, offsets and orders from small to
+        // the extremes of their types (where the 64-bit path overflows and hands over), and
+        // both signs of C
+        let mut x = 0x9E37_79B9_7F4A_7C15_u64;
+        let mut next = move || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            x
+        };
+        let edges = [0, 1, -1, 1 << 31, -(1 << 40), i64::MAX, i64::MIN, i64::MAX - 3, i64::MIN + 5];
+        let cprs = [1, 2, 3, 1 << 20, 1_296_000, (1 << 62) + 7, i64::MAX, -(1 << 20), -7, 0];
+        let orders = [0, 1, 2, 32_768, 1 << 40, u64::MAX, u64::MAX / 3];
+        for i in 0..20_000 {
+            let r = next();
+            let count =
+                if i % 4 == 0 { edges[(r % 9) as usize] } else { next() as i64 >> (r % 40) };
+            let offset =
+                if i % 5 == 0 { edges[(r % 7) as usize] } else { next() as i64 >> (r % 50) };
+            let cpr = cprs[(next() % 10) as usize];
+            let order = if i % 3 == 0 { orders[(r % 7) as usize] } else { next() >> (r % 64) };
+            assert_eq!(
+                phase_count(count, order, cpr, offset),
+                phase_count_wide(count, order, cpr, offset),
+                "count {count} order {order} cpr {cpr} offset {offset}"
+            );
+        }
+        assert_eq!(phase_count(5, 1, 0, 0), None);
+        assert_eq!(phase::<f64>(5, 1, 0, 0), 0.0);
+    }
 
     #[test]
     fn subtracts_the_harmonics_at_the_counts_angle() {
