@@ -40,8 +40,8 @@ pub fn phase<T: Real>(count: i64, order: u64, counts_per_revolution: i64, count_
 /// `(order (count - count_offset)) mod C` (in `[0, |C|)`), `None` for `C = 0`. In 64-bit
 /// integers where nothing overflows (every count and order of a real encoder), in 128 bits
 /// otherwise: the same integer either way (test `phase_count_is_the_wide_one`). An MCU has no
-/// 128-bit division: the Cortex-M4F's software one cost about 8 k instructions per harmonic
-/// and sample, the 64-bit path a fraction of it.
+/// 128-bit division: on the firmware's run (Cortex-M4F, three harmonics) the 64-bit path took
+/// the encoder's solve from 6.67 M to 5.93 M instructions (crates/firmware/README.md).
 #[inline]
 fn phase_count(
     count: i64,
