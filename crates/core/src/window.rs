@@ -175,7 +175,7 @@ impl<S: Copy + Default, const N: usize> Window<S, N> {
     }
 
     /// Rotates the storage so the samples form one slice, oldest first, and returns it.
-    /// No allocation; `O(N)` moves per [`ROTATE_CHUNK`] samples of rotation, one `memmove` for
+    /// No allocation; `O(N)` moves per `ROTATE_CHUNK` (8) samples of rotation, one `memmove` for
     /// the sliding window's usual rotation by one or two samples.
     pub fn make_contiguous(&mut self) -> &[S] {
         // `head + len > N` implies `head != 0`

@@ -1,0 +1,211 @@
+//! Coverage of the encoder's count-law interval over 10-sample windows (docs/coverage.md, "What
+//! they cover now"): the observed information (what the estimator reports), the expected
+//! information at the fitted phases, and the flat-prior 95 % width about the estimate on a
+//! 61 x 61 grid, for lines of several spans over the window.
+//!
+//! `cargo run -p ratefuse-core --release --example small_window_coverage`
+//!
+//! Columns: span (counts over the window), coverage of the reported interval, mean z^2, the
+//! grid width's coverage about the estimate and about the grid's mean, the ratio of the grid's
+//! standard error to the reported one, the coverage of the grid's posterior standard deviation,
+//! the coverage and mean z^2 of the expected information.
+#![allow(
+    clippy::needless_range_loop,
+    clippy::cast_lossless,
+    clippy::cast_precision_loss,
+    clippy::too_many_arguments,
+    clippy::many_single_char_names,
+    clippy::similar_names,
+    clippy::unwrap_used,
+    clippy::suboptimal_flops
+)]
+use rand::{RngExt, SeedableRng};
+use rand_distr::StandardNormal;
+use ratefuse_core::estimate::NoiseScale;
+use ratefuse_core::{Encoder, GaussMixture};
+
+fn cdf(x: f64) -> f64 {
+    0.5 * libm::erfc(-x / std::f64::consts::SQRT_2)
+}
+
+fn ln_p(c: f64, m: f64, s: f64) -> f64 {
+    let (a, b) = ((c - 0.5 - m) / s, (c + 0.5 - m) / s);
+    let p = if a > 0.0 { cdf(-a) - cdf(-b) } else { cdf(b) - cdf(a) };
+    p.max(1e-300).ln()
+}
+
+/// marginal (flat prior) 95% half-width of the slope on a grid around (a, b)
+fn marginal(
+    times: &[f64],
+    counts: &[f64],
+    a: f64,
+    b: f64,
+    sa: f64,
+    sb: f64,
+    s: f64,
+    g: usize,
+) -> (f64, f64, f64) {
+    let tbar = times.iter().sum::<f64>() / times.len() as f64;
+    let mut ll = vec![0.0; g * g];
+    let mut mx = f64::NEG_INFINITY;
+    for i in 0..g {
+        let bb = b + sb * (2.0 * i as f64 / (g - 1) as f64 - 1.0);
+        for j in 0..g {
+            let aa = a + sa * (2.0 * j as f64 / (g - 1) as f64 - 1.0);
+            let l: f64 =
+                times.iter().zip(counts).map(|(&t, &c)| ln_p(c, aa + bb * (t - tbar), s)).sum();
+            ll[i * g + j] = l;
+            mx = mx.max(l);
+        }
+    }
+    let marg: Vec<f64> = (0..g).map(|i| (0..g).map(|j| (ll[i * g + j] - mx).exp()).sum()).collect();
+    let tot: f64 = marg.iter().sum();
+    let mean =
+        (0..g).map(|i| marg[i] * (b + sb * (2.0 * i as f64 / (g - 1) as f64 - 1.0))).sum::<f64>()
+            / tot;
+    let var = (0..g)
+        .map(|i| {
+            let x = b + sb * (2.0 * i as f64 / (g - 1) as f64 - 1.0) - mean;
+            marg[i] * x * x
+        })
+        .sum::<f64>()
+        / tot;
+    // central 95 % of the marginal: quantiles
+    let mut acc = 0.0;
+    let step = 2.0 * sb / (g - 1) as f64;
+    let (mut lo, mut hi) = (f64::NAN, f64::NAN);
+    for i in 0..g {
+        let x = b + sb * (2.0 * i as f64 / (g - 1) as f64 - 1.0);
+        let p = marg[i] / tot;
+        if acc < 0.025 && acc + p >= 0.025 {
+            lo = x - step / 2.0 + step * (0.025 - acc) / p;
+        }
+        if acc < 0.975 && acc + p >= 0.975 {
+            hi = x - step / 2.0 + step * (0.975 - acc) / p;
+        }
+        acc += p;
+    }
+    // ML-centred: the half-width about b holding 95 %
+    let mut pts: Vec<(f64, f64)> = (0..g)
+        .map(|i| ((sb * (2.0 * i as f64 / (g - 1) as f64 - 1.0)).abs(), marg[i] / tot))
+        .collect();
+    pts.sort_by(|x, y| x.0.partial_cmp(&y.0).unwrap());
+    let mut acc = 0.0;
+    let mut hml = f64::NAN;
+    for (d, p) in pts {
+        if acc + p >= 0.95 {
+            hml = d;
+            break;
+        }
+        acc += p;
+    }
+    let _ = (lo, hi);
+    (mean, hml / 1.959964, var.sqrt())
+}
+
+fn info(m: f64, sigma: f64) -> f64 {
+    let phi = |x: f64| (-0.5 * x * x).exp() / (2.0 * std::f64::consts::PI).sqrt();
+    let lo = (m - 10.0 * sigma - 2.0).floor() as i64;
+    let hi = (m + 10.0 * sigma + 2.0).ceil() as i64;
+    (lo..=hi)
+        .map(|c| {
+            let (a, b) = ((c as f64 - 0.5 - m) / sigma, (c as f64 + 0.5 - m) / sigma);
+            let p = cdf(b) - cdf(a);
+            let d = phi(a) - phi(b);
+            if p > 1e-300 { d * d / (sigma * sigma * p) } else { 0.0 }
+        })
+        .sum()
+}
+
+fn main() {
+    let n = 10;
+    let sigma = 0.16;
+    let reps = 4000;
+    let enc = Encoder::new(GaussMixture::<f64, 1>::gaussian(sigma).unwrap(), 1.0)
+        .unwrap()
+        .with_noise(NoiseScale::Calibrated(1.0))
+        .unwrap()
+        .with_counting(true);
+    let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(7);
+    println!("span  cov_ml  mean_z2  cov_marg(ml centre) cov_marg(mean centre) sd_ratio");
+    for &span in &[
+        0.03,
+        0.3,
+        1.0,
+        3.0,
+        10.0,
+        29.0,
+        291.0,
+        2912.0,
+        2621.4,
+        8288.1,
+        2621.4 + 9.0 * 0.23,
+        8288.1 - 9.0 * 0.4,
+    ] {
+        let slope = span / (n - 1) as f64;
+        let times: Vec<f64> = (0..n).map(|i| i as f64).collect();
+        let (mut inside, mut z2s, mut inm, mut inmm, mut ratio, mut inp, mut ine, mut z2e) =
+            (0, 0.0, 0, 0, 0.0, 0, 0, 0.0);
+        for _ in 0..reps {
+            let ph: f64 = rng.random::<f64>() * 1000.0;
+            let counts: Vec<i64> = times
+                .iter()
+                .map(|&t| {
+                    let z: f64 = rng.sample(StandardNormal);
+                    (ph + slope * t + sigma * z).round() as i64
+                })
+                .collect();
+            let e = enc.estimate(&times, &counts, None).unwrap();
+            let z = (e.rate.value - slope) / e.rate.variance.sqrt();
+            if z.abs() < 1.959964 {
+                inside += 1;
+            }
+            z2s += z * z;
+            let cf: Vec<f64> = counts.iter().map(|&c| (c - counts[0]) as f64).collect();
+            let tbar = 4.5;
+            let a = e.angle;
+            let _ = tbar;
+            let sa = 0.5 + 5.0 * sigma;
+            let sb = 2.0 * sa / 4.5;
+            let (mean, sd, psd) = marginal(&times, &cf, a, e.rate.value, sa, sb, sigma, 61);
+            if ((e.rate.value - slope) / sd).abs() < 1.959964 {
+                inm += 1;
+            }
+            if ((mean - slope) / sd).abs() < 1.959964 {
+                inmm += 1;
+            }
+            ratio += sd / e.rate.variance.sqrt();
+            if ((e.rate.value - slope) / psd).abs() < 1.959964 {
+                inp += 1;
+            }
+            // expected information at the fitted phases
+            let (mut j00, mut j01, mut j11) = (0.0, 0.0, 0.0);
+            for &t in &times {
+                let m = a + e.rate.value * (t - 4.5);
+                let i = info(m, sigma);
+                let tau = t - 4.5;
+                j00 += i;
+                j01 += i * tau;
+                j11 += i * tau * tau;
+            }
+            let vexp = j00 / (j00 * j11 - j01 * j01);
+            let ze = (e.rate.value - slope) / vexp.sqrt();
+            if ze.abs() < 1.959964 {
+                ine += 1;
+            }
+            z2e += ze * ze;
+        }
+        let r = reps as f64;
+        println!(
+            "{span:8} {:.4} {:.3} {:.4} {:.4} {:.3} post_sd {:.4} expected {:.4} z2e {:.3}",
+            inside as f64 / r,
+            z2s / r,
+            inm as f64 / r,
+            inmm as f64 / r,
+            ratio / r,
+            inp as f64 / r,
+            ine as f64 / r,
+            z2e / r
+        );
+    }
+}
