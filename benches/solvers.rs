@@ -448,6 +448,17 @@ fn encoder(c: &mut Criterion) {
                 enc.slide_ticks(black_box(t_now), p, black_box(c_now), prev)
             });
         });
+        // the count law with the scale held (the stream's and the study's encoder): through
+        // the tabulated law and through the exact one, cold
+        let law = Encoder::new(mixture(), K).unwrap().with_counting(true);
+        let exact = law.without_count_table();
+        assert!(law.count_table().is_some(), "the bench's mixture has a count table");
+        g.bench_function(label("count_law_table"), |b| {
+            b.iter(|| law.estimate_ticks(black_box(t_now), p, black_box(c_now), None));
+        });
+        g.bench_function(label("count_law_exact"), |b| {
+            b.iter(|| exact.estimate_ticks(black_box(t_now), p, black_box(c_now), None));
+        });
         g.bench_function(label("bfgs_cold"), |b| {
             b.iter(|| bfgs.estimate_ticks(black_box(t_now), p, black_box(c_now), None));
         });

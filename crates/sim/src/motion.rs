@@ -621,12 +621,15 @@ mod tests {
             let inset = ((b - a) * 1e-12).max(8.0 * f64::EPSILON * b.abs());
             let inner_a = a + inset;
             let inner_b = b - inset;
-            // enough Simpson intervals for the oscillations of a sine piece
+            // enough Simpson intervals for the oscillations of a sine piece: Simpson's error
+            // is about (h w)^4 / 180 of the integrand's amplitude, so 400 intervals a radian
+            // of phase keep it near 2e-13 of it (at 20 a radian a 20 Hz sine of 1.8 rad/s
+            // over 1 s missed the 1e-9 tolerance: the case in proptest-regressions/motion.txt)
             let phase_span = match piece.shape {
                 Shape::Sine { w, .. } => w * (b - a),
                 Shape::ConstantAccel { .. } => 0.0,
             };
-            let n = 2 * (1000 + (20.0 * phase_span) as usize);
+            let n = 2 * (1000 + (400.0 * phase_span) as usize);
             let d_angle = trajectory.angle(inner_b) - trajectory.angle(inner_a);
             let int_rate = simpson(|t| trajectory.rate(t), inner_a, inner_b, n);
             assert!(
