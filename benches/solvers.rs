@@ -449,8 +449,13 @@ fn encoder(c: &mut Criterion) {
             });
         });
         // the count law with the scale held (the stream's and the study's encoder): through
-        // the tabulated law and through the exact one, cold
-        let law = Encoder::new(mixture(), K).unwrap().with_counting(true);
+        // the tabulated law and through the exact one, cold; the law a Gaussian of the
+        // window's noise variance (the three-component mixture's narrow component is too
+        // sharp for the table's 129 nodes over its wide one's support: it gets no table)
+        let sd = mixture().variance().sqrt();
+        let law = Encoder::new(GaussMixture::<f64, 3>::gaussian(sd).unwrap(), K)
+            .unwrap()
+            .with_counting(true);
         let exact = law.without_count_table();
         assert!(law.count_table().is_some(), "the bench's mixture has a count table");
         g.bench_function(label("count_law_table"), |b| {
