@@ -24,97 +24,58 @@ use rand_distr::StandardNormal;
 use ratefuse_core::estimate::NoiseScale;
 use ratefuse_core::{Encoder, GaussMixture};
 
-fn cdf(x: f64) -> f64 {
-    0.5 * libm::erfc(-x / std::f64::consts::SQRT_2)
-}
+#[path = "common/counts.rs"]
+mod counts;
+use counts::count_information;
+use ratefuse_core::UniformGauss;
 
-fn ln_p(c: f64, m: f64, s: f64) -> f64 {
-    let (a, b) = ((c - 0.5 - m) / s, (c + 0.5 - m) / s);
-    let p = if a > 0.0 { cdf(-a) - cdf(-b) } else { cdf(b) - cdf(a) };
-    p.max(1e-300).ln()
-}
-
-/// marginal (flat prior) 95% half-width of the slope on a grid around (a, b)
+/// The flat-prior marginal of the slope on a `g x g` grid of lines `a' + b' (t - tbar)` about
+/// `(a, b)` (half-widths `sa`, `sb`) under the count law `law` with cell `cell`: its mean, the
+/// half-width about `b` holding 95 % of it over 1.96 (a standard error whose normal interval has
+/// that width), and its standard deviation.
 fn marginal(
     times: &[f64],
     counts: &[f64],
-    a: f64,
-    b: f64,
-    sa: f64,
-    sb: f64,
-    s: f64,
+    (a, b): (f64, f64),
+    (sa, sb): (f64, f64),
+    law: &GaussMixture<f64, 1>,
+    cell: &UniformGauss<f64>,
     g: usize,
 ) -> (f64, f64, f64) {
     let tbar = times.iter().sum::<f64>() / times.len() as f64;
+    let node = |i: usize| 2.0 * i as f64 / (g - 1) as f64 - 1.0;
     let mut ll = vec![0.0; g * g];
     let mut mx = f64::NEG_INFINITY;
     for i in 0..g {
-        let bb = b + sb * (2.0 * i as f64 / (g - 1) as f64 - 1.0);
+        let bb = b + sb * node(i);
         for j in 0..g {
-            let aa = a + sa * (2.0 * j as f64 / (g - 1) as f64 - 1.0);
-            let l: f64 =
-                times.iter().zip(counts).map(|(&t, &c)| ln_p(c, aa + bb * (t - tbar), s)).sum();
+            let aa = a + sa * node(j);
+            let l: f64 = times
+                .iter()
+                .zip(counts)
+                .map(|(&t, &c)| law.count_ln_pdf(c - aa - bb * (t - tbar), 1.0, cell))
+                .sum();
             ll[i * g + j] = l;
             mx = mx.max(l);
         }
     }
     let marg: Vec<f64> = (0..g).map(|i| (0..g).map(|j| (ll[i * g + j] - mx).exp()).sum()).collect();
     let tot: f64 = marg.iter().sum();
-    let mean =
-        (0..g).map(|i| marg[i] * (b + sb * (2.0 * i as f64 / (g - 1) as f64 - 1.0))).sum::<f64>()
-            / tot;
-    let var = (0..g)
-        .map(|i| {
-            let x = b + sb * (2.0 * i as f64 / (g - 1) as f64 - 1.0) - mean;
-            marg[i] * x * x
-        })
-        .sum::<f64>()
-        / tot;
-    // central 95 % of the marginal: quantiles
+    let mean = (0..g).map(|i| marg[i] * (b + sb * node(i))).sum::<f64>() / tot;
+    let var = (0..g).map(|i| marg[i] * (b + sb * node(i) - mean).powi(2)).sum::<f64>() / tot;
+    // the half-width about b holding 95 % of the marginal
+    let mut pts: Vec<(f64, f64)> = (0..g).map(|i| ((sb * node(i)).abs(), marg[i] / tot)).collect();
+    pts.sort_by(|x, y| x.0.total_cmp(&y.0));
     let mut acc = 0.0;
-    let step = 2.0 * sb / (g - 1) as f64;
-    let (mut lo, mut hi) = (f64::NAN, f64::NAN);
-    for i in 0..g {
-        let x = b + sb * (2.0 * i as f64 / (g - 1) as f64 - 1.0);
-        let p = marg[i] / tot;
-        if acc < 0.025 && acc + p >= 0.025 {
-            lo = x - step / 2.0 + step * (0.025 - acc) / p;
-        }
-        if acc < 0.975 && acc + p >= 0.975 {
-            hi = x - step / 2.0 + step * (0.975 - acc) / p;
-        }
-        acc += p;
-    }
-    // ML-centred: the half-width about b holding 95 %
-    let mut pts: Vec<(f64, f64)> = (0..g)
-        .map(|i| ((sb * (2.0 * i as f64 / (g - 1) as f64 - 1.0)).abs(), marg[i] / tot))
-        .collect();
-    pts.sort_by(|x, y| x.0.partial_cmp(&y.0).unwrap());
-    let mut acc = 0.0;
-    let mut hml = f64::NAN;
+    let mut half = f64::NAN;
     for (d, p) in pts {
         if acc + p >= 0.95 {
-            hml = d;
+            half = d;
             break;
         }
         acc += p;
     }
-    let _ = (lo, hi);
-    (mean, hml / 1.959964, var.sqrt())
-}
-
-fn info(m: f64, sigma: f64) -> f64 {
-    let phi = |x: f64| (-0.5 * x * x).exp() / (2.0 * std::f64::consts::PI).sqrt();
-    let lo = (m - 10.0 * sigma - 2.0).floor() as i64;
-    let hi = (m + 10.0 * sigma + 2.0).ceil() as i64;
-    (lo..=hi)
-        .map(|c| {
-            let (a, b) = ((c as f64 - 0.5 - m) / sigma, (c as f64 + 0.5 - m) / sigma);
-            let p = cdf(b) - cdf(a);
-            let d = phi(a) - phi(b);
-            if p > 1e-300 { d * d / (sigma * sigma * p) } else { 0.0 }
-        })
-        .sum()
+    (mean, half / 1.959_964, var.sqrt())
 }
 
 fn main() {
@@ -126,6 +87,8 @@ fn main() {
         .with_noise(NoiseScale::Calibrated(1.0))
         .unwrap()
         .with_counting(true);
+    let law = GaussMixture::<f64, 1>::gaussian(sigma).unwrap();
+    let cell = UniformGauss::new(0.5).unwrap();
     let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(7);
     println!("span  cov_ml  mean_z2  cov_marg(ml centre) cov_marg(mean centre) sd_ratio");
     for &span in &[
@@ -162,12 +125,12 @@ fn main() {
             }
             z2s += z * z;
             let cf: Vec<f64> = counts.iter().map(|&c| (c - counts[0]) as f64).collect();
-            let tbar = 4.5;
+            // the estimate's angle is at the window's mean time, 4.5
             let a = e.angle;
-            let _ = tbar;
             let sa = 0.5 + 5.0 * sigma;
             let sb = 2.0 * sa / 4.5;
-            let (mean, sd, psd) = marginal(&times, &cf, a, e.rate.value, sa, sb, sigma, 61);
+            let (mean, sd, psd) =
+                marginal(&times, &cf, (a, e.rate.value), (sa, sb), &law, &cell, 61);
             if ((e.rate.value - slope) / sd).abs() < 1.959964 {
                 inm += 1;
             }
@@ -182,7 +145,7 @@ fn main() {
             let (mut j00, mut j01, mut j11) = (0.0, 0.0, 0.0);
             for &t in &times {
                 let m = a + e.rate.value * (t - 4.5);
-                let i = info(m, sigma);
+                let i = count_information(m, sigma);
                 let tau = t - 4.5;
                 j00 += i;
                 j01 += i * tau;

@@ -480,7 +480,7 @@ fn relative<'a, T: Real>(
 ) -> impl Iterator<Item = (T, T)> + 'a {
     ticks.iter().zip(counts).enumerate().map(move |(i, (&k, &c))| {
         let t = count_to_real::<T>(k.wrapping_sub(origin.0)) * period;
-        (t, (count_to_real::<T>(c.wrapping_sub(origin.1)) - corr.at(i, c)) * inv_unit)
+        (t, corrected(c, origin.1, corr.at(i, c), inv_unit))
     })
 }
 
@@ -489,7 +489,13 @@ fn relative<'a, T: Real>(
 /// integers first, so a large absolute count loses nothing.
 #[inline]
 fn compensated<T: Real>(c: i64, c0: i64, comp: &Compensation<T>, inv_unit: T) -> T {
-    (count_to_real::<T>(c.wrapping_sub(c0)) - comp.counts_at(c)) * inv_unit
+    corrected(c, c0, comp.counts_at(c), inv_unit)
+}
+
+/// The count `c` relative to `c0` less its `correction` (counts), in the frame's unit.
+#[inline]
+fn corrected<T: Real>(c: i64, c0: i64, correction: T, inv_unit: T) -> T {
+    (count_to_real::<T>(c.wrapping_sub(c0)) - correction) * inv_unit
 }
 
 /// How many of `ticks` entered after `prev`'s window, if the window is `prev`'s without the

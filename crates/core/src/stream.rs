@@ -96,7 +96,7 @@ const LEFT: usize = 4;
 
 /// The encoder samples that left the window since its last solve (up to `LEFT`; past that,
 /// `lost`, and the next solve is one of its own).
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, Default)]
 struct Departed<T> {
     ticks: [i64; LEFT],
     counts: [i64; LEFT],
@@ -107,16 +107,6 @@ struct Departed<T> {
 }
 
 impl<T: Real> Departed<T> {
-    fn new() -> Self {
-        Self {
-            ticks: [0; LEFT],
-            counts: [0; LEFT],
-            corrections: [T::zero(); LEFT],
-            len: 0,
-            lost: false,
-        }
-    }
-
     fn push(&mut self, tick: i64, count: i64, correction: T) {
         let i = self.len;
         match (self.ticks.get_mut(i), self.counts.get_mut(i), self.corrections.get_mut(i)) {
@@ -323,7 +313,7 @@ impl<T: Real, const N: usize, const R: usize> StreamingFusion<T, N, R> {
             enc_counts: Window::new(),
             enc_corr: Window::new(),
             enc_slide: None,
-            enc_left: Departed::new(),
+            enc_left: Departed::default(),
             centripetal: Window::new(),
             tangential: Window::new(),
             fresh: Fresh::default(),
@@ -375,7 +365,7 @@ impl<T: Real, const N: usize, const R: usize> StreamingFusion<T, N, R> {
         enc_counts.clear();
         enc_corr.clear();
         *enc_slide = None;
-        *enc_left = Departed::new();
+        *enc_left = Departed::default();
         centripetal.clear();
         tangential.clear();
         *fresh = Fresh::default();
@@ -625,7 +615,7 @@ impl<T: Real, const N: usize, const R: usize> StreamingFusion<T, N, R> {
                 self.last.errors.encoder = Some(e);
             }
         }
-        self.enc_left = Departed::new();
+        self.enc_left = Departed::default();
         self.last.solved.encoder = true;
         self.fresh.encoder = false;
     }
