@@ -103,6 +103,12 @@ pub struct Flags {
     pub uninformative: bool,
     /// The solver ran from the previous estimate (warm start).
     pub warm_start: bool,
+    /// The window's scatter is far beyond the calibrated error law (by the gate
+    /// [`crate::steady::STEADY_RATIO`]): the rate changed within it (a ramp, a manoeuvre), so a
+    /// constant-rate likelihood does not describe it. The closed form was used instead: the
+    /// mean (the least-squares line for the encoder), with the variance of the window's own
+    /// scatter, which a trend inflates (conservative).
+    pub not_steady: bool,
 }
 
 impl Flags {

@@ -58,6 +58,7 @@ pub mod encoder;
 pub mod estimate;
 pub mod gyro;
 pub mod location;
+pub mod steady;
 pub mod per_sensor;
 pub mod policy;
 pub mod solver;

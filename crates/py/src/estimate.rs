@@ -94,6 +94,7 @@ impl RateEstimate {
         not_identifiable = false,
         scale_fixed = false,
         uninformative = false,
+        not_steady = false,
     ))]
     #[allow(clippy::too_many_arguments, clippy::fn_params_excessive_bools)]
     fn new(
@@ -108,6 +109,7 @@ impl RateEstimate {
         not_identifiable: bool,
         scale_fixed: bool,
         uninformative: bool,
+        not_steady: bool,
     ) -> PyResult<Self> {
         check_scalar("rate", rate, Need::Finite)?;
         check_scalar("std_err", std_err, Need::Positive)?;
@@ -135,6 +137,7 @@ impl RateEstimate {
             not_identifiable,
             scale_fixed,
             uninformative,
+            not_steady,
             ..Flags::default()
         };
         Ok(Self {
@@ -227,6 +230,14 @@ impl RateEstimate {
         self.flags.uninformative
     }
 
+    /// The window's scatter is far beyond the calibrated error law: the rate changed within
+    /// it (a ramp), and the estimate is the closed form (the mean, or the encoder's
+    /// least-squares line) with the variance of the window's own scatter (conservative).
+    #[getter]
+    fn not_steady(&self) -> bool {
+        self.flags.not_steady
+    }
+
     /// Where the variance came from: `"observed"` (the observed Fisher information),
     /// `"expected"` (the calibrated, expected information: small windows) or `"closed_form"`
     /// (the law of a fallback, or a classical estimator's formula).
@@ -274,6 +285,7 @@ impl RateEstimate {
             ("not_identifiable", f.not_identifiable),
             ("scale_fixed", f.scale_fixed),
             ("uninformative", f.uninformative),
+            ("not_steady", f.not_steady),
         ] {
             if set {
                 s.push_str(", ");

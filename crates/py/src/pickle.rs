@@ -72,10 +72,10 @@ pub(crate) fn source_static(name: &str) -> PyResult<&'static str> {
 }
 
 /// The flags as a tuple of bools.
-pub(crate) type FlagsState = (bool, bool, bool, bool, bool);
+pub(crate) type FlagsState = (bool, bool, bool, bool, bool, bool);
 
 pub(crate) fn flags_state(f: Flags) -> FlagsState {
-    (f.scale_collapsed, f.not_identifiable, f.scale_fixed, f.uninformative, f.warm_start)
+    (f.scale_collapsed, f.not_identifiable, f.scale_fixed, f.uninformative, f.warm_start, f.not_steady)
 }
 
 pub(crate) fn flags_of(s: FlagsState) -> Flags {
@@ -85,6 +85,7 @@ pub(crate) fn flags_of(s: FlagsState) -> Flags {
         scale_fixed: s.2,
         uninformative: s.3,
         warm_start: s.4,
+        not_steady: s.5,
     }
 }
 
