@@ -46,6 +46,7 @@ use crate::estimate::{Estimate, FitOptions, Flags, NoiseScale, VarianceSource};
 use crate::harmonics::Compensation;
 use crate::location::solve;
 use crate::mixture::GaussMixture;
+use crate::steady::{self, TrendSums};
 use crate::solver::{Problem, Report, Solution, Termination, newton_from};
 use crate::uniform_gauss::UniformGauss;
 
@@ -135,6 +136,10 @@ struct Frame<T> {
     inv_l0: T,
     sum_tau2: T,
     resid_var: T,
+    /// The variance per sample that a quadratic and a cubic term explain beyond the line
+    /// ([`crate::steady`]; 0 without a calibrated or known scale, where the gate does not
+    /// apply).
+    trend: T,
     /// Whether the window's values are whole counts under the count law
     /// ([`Encoder::with_counting`]).
     counted: bool,
@@ -1181,6 +1186,10 @@ impl<T: Real, const R: usize> Encoder<T, R> {
                 self.counting,
             )
             .ok()?;
+        // a window the steady-window gate refuses is the cold path's (its closed form)
+        if self.law_variance(&own).is_some_and(|law| !steady::is_steady(own.trend, law)) {
+            return None;
+        }
         let l0 = fo.lambda0;
         let slope = (fo.b_ls + l0 * sol.x.y) * fo.inv_th;
         let dt = count_to_real::<T>(id.first.0.wrapping_sub(tk0)) * period;
@@ -1250,13 +1259,20 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         }
         let b_ls = stc / stt;
         let mut ss = T::zero();
+        // the steady-window gate's trend, where a scale to judge it by is given
+        let gate = self.options.steady_gate && self.noise.value().is_some();
+        let mut trend = TrendSums::new();
         for (t, c) in data() {
             let tau = (t - tbar) * inv_th;
             let r = c - cbar - b_ls * tau;
             ss += r * r;
+            if gate {
+                trend.add(tau, r);
+            }
         }
         let dof = if n > 2 { T::count(n - 2) } else { T::one() };
         let resid_var = ss / dof;
+        let trend = if gate { trend.trend_variance(2).unwrap_or(T::zero()) } else { T::zero() };
         if !(b_ls.finite() && resid_var.finite() && stt > T::zero()) {
             return Err(Error::Degenerate { what: "the window's counts are not representable" });
         }
@@ -1280,6 +1296,7 @@ impl<T: Real, const R: usize> Encoder<T, R> {
             inv_l0: lambda0.recip(),
             sum_tau2: stt,
             resid_var,
+            trend,
             counted,
         })
     }
@@ -1331,6 +1348,17 @@ impl<T: Real, const R: usize> Encoder<T, R> {
             if a.finite() && b.finite() { Some((a, b, l)) } else { None }
         });
         let flags = Flags { warm_start: warm_start.is_some(), ..Flags::default() };
+        // a window the line does not describe (a ramp: its angle bends by far more than the
+        // law's noise) gets the least-squares line with the law's variance (crate::steady)
+        if let Some(law) = self.law_variance(&fr)
+            && !steady::is_steady(fr.trend, law)
+        {
+            let flags = Flags { not_steady: true, scale_fixed: true, ..flags };
+            let mut est = self.least_squares_with(&fr, law, flags, first_count);
+            est.rate.variance_source = VarianceSource::Expected;
+            est.rate.noise_scale = self.noise.value().unwrap_or(T::zero());
+            return self.finish(est, &fr).map(|e| (e, None));
+        }
         let (a0, b0, l0) = warm_start.unwrap_or((-self.mixture_mean, T::zero(), T::zero()));
         // under the count law a calibrated scale is held: below a count the window's counts
         // say little about lambda (a window whose counts all fit a line inside their cells
@@ -1484,8 +1512,31 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         flags: Flags,
         first_count: i64,
     ) -> EncoderEstimate<T> {
-        let k = self.counts_per_rad;
         let v = if WHOLE { fr.resid_var.max(self.rounding_variance()) } else { fr.resid_var };
+        self.least_squares_with(fr, v, flags, first_count)
+    }
+
+    /// The calibrated or known law's variance of one value in the frame's unit (the rounding's
+    /// `1/12` included under the count law); `None` with the scale estimated.
+    fn law_variance(&self, fr: &Frame<T>) -> Option<T> {
+        if !self.options.steady_gate {
+            return None;
+        }
+        let l = self.noise.value()?;
+        let sd = l * self.mixture_sd;
+        let rounding = if fr.counted { self.rounding_variance() } else { T::zero() };
+        Some(sd * sd + rounding)
+    }
+
+    /// The least-squares line with the variance `v` of one value (in the frame's unit).
+    fn least_squares_with(
+        &self,
+        fr: &Frame<T>,
+        v: T,
+        flags: Flags,
+        first_count: i64,
+    ) -> EncoderEstimate<T> {
+        let k = self.counts_per_rad;
         let nf = T::count(fr.n);
         let rate_var = v / fr.sum_tau2 / (fr.t_half * fr.t_half) / (k * k);
         let rate = Estimate {

@@ -177,6 +177,8 @@ pub struct FitOptions<T> {
     pub(crate) max_scale_ratio: T,
     pub(crate) max_correlation: T,
     pub(crate) grouping: bool,
+    /// The steady-window gate ([`crate::steady`]).
+    pub(crate) steady_gate: bool,
     /// Standard error of `ln sigma` from calibration (NaN: no prior).
     pub(crate) scale_prior_sd: T,
 }
@@ -200,6 +202,7 @@ impl<T: Real> FitOptions<T> {
             max_scale_ratio: T::cst(1e4),
             max_correlation: T::cst(0.999),
             grouping: true,
+            steady_gate: true,
             scale_prior_sd: T::NAN,
         }
     }
@@ -215,6 +218,15 @@ impl<T: Real> FitOptions<T> {
     #[must_use]
     pub fn with_method(mut self, method: Method) -> Self {
         self.method = method;
+        self
+    }
+
+    /// Whether a window whose trend the calibrated law cannot explain (a ramp) gets the closed
+    /// form ([`crate::steady`], [`Flags::not_steady`]; default `true`, on the MCU and on the
+    /// host). Off, such a window is fitted like any other, at far greater cost.
+    #[must_use]
+    pub fn with_steady_gate(mut self, on: bool) -> Self {
+        self.steady_gate = on;
         self
     }
 

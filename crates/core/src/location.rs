@@ -60,6 +60,7 @@ use crate::estimate::{Estimate, FitOptions, Flags, Method, NoiseScale, VarianceS
 #[cfg(feature = "bfgs")]
 use crate::solver::bfgs;
 use crate::solver::{Problem, Report, Solution, Termination, newton};
+use crate::steady::{self, TrendSums};
 use crate::uniform_gauss::{UgDerivs, UniformGauss};
 
 /// ML location of uniform(+-d) + Gaussian(sigma) samples with known `d`.
@@ -563,6 +564,9 @@ impl<T: Real> UniformGaussLocation<T> {
     }
 
     fn fit_unchecked(&self, y: &[T], start: Option<Start<T>>) -> Result<Estimate<T>, Error> {
+        if let Some(est) = self.not_steady(y) {
+            return Ok(est);
+        }
         // one pass for a quantised window (range, grid and counts), else the plain scan
         let mut groups =
             Groups { values: [T::zero(); GROUPS], counts: [T::zero(); GROUPS], len: 0 };
@@ -696,6 +700,49 @@ impl<T: Real> UniformGaussLocation<T> {
                 Ok(self.fallback(&w, &pilot, calibrated, start.map(|s| s.0), flags, n, &sc))
             }
         }
+    }
+
+    /// The steady-window gate ([`crate::steady`]): with a calibrated or known `sigma`, a window
+    /// whose linear and quadratic trend (over the sample index) explains more than
+    /// [`STEADY_RATIO`](crate::steady::STEADY_RATIO) times the law's variance `sigma^2 + d^2/3`
+    /// is not a constant plus noise; it gets the mean (the window's average, whatever the
+    /// trend) with the law's variance of a mean, `(sigma^2 + d^2/3) / N`. `None` for a steady
+    /// window, without a scale, with the gate off, or when the sums are not finite (the fit
+    /// then reports what is wrong).
+    fn not_steady(&self, y: &[T]) -> Option<Estimate<T>> {
+        if !self.options.steady_gate {
+            return None;
+        }
+        let sigma = self.noise.value()?;
+        let n = y.len();
+        let &y0 = y.first()?;
+        if n < 3 {
+            return None;
+        }
+        let to_tau = T::cst(2.0) / T::count(n - 1);
+        let mut sums = TrendSums::new();
+        for (i, &v) in y.iter().enumerate() {
+            sums.add(T::count(i) * to_tau - T::one(), v - y0);
+        }
+        let law = sigma * sigma + self.d * self.d / T::cst(3.0);
+        let trend = sums.trend_variance(1)?;
+        if steady::is_steady(trend, law) {
+            return None;
+        }
+        let nf = T::count(n);
+        let value = y0 + sums.sum() / nf;
+        let variance = law / nf;
+        let est = Estimate {
+            value,
+            variance,
+            variance_source: VarianceSource::Expected,
+            noise_scale: sigma,
+            log_likelihood: -T::INF,
+            samples: n,
+            report: Report::not_run(),
+            flags: Flags { not_steady: true, scale_fixed: true, ..Flags::default() },
+        };
+        (value.finite() && variance > T::zero() && variance.finite()).then_some(est)
     }
 
     /// The closed form, or the fixed-`sigma` fit with a calibrated `sigma`.

@@ -75,6 +75,11 @@ impl<T: Real> TrendSums<T> {
         *v3 += y * t3;
     }
 
+    /// The sum of the centred values.
+    pub fn sum(&self) -> T {
+        self.v[0]
+    }
+
     /// `v' beta` of the least-squares fit of `y` on `1, tau, .., tau^(p-1)` (`p <= 4` terms):
     /// the sum of squares the fit explains. `None` when the design is singular.
     fn explained(&self, p: usize) -> Option<T> {
