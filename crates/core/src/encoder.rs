@@ -46,8 +46,8 @@ use crate::estimate::{Estimate, FitOptions, Flags, NoiseScale, VarianceSource};
 use crate::harmonics::Compensation;
 use crate::location::solve;
 use crate::mixture::GaussMixture;
-use crate::steady::{self, TrendSums};
 use crate::solver::{Problem, Report, Solution, Termination, newton_from};
+use crate::steady::{self, TrendSums};
 use crate::uniform_gauss::UniformGauss;
 
 /// Mean `-ln P` per sample (frame units: the calibrated scale) above which a window fitted with
@@ -132,6 +132,10 @@ struct Frame<T> {
     t_half: T,
     a_ls: T,
     b_ls: T,
+    /// `b_ls` as the chord's slope per time unit `s0` and the rest `db` (per `tau`), which
+    /// f32 keeps apart: `b_ls = s0 t_half + db`.
+    s0: T,
+    db: T,
     lambda0: T,
     inv_l0: T,
     sum_tau2: T,
@@ -143,6 +147,15 @@ struct Frame<T> {
     /// Whether the window's values are whole counts under the count law
     /// ([`Encoder::with_counting`]).
     counted: bool,
+}
+
+impl<T: Real> Frame<T> {
+    /// The slope per time unit of the line `b_ls + extra` (per `tau`), summed as the chord's
+    /// slope plus the rest, so that f32 rounds the large part once.
+    #[inline]
+    fn per_time(&self, extra: T) -> T {
+        self.s0 + (self.db + extra) * self.inv_th
+    }
 }
 
 /// Minus the log-likelihood in `(a', b', l')` (`P = 3`) or `(a', b')` with `l'` fixed (`P = 2`).
@@ -1153,6 +1166,18 @@ impl<T: Real, const R: usize> Encoder<T, R> {
             c.checked_sub(tc0)?;
         }
         let period = id.period;
+        // this window's own frame, where the estimate is reported; a window the steady-window
+        // gate refuses is the cold path's (its closed form), before any pass of the solve
+        let own = self
+            .frame(
+                &|| relative(ticks, counts, period, id.first, corr, self.inv_unit),
+                n,
+                self.counting,
+            )
+            .ok()?;
+        if self.law_variance(&own).is_some_and(|law| !steady::is_steady(own.trend, law)) {
+            return None;
+        }
         let data = || relative(ticks, counts, period, prev.origin, corr, self.inv_unit);
         let problem = self.joint_line(&data, solved.frame);
         let x = solved.x;
@@ -1179,17 +1204,6 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         };
         // the line in the solve's frame: counts from the origin's at times from its tick
         let fo = solved.frame;
-        let own = self
-            .frame(
-                &|| relative(ticks, counts, period, id.first, corr, self.inv_unit),
-                n,
-                self.counting,
-            )
-            .ok()?;
-        // a window the steady-window gate refuses is the cold path's (its closed form)
-        if self.law_variance(&own).is_some_and(|law| !steady::is_steady(own.trend, law)) {
-            return None;
-        }
         let l0 = fo.lambda0;
         let slope = (fo.b_ls + l0 * sol.x.y) * fo.inv_th;
         let dt = count_to_real::<T>(id.first.0.wrapping_sub(tk0)) * period;
@@ -1238,11 +1252,12 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         F: Fn() -> I,
     {
         let nf = T::count(n);
-        let (mut st, mut sc, mut t_last) = (T::zero(), T::zero(), T::zero());
+        let (mut st, mut sc, mut t_last, mut c_last) = (T::zero(), T::zero(), T::zero(), T::zero());
         for (t, c) in data() {
             st += t;
             sc += c;
             t_last = t;
+            c_last = c;
         }
         let tbar = st / nf;
         let cbar = sc / nf;
@@ -1251,20 +1266,29 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         if !(t_half > T::zero() && inv_th.finite() && tbar.finite() && cbar.finite()) {
             return Err(Error::Degenerate { what: "the time span is not representable" });
         }
+        // The slope is summed about the chord (first to last sample, `s0` per time unit): the
+        // sums then hold the window's bend and noise, not its whole span. In f32 at 1.3 rad/s
+        // the span is 10^5 units and the plain sum of `tau (c - cbar)` lost 0.18 standard
+        // errors of the closed-form rate to rounding (the firmware's check against f64).
+        let s0 = c_last * t_last.recip();
+        let s0 = if s0.finite() { s0 } else { T::zero() };
         let (mut stt, mut stc) = (T::zero(), T::zero());
         for (t, c) in data() {
-            let tau = (t - tbar) * inv_th;
+            let dt = t - tbar;
+            let tau = dt * inv_th;
             stt += tau * tau;
-            stc += tau * (c - cbar);
+            stc += tau * (c - cbar - s0 * dt);
         }
-        let b_ls = stc / stt;
+        let db = stc / stt;
+        let b_ls = s0 * t_half + db;
         let mut ss = T::zero();
         // the steady-window gate's trend, where a scale to judge it by is given
         let gate = self.options.steady_gate && self.noise.value().is_some();
         let mut trend = TrendSums::new();
         for (t, c) in data() {
-            let tau = (t - tbar) * inv_th;
-            let r = c - cbar - b_ls * tau;
+            let dt = t - tbar;
+            let tau = dt * inv_th;
+            let r = c - cbar - s0 * dt - db * tau;
             ss += r * r;
             if gate {
                 trend.add(tau, r);
@@ -1292,6 +1316,8 @@ impl<T: Real, const R: usize> Encoder<T, R> {
             t_half,
             a_ls: cbar,
             b_ls,
+            s0,
+            db,
             lambda0,
             inv_l0: lambda0.recip(),
             sum_tau2: stt,
@@ -1338,7 +1364,9 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         // the previous window's ML - LS angle correction (consecutive windows share most
         // samples, so the corrections are close; measured, this is nearer the new optimum than
         // either the LS angle or, for the slope, the same correction applied to the LS slope).
-        let warm_start = warm.and_then(|w| {
+        // (not from a closed form of the steady-window gate: its line is no ML solve, and a
+        // cold start is what the host's per-window solve makes)
+        let warm_start = warm.filter(|w| !w.rate.flags.not_steady).and_then(|w| {
             let scale = k * fr.inv_l0;
             let a = (w.angle - w.ls_angle) * scale;
             let b = (w.rate.value * k * fr.t_half - fr.b_ls) * fr.inv_l0;
@@ -1540,7 +1568,7 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         let nf = T::count(fr.n);
         let rate_var = v / fr.sum_tau2 / (fr.t_half * fr.t_half) / (k * k);
         let rate = Estimate {
-            value: fr.b_ls * fr.inv_th / k,
+            value: fr.per_time(T::zero()) / k,
             variance: rate_var,
             variance_source: VarianceSource::ClosedForm,
             noise_scale: T::zero(),
@@ -1555,7 +1583,7 @@ impl<T: Real, const R: usize> Encoder<T, R> {
             angle_variance: v / nf / (k * k),
             time: fr.tbar,
             first_count,
-            ls_rate: fr.b_ls * fr.inv_th / k,
+            ls_rate: fr.per_time(T::zero()) / k,
             ls_angle: fr.a_ls / k,
         }
     }
@@ -1575,9 +1603,8 @@ impl<T: Real, const R: usize> Encoder<T, R> {
     ) -> EncoderEstimate<T> {
         let k = self.counts_per_rad;
         let l0 = fr.lambda0;
-        let slope = fr.b_ls + l0 * b;
         let rate = Estimate {
-            value: slope * fr.inv_th / k,
+            value: fr.per_time(l0 * b) / k,
             variance: var_b / (fr.t_half * fr.t_half) / (k * k),
             variance_source: VarianceSource::Observed,
             noise_scale: lambda,
@@ -1592,7 +1619,7 @@ impl<T: Real, const R: usize> Encoder<T, R> {
             angle_variance: var_a / (k * k),
             time: fr.tbar,
             first_count,
-            ls_rate: fr.b_ls * fr.inv_th / k,
+            ls_rate: fr.per_time(T::zero()) / k,
             ls_angle: fr.a_ls / k,
         }
     }

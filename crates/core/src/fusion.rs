@@ -140,6 +140,10 @@ fn weighted<T: Real, const K: usize>(
         return None;
     }
     let scale = v_min.pow2_floor();
+    // the weighted mean about the first rate: the sums hold the (small) differences, so f32
+    // rounds the rate itself once (about a whole rate it lost up to 3 ulp near 2 rad/s, 0.08
+    // of the fused standard error, the firmware's check against f64)
+    let origin = cands.iter().flatten().map(|c| c.rate).find(|r| r.finite()).unwrap_or(T::zero());
     let mut p = [T::zero(); K];
     let mut sp = T::zero();
     let mut spw = T::zero();
@@ -149,10 +153,10 @@ fn weighted<T: Real, const K: usize>(
         {
             *pk = scale / vk;
             sp += *pk;
-            spw += *pk * c.rate;
+            spw += *pk * (c.rate - origin);
         }
     }
-    Some(Pass { rate: spw / sp, sp, scale, p, v })
+    Some(Pass { rate: origin + spw / sp, sp, scale, p, v })
 }
 
 /// [`fuse`] without the check that `chi2` is finite.

@@ -720,9 +720,9 @@ impl<T: Real> UniformGaussLocation<T> {
             return None;
         }
         let to_tau = T::cst(2.0) / T::count(n - 1);
-        let mut sums = TrendSums::new();
+        let mut sums = TrendSums::on_grid(n)?;
         for (i, &v) in y.iter().enumerate() {
-            sums.add(T::count(i) * to_tau - T::one(), v - y0);
+            sums.add_value(T::count(i) * to_tau - T::one(), v - y0);
         }
         let law = sigma * sigma + self.d * self.d / T::cst(3.0);
         let trend = sums.trend_variance(1)?;

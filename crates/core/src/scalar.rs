@@ -188,8 +188,12 @@ impl Real for f32 {
 
     #[inline]
     fn from_int(x: i64) -> Self {
+        // Both arms give the same (correctly rounded) value, and LLVM, seeing that, merges
+        // them into the i64 one: on the Cortex-M4F a software `__aeabi_l2f` (about 60
+        // instructions) for every count and time of every pass, a quarter of the stream's
+        // instructions (measured under QEMU). The barrier keeps the i32 arm one `VCVT`.
         match i32::try_from(x) {
-            Ok(v) => v as f32,
+            Ok(v) => core::hint::black_box(v) as f32,
             Err(_) => x as f32,
         }
     }

@@ -17,12 +17,17 @@
 //! steady  <=>  trend <= STEADY_RATIO * law_variance
 //! ```
 //!
-//! with `law_variance` the calibrated error law's variance of one sample. For a steady window
-//! with independent errors, `N trend / law_variance` is about chi-square with 2 degrees of
-//! freedom (exactly so for Gaussian errors), so a false alarm needs `chi2_2 > STEADY_RATIO N`:
-//! `e^-24` (4e-11) at `N = 3`, less for every longer window. A single outlier of `k` standard
-//! deviations raises the trend by about `3 k^2 / N^2` law variances (it projects weakly onto a
-//! smooth trend): at `N = 128` it takes `k > 300` to fire.
+//! with `law_variance` the calibrated error law's variance of one sample, for windows of at
+//! least [`MIN_SAMPLES`]. For a steady window with independent errors, `N trend /
+//! law_variance` is about chi-square with 2 degrees of freedom (exactly so for Gaussian
+//! errors), so a false alarm needs `chi2_2 > STEADY_RATIO N`, probability `e^-(2N)`: 1e-7 at
+//! the smallest window gated (8 samples), 2e-9 at 10, nothing at 128. A single outlier of `k`
+//! standard deviations raises the trend by about `3 k^2 / N^2` law variances (it projects
+//! weakly onto a smooth trend): it takes `k > 1.15 N` to fire, 9 standard deviations at
+//! `N = 8`, 147 at `N = 128`. The ratio is set low enough that a bend fires the gate before
+//! it makes the window inconsistent with the encoder's law (the refit of such a window on
+//! the exact law costs the MCU about a million instructions): measured on the firmware's
+//! ramps, a ratio of 16 left windows in between, 4 none.
 //!
 //! A window that fails the gate gets the closed form: the mean (the window's average rate,
 //! whatever the trend) or the encoder's least-squares line (the rate at the window's centre
@@ -37,8 +42,12 @@ use crate::Real;
 
 /// The gate's threshold: a window is steady while the variance its trend explains is at most
 /// this many times the calibrated law's variance of a sample (see the module's text for the
-/// false-alarm rate: `e^-24` at three samples).
-pub const STEADY_RATIO: f64 = 16.0;
+/// false-alarm rate: `e^-(2N)` for `N` samples).
+pub const STEADY_RATIO: f64 = 4.0;
+
+/// The smallest window the gate judges: below it a trend and noise are not told apart at the
+/// gate's false-alarm rate (`e^-16` at 8 samples).
+pub const MIN_SAMPLES: usize = 8;
 
 /// Power sums of a window's normalised times `tau` in `[-1, 1]` and of its centred values
 /// `y`, enough to fit a cubic: `m[k] = sum tau^k` (`k = 0..=6`) and `v[k] = sum y tau^k`
@@ -53,6 +62,37 @@ impl<T: Real> TrendSums<T> {
     /// Empty sums.
     pub fn new() -> Self {
         Self { m: [T::zero(); 7], v: [T::zero(); 4] }
+    }
+
+    /// The sums of `n` samples on the even grid `tau_i = 2 i / (n - 1) - 1`, before any value
+    /// is added ([`add_value`](Self::add_value)): the time sums in closed form (with
+    /// `u = (n - 1) tau` running over `-(n-1), -(n-3), .., n-1`, `sum u^2 = n (n^2-1) / 3` and
+    /// `sum u^4 = n (n^2-1) (3 n^2 - 7) / 15`; the odd sums vanish), enough for the trend
+    /// beyond a constant (`trend_variance(1)`; the sixth power is not kept, so `(2)` gives
+    /// `None`). `None` below two samples.
+    pub fn on_grid(n: usize) -> Option<Self> {
+        if n < 2 {
+            return None;
+        }
+        let nf = T::count(n);
+        let h = T::count(n - 1);
+        let n2m1 = nf * nf - T::one();
+        let m2 = nf * n2m1 / (T::cst(3.0) * h * h);
+        let m4 = nf * n2m1 * (T::cst(3.0) * nf * nf - T::cst(7.0)) / (T::cst(15.0) * h * h * h * h);
+        let z = T::zero();
+        Some(Self { m: [nf, z, m2, z, m4, z, T::NAN], v: [z; 4] })
+    }
+
+    /// Adds the value `y` of a sample at `tau`, its time already in the sums
+    /// ([`on_grid`](Self::on_grid)).
+    #[inline]
+    pub fn add_value(&mut self, tau: T, y: T) {
+        let yt = y * tau;
+        let [v0, v1, v2, v3] = &mut self.v;
+        *v0 += y;
+        *v1 += yt;
+        *v2 += yt * tau;
+        *v3 += yt * tau * tau;
     }
 
     /// Adds one sample at normalised time `tau` with centred value `y`.
@@ -103,7 +143,7 @@ impl<T: Real> TrendSums<T> {
     /// than `base + 2` distinct times) or a sum is not finite.
     pub fn trend_variance(&self, base: usize) -> Option<T> {
         let n = self.m[0];
-        if base == 0 || base > 2 || !(n > T::count(base + 1)) {
+        if base == 0 || base > 2 || !(n >= T::count(MIN_SAMPLES.max(base + 2))) {
             return None;
         }
         let full = self.explained(base + 2)?;
@@ -147,8 +187,8 @@ mod tests {
     fn a_trend_inside_the_terms_is_explained_whole() {
         // y = tau^2 - mean: a constant model's trend is its whole variance about the mean
         let n = 129;
-        let mean2 = (0..n).map(|i| (2.0 * i as f64 / (n - 1) as f64 - 1.0).powi(2)).sum::<f64>()
-            / n as f64;
+        let mean2 =
+            (0..n).map(|i| (2.0 * i as f64 / (n - 1) as f64 - 1.0).powi(2)).sum::<f64>() / n as f64;
         let s = sums(n, |t| t * t - mean2);
         let var = (0..n)
             .map(|i| {
@@ -165,12 +205,35 @@ mod tests {
     }
 
     #[test]
+    fn the_grids_closed_form_sums_are_the_summed_ones() {
+        // every size from 2 to 300, and a trend beyond a constant through both
+        for n in 2..300_usize {
+            let direct = sums(n, |t| 0.3 * t + t * t);
+            let mut grid = TrendSums::on_grid(n).unwrap();
+            for i in 0..n {
+                let tau = 2.0 * i as f64 / (n - 1) as f64 - 1.0;
+                grid.add_value(tau, 0.3 * tau + tau * tau);
+            }
+            for k in 0..5 {
+                let (a, b) = (direct.m[k], grid.m[k]);
+                // 1e-12 relative: rounding of n terms
+                assert!((a - b).abs() <= 1e-12 * a.abs().max(1.0), "n={n} k={k}: {a} vs {b}");
+            }
+            if n >= MIN_SAMPLES {
+                let (a, b) = (direct.trend_variance(1).unwrap(), grid.trend_variance(1).unwrap());
+                assert!((a - b).abs() <= 1e-10 * a.abs().max(1e-12), "n={n}: {a} vs {b}");
+            }
+        }
+    }
+
+    #[test]
     fn the_gate_fires_only_beyond_its_ratio() {
-        assert!(is_steady(16.0, 1.0));
-        assert!(!is_steady(16.1, 1.0));
+        assert!(is_steady(STEADY_RATIO, 1.0));
+        assert!(!is_steady(STEADY_RATIO * 1.01, 1.0));
         assert!(is_steady(f64::NAN, 1.0));
         assert!(is_steady(1.0e9, 0.0));
-        // too few samples for the terms
-        assert!(sums(3, |t| t).trend_variance(2).is_none());
+        // too few samples for the gate
+        assert!(sums(MIN_SAMPLES - 1, |t| t * t).trend_variance(1).is_none());
+        assert!(sums(MIN_SAMPLES, |t| t * t).trend_variance(1).is_some());
     }
 }

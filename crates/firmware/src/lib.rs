@@ -19,8 +19,17 @@ use ratefuse_core::{Error, Estimate, Real, StreamEstimate};
 
 use setup::{Cursor, Data, N, REF_FIELDS, Stream, field};
 
-/// The check's tolerance on a rate, in standard errors of the host's `f64` estimate.
+/// The check's tolerance on a rate, in standard errors of the host's `f64` estimate, beyond
+/// [`TOL_ULP`] of the rate's own `f32` resolution.
 pub const TOL_SE: f64 = 0.05;
+/// The `f32` resolution the check allows on top of [`TOL_SE`], in units in the last place of
+/// the rate: the MCU's rate is an `f32`, rounded to half an ulp when stored, and the handful
+/// of roundings that make it (the chord's slope from a time and a count, the unit, the
+/// weighted mean) each add up to half an ulp of the rate. Where the standard error is small
+/// against the rate (the encoder's closed form in a ramp near 2 rad/s: 4.7e-6 rad/s, 2.5e-6
+/// of the rate, 0.025 standard errors an ulp) no f32 computation can hold 0.05 standard
+/// errors; at the constant rate, 0.5 rad/s, two ulp are 0.013 standard errors.
+pub const TOL_ULP: f64 = 2.0;
 /// The check's tolerance on a variance, relative.
 pub const TOL_VAR: f64 = 0.01;
 /// Guest instructions per SysTick count on mps2 under `-icount shift=3` (8 ns per
@@ -129,9 +138,22 @@ pub struct Report {
     pub costliest: [Option<(u32, u32, Estimate<f32>)>; 3],
 }
 
+/// The squared difference in standard errors beyond [`TOL_ULP`] ulp of `b` in `f32`.
 fn z2(a: f64, b: f64, var: f64) -> f64 {
     let d = a - b;
+    let d = if d < 0.0 { -d } else { d };
+    let d = d - TOL_ULP * ulp_f32(b);
+    let d = if d > 0.0 { d } else { 0.0 };
     d * d / var
+}
+
+/// The spacing of `f32` values at `x` (the distance from `|x|`, as an `f32`, to the next).
+fn ulp_f32(x: f64) -> f64 {
+    let a = (if x < 0.0 { -x } else { x }) as f32;
+    if !a.is_finite() {
+        return f64::INFINITY;
+    }
+    f64::from(f32::from_bits(a.to_bits() + 1)) - f64::from(a)
 }
 
 fn rel(a: f64, b: f64) -> f64 {

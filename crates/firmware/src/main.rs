@@ -123,7 +123,7 @@ fn print(rep: &Report, stack_bytes: usize, update_stack: usize) {
     let worst = |i: usize| sqrt(rep.worst_z2.get(i).copied().unwrap_or(f64::NAN));
     let keys = ["fused", "gyro", "encoder", "centripetal", "tangential"];
     for (i, k) in keys.iter().enumerate() {
-        let mut key = heapless_key(k, "_max_abs_diff_se");
+        let mut key = heapless_key(k, "_max_abs_diff_se_beyond_2ulp");
         fixed(key.as_str(), worst(i));
         key = heapless_key(k, "_max_rel_var_diff");
         fixed(key.as_str(), rep.worst_var.get(i).copied().unwrap_or(f64::NAN));

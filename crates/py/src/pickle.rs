@@ -75,7 +75,14 @@ pub(crate) fn source_static(name: &str) -> PyResult<&'static str> {
 pub(crate) type FlagsState = (bool, bool, bool, bool, bool, bool);
 
 pub(crate) fn flags_state(f: Flags) -> FlagsState {
-    (f.scale_collapsed, f.not_identifiable, f.scale_fixed, f.uninformative, f.warm_start, f.not_steady)
+    (
+        f.scale_collapsed,
+        f.not_identifiable,
+        f.scale_fixed,
+        f.uninformative,
+        f.warm_start,
+        f.not_steady,
+    )
 }
 
 pub(crate) fn flags_of(s: FlagsState) -> Flags {
