@@ -1411,14 +1411,24 @@ impl<T: Real, const R: usize> Encoder<T, R> {
             );
             // a calibrated scale is held only while the window is consistent with it: counts
             // the law gives (on average) less than e^-INCONSISTENT_NATS are not what it
-            // describes (a dead or jumping reading), and the joint fit, whose scale grows
-            // with them, reports what the window holds
+            // describes (a dead or jumping reading, a bend that has just begun: a ramp's first
+            // milliseconds, before the steady gate sees it). Such a window gets the
+            // least-squares line with its residuals' own variance (at least the law's), at no
+            // further pass: a joint refit on the exact law, whose scale grows with the
+            // residuals, cost the MCU 0.7-9 million instructions for the same line
             let consistent = est.as_ref().is_ok_and(|e| {
                 let per_sample = e.rate.report.value / T::count(n);
                 per_sample < T::cst(INCONSISTENT_NATS)
             });
             if !held || consistent || est.is_err() {
                 return est.map(|e| (e, None));
+            }
+            if let Some(law) = self.law_variance(&fr) {
+                let flags = Flags { not_steady: true, scale_fixed: false, ..flags };
+                let v = fr.resid_var.max(law);
+                let mut est = self.least_squares_with(&fr, v, flags, first_count);
+                est.rate.noise_scale = (v / law).sqrt() * self.noise.value().unwrap_or(T::one());
+                return self.finish(est, &fr).map(|e| (e, None));
             }
         }
         // (the joint fit of an inconsistent window starts from the scale of its residuals)

@@ -285,11 +285,16 @@ fn extreme_candidates_fuse_to_finite_values_or_an_error() {
     let f = fuse(&[Some(cand(1e300, v1)), Some(cand(1e300, v2))]).unwrap();
     assert_eq!((f.rate, f.chi2, f.used), (1e300, 0.0, 2));
     assert!(f.variance > 0.0 && f.variance <= v1);
-    // the weighted sum of two rates at f64::MAX overflows: the fused rate is not representable
+    // two rates at f64::MAX: the weighted mean is taken about the first rate, so it holds
+    // (a plain weighted sum would overflow); MAX and -MAX differ by more than f64 holds, and
+    // the fused rate is not representable
     let max = cand(f64::MAX, 1.0);
+    let f = fuse(&[Some(max), Some(max)]).unwrap();
+    assert_eq!((f.rate, f.variance, f.chi2), (f64::MAX, 0.5, 0.0));
     let not_repr = Error::Degenerate { what: "the fused rate is not representable" };
-    assert_eq!(fuse(&[Some(max), Some(max)]).unwrap_err(), not_repr);
-    assert_eq!(fuse_checked(&[Some(max), Some(max)], &Consistency::new()).unwrap_err(), not_repr);
+    assert_eq!(fuse(&[Some(max), Some(cand(-f64::MAX, 1.0))]).unwrap_err(), not_repr);
+    let c = fuse_checked(&[Some(max), Some(max)], &Consistency::new()).unwrap();
+    assert_eq!((c.rate, c.excluded, c.conflict), (f64::MAX, [false, false], false), "{c:?}");
     // alone, it passes through
     let f = fuse(&[Some(max), None]).unwrap();
     assert_eq!((f.rate, f.variance, f.chi2), (f64::MAX, 1.0, 0.0));
