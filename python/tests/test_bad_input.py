@@ -563,6 +563,15 @@ def test_fallback_flags_are_exposed() -> None:
     assert rf.fit_gyro(y[:50], d, sigma=2.0, fix_sigma=True).scale_fixed
     small = rf.fit_gyro(y[:10], d, sigma=2.0)
     assert (small.scale_fixed, small.variance_source) == (True, "observed")
+    # a ramp with sigma calibrated: the steady-window gate's closed form, the mean with the
+    # law's variance of a mean, (sigma^2 + d^2/3) / N
+    ramp = np.linspace(-50.0, 50.0, 128) + np.random.default_rng(3).normal(size=128) * 0.2
+    est = rf.fit_gyro(ramp, d, sigma=0.2)
+    assert (est.not_steady, est.scale_fixed, est.variance_source) == (True, True, "expected")
+    assert est.rate == pytest.approx(ramp.mean(), abs=1e-12)
+    assert est.std_err == pytest.approx(np.sqrt((0.2**2 + d * d / 3) / 128), rel=1e-12)
+    assert "not_steady=True" in repr(est)
+    assert not rf.fit_gyro(y, d, sigma=2.0).not_steady
     # the centripetal sensor near rest says nothing about the rate
     acc = np.random.default_rng(2).normal(size=50) * 0.1
     est = rf.fit_centripetal(acc, 0.05, 0.25, pilot_rate=0.01)

@@ -103,11 +103,13 @@ pub struct Flags {
     pub uninformative: bool,
     /// The solver ran from the previous estimate (warm start).
     pub warm_start: bool,
-    /// The window's scatter is far beyond the calibrated error law (by the gate
-    /// [`crate::steady::STEADY_RATIO`]): the rate changed within it (a ramp, a manoeuvre), so a
-    /// constant-rate likelihood does not describe it. The closed form was used instead: the
-    /// mean (the least-squares line for the encoder), with the variance of the window's own
-    /// scatter, which a trend inflates (conservative).
+    /// The window is not a constant rate seen through the calibrated error law, and the closed
+    /// form was used instead of the likelihood: either its trend fired the steady-window gate
+    /// ([`crate::steady`]: a ramp, a manoeuvre; the mean, or the encoder's least-squares line,
+    /// with the law's variance of that estimator, `variance_source` `Expected`), or (the
+    /// encoder, its scale held) its counts are inconsistent with the law (a bend that has just
+    /// begun, a dead or jumping reading; the least-squares line with its residuals' variance,
+    /// at least the law's, `ClosedForm`).
     pub not_steady: bool,
 }
 

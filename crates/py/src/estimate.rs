@@ -230,9 +230,10 @@ impl RateEstimate {
         self.flags.uninformative
     }
 
-    /// The window's scatter is far beyond the calibrated error law: the rate changed within
-    /// it (a ramp), and the estimate is the closed form (the mean, or the encoder's
-    /// least-squares line) with the variance of the window's own scatter (conservative).
+    /// The window is not a constant rate seen through the calibrated error law (a ramp, or
+    /// encoder counts the law cannot explain), and the estimate is the closed form: the mean,
+    /// or the encoder's least-squares line, with the law's variance of it (a ramp) or the
+    /// residuals' own (inconsistent counts).
     #[getter]
     fn not_steady(&self) -> bool {
         self.flags.not_steady
