@@ -104,8 +104,28 @@ pub(crate) fn ln_normal<T: Real>(x: T) -> T {
             + (c(1.0 / 5.0) + c(1.0 / 7.0) * z) * z2
             + c(1.0 / 9.0) * z2 * z2
     };
-    let kf = T::cst(f64::from(k));
+    // from_int: one instruction in f32 (an i32 to f32 conversion), not two software routines
+    // through f64 on the Cortex-M4F; the same value (k is exact in either type)
+    let kf = T::from_int(i64::from(k));
     kf * T::LN2_HI + ((s + s) * series + kf * T::LN2_LO)
+}
+
+/// `libm`'s `fmax(x, y)`: `y` where `x` is NaN or below `y`, `x` otherwise (so
+/// `max(-0, 0) = -0`), bit for bit, as a compare and a select. `Real::max` is core's `maxnum`,
+/// which the Cortex-M4F (no `vmaxnm`) lowers to a call of that very `fmaxf` (10 to 15
+/// instructions beside the call; three a sample on the kernel's central path); x86-64 lowers it
+/// inline, with the same values except that the sign of a zero from two equal zeros is left
+/// open (no such zero reaches the kernel's `max` and `min`: a difference of equal values is +0).
+#[inline]
+pub(crate) fn max<T: Real>(x: T, y: T) -> T {
+    if x.is_nan() || x < y { y } else { x }
+}
+
+/// `libm`'s `fmin(x, y)`: `x` where `y` is NaN or `x` is below `y`, `y` otherwise (so
+/// `min(-0, 0) = 0`), bit for bit; see [`max`].
+#[inline]
+pub(crate) fn min<T: Real>(x: T, y: T) -> T {
+    if y.is_nan() || x < y { x } else { y }
 }
 
 #[cfg(test)]
@@ -165,6 +185,37 @@ mod tests {
             worst32 = worst32.max((a - b).abs() / b.abs().max(1.0) / f64::from(f32::EPSILON));
         }
         assert!(worst32 <= 2.0, "lnf: {worst32} ulp");
+    }
+
+    #[test]
+    fn max_and_min_are_libms_bit_for_bit() {
+        let v = [
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            0.0,
+            -0.0,
+            1.0,
+            -1.0,
+            1e-310,
+            f64::MAX,
+            0.875,
+        ];
+        for &x in &v {
+            for &y in &v {
+                assert_eq!(max(x, y).to_bits(), libm::fmax(x, y).to_bits(), "max({x}, {y})");
+                assert_eq!(min(x, y).to_bits(), libm::fmin(x, y).to_bits(), "min({x}, {y})");
+                let (a, b) = (x as f32, y as f32);
+                assert_eq!(max(a, b).to_bits(), libm::fmaxf(a, b).to_bits(), "maxf({a}, {b})");
+                assert_eq!(min(a, b).to_bits(), libm::fminf(a, b).to_bits(), "minf({a}, {b})");
+                // and what the kernel called before, Real's max and min (core's maxnum and minnum:
+                // libm's on the M4F, inline on x86-64, where the sign of a zero result from
+                // equal zeros is left open): the same values, NaN where they give NaN
+                let same = |p: f64, q: f64| p == q || (p.is_nan() && q.is_nan());
+                assert!(same(max(x, y), nalgebra::RealField::max(x, y)), "max({x}, {y})");
+                assert!(same(min(x, y), nalgebra::RealField::min(x, y)), "min({x}, {y})");
+            }
+        }
     }
 
     #[test]

@@ -146,29 +146,100 @@ pub(crate) fn erfcx_nonneg<T: Real>(x: T) -> T {
     sum * T::cst(FRAC_1_SQRT_PI) / x
 }
 
+/// The width of a piece of the erfcx table in `t`.
+const PIECE_WIDTH: f64 = (1.0 - crate::erfcx_table::T0) / crate::erfcx_table::INTERVALS as f64;
+
+/// The centre of every piece of the erfcx table in `t`, `T0 + (i + 1/2) width`, evaluated at
+/// compile time with the same IEEE operations the kernel used to evaluate per call.
+const PIECE_CENTRES: [f64; crate::erfcx_table::INTERVALS] = {
+    let mut c = [0.0; crate::erfcx_table::INTERVALS];
+    let mut i = 0;
+    while i < c.len() {
+        c[i] = crate::erfcx_table::T0 + (i as f64 + 0.5) * PIECE_WIDTH;
+        i += 1;
+    }
+    c
+};
+
+/// The erfcx table rounded to `f32` at compile time (what `T::cst` gave per call), with the
+/// piece centre as a seventh entry, and only the terms that matter in `f32`: the terms of
+/// degree 6 to 8 sum to below `1.4e-10` relative on every piece (the sum of their coefficients'
+/// magnitudes over the polynomial's least value on `|s| <= 1`; test
+/// `f32_erfcx_drops_only_negligible_terms`), about 1/900 of `f32`'s epsilon.
+const PIECES_F32: [[f32; 7]; crate::erfcx_table::INTERVALS] = {
+    let mut out = [[0.0_f32; 7]; crate::erfcx_table::INTERVALS];
+    let mut i = 0;
+    while i < out.len() {
+        let mut k = 0;
+        while k < 6 {
+            out[i][k] = crate::erfcx_table::COEFFS[i][k] as f32;
+            k += 1;
+        }
+        out[i][6] = PIECE_CENTRES[i] as f32;
+        i += 1;
+    }
+    out
+};
+
+/// The `f64` table with the piece centre as a tenth entry.
+const PIECES_F64: [[f64; 10]; crate::erfcx_table::INTERVALS] = {
+    let mut out = [[0.0; 10]; crate::erfcx_table::INTERVALS];
+    let mut i = 0;
+    while i < out.len() {
+        let mut k = 0;
+        while k < 9 {
+            out[i][k] = crate::erfcx_table::COEFFS[i][k];
+            k += 1;
+        }
+        out[i][9] = PIECE_CENTRES[i];
+        i += 1;
+    }
+    out
+};
+
 /// The table of `scripts/gen_erfcx_table.py`: with `t = 4 / (4 + y)`, the piece holding `t` and
 /// its polynomial in `s = (t - centre) / half_width`, by Estrin's scheme. For `0 <= y <= 26`
 /// (3.6 ulp in f64 on the script's grid; `docs/accuracy.md` has the test vectors' worst).
+///
+/// No `f64` arithmetic in the `f32` path (on the Cortex-M4F, whose FPU is single precision,
+/// every `f64` operation is a software routine of 20 to 60 instructions): the piece index is
+/// found in `T` (`floor` through [`Real::round_small`]), the coefficients and centres come from
+/// tables rounded at compile time, and `f32` sums degree 5 (see [`PIECES_F32`]).
 #[inline]
 pub(crate) fn erfcx_piecewise<T: Real>(y: T) -> T {
-    use crate::erfcx_table::{COEFFS, INTERVALS, T0, Y_MAX};
+    use crate::erfcx_table::{INTERVALS, T0, Y_MAX};
     const {
         assert!(f64::ERFCX_ASYMPTOTIC <= Y_MAX);
         assert!((f32::ERFCX_ASYMPTOTIC as f64) <= Y_MAX);
     }
-    let width = (1.0 - T0) / INTERVALS as f64;
     let t = T::cst(4.0) / (T::cst(4.0) + y);
-    let pos = ((t - T::cst(T0)) * T::cst(1.0 / width)).to_f64();
-    // saturating casts: NaN and negatives go to piece 0, where the polynomial carries a NaN on
-    let i = (pos as usize).min(INTERVALS - 1);
-    let Some(coeffs) = COEFFS.get(i) else {
+    let pos = (t - T::cst(T0)) * T::cst(1.0 / PIECE_WIDTH);
+    // floor(pos) for 0 <= pos < 2^22 (t is in [0, 1] for y >= 0); NaN and out-of-range values
+    // give some index, clamped into the table, where the polynomial carries the NaN on (or is
+    // never asked: the callers pass 0 <= y <= ERFCX_ASYMPTOTIC)
+    let (kf, k) = pos.round_small();
+    let k = if kf > pos { k.wrapping_sub(1) } else { k };
+    let i = usize::try_from(k).unwrap_or(0).min(INTERVALS - 1);
+    let scale = T::cst(2.0 / PIECE_WIDTH);
+    let s2_of = |s: T| s * s;
+    if T::EPS > T::cst(1e-10) {
+        // f32: `T::cst(f64::from(c))` is the identity on an f32 `c` (folded by the compiler)
+        let Some(p) = PIECES_F32.get(i) else {
+            return T::NAN;
+        };
+        let [c0, c1, c2, c3, c4, c5, centre] = p.map(|c| T::cst(f64::from(c)));
+        let s = (t - centre) * scale;
+        let s2 = s2_of(s);
+        let q0 = (c0 + c1 * s) + (c2 + c3 * s) * s2;
+        return q0 + (c4 + c5 * s) * (s2 * s2);
+    }
+    let Some(p) = PIECES_F64.get(i) else {
         return T::NAN;
     };
-    let centre = T0 + (i as f64 + 0.5) * width;
-    let s = (t - T::cst(centre)) * T::cst(2.0 / width);
+    let [c0, c1, c2, c3, c4, c5, c6, c7, c8, centre] = p.map(T::cst);
+    let s = (t - centre) * scale;
     // Estrin's scheme: a dependency chain of 4 multiply-adds instead of Horner's 8
-    let [c0, c1, c2, c3, c4, c5, c6, c7, c8] = coeffs.map(T::cst);
-    let s2 = s * s;
+    let s2 = s2_of(s);
     let s4 = s2 * s2;
     let q0 = (c0 + c1 * s) + (c2 + c3 * s) * s2;
     let q1 = (c4 + c5 * s) + (c6 + c7 * s) * s2;
@@ -294,6 +365,68 @@ mod tests {
             let direct = libm::exp(x * x) * libm::erfc(x);
             assert!((erfcx(x) - direct).abs() <= 1e-14 * direct, "x={x}");
         }
+    }
+
+    #[test]
+    fn f32_erfcx_drops_only_negligible_terms() {
+        // the bound of PIECES_F32's doc: the dropped terms (degree 6 to 8, |s| <= 1) over the
+        // least value of the whole polynomial on the piece
+        let mut worst: f64 = 0.0;
+        for c in &crate::erfcx_table::COEFFS {
+            let least = c[0] - c[1..].iter().map(|x| x.abs()).sum::<f64>();
+            assert!(least > 0.0);
+            worst = worst.max(c[6..].iter().map(|x| x.abs()).sum::<f64>() / least);
+        }
+        assert!(worst < 1.4e-10, "{worst:e}");
+        // and the f32 evaluation against the f64 one over the table's range in f32 (0 to 9),
+        // beside the old f32 evaluation (all nine terms, the same f32-rounded coefficients): the
+        // dropped terms move the result by at most 1 ulp (a rounding flipped) and do not make
+        // the worst error against f64 worse by more than that
+        let old = |y: f32| -> f32 {
+            let t = 4.0 / (4.0 + y);
+            let i = (((t - T0 as f32) * (1.0 / PIECE_WIDTH) as f32) as usize).min(31);
+            let c = crate::erfcx_table::COEFFS[i].map(|v| v as f32);
+            let s = (t - PIECE_CENTRES[i] as f32) * (2.0 / PIECE_WIDTH) as f32;
+            let (s2, s4) = (s * s, s * s * (s * s));
+            let q0 = (c[0] + c[1] * s) + (c[2] + c[3] * s) * s2;
+            let q1 = (c[4] + c[5] * s) + (c[6] + c[7] * s) * s2;
+            q0 + (q1 + c[8] * s4) * s4
+        };
+        use crate::erfcx_table::T0;
+        let ulps = |a: f32, b: f64| ((f64::from(a) - b) / b).abs() / f64::from(f32::EPSILON);
+        let (mut worst_new, mut worst_old, mut worst_step): (f64, f64, f64) = (0.0, 0.0, 0.0);
+        for i in 0..=90_000 {
+            let y = (f64::from(i) / 10_000.0) as f32;
+            let reference = erfcx_piecewise(f64::from(y));
+            let (new, before) = (erfcx_piecewise(y), old(y));
+            worst_new = worst_new.max(ulps(new, reference));
+            worst_old = worst_old.max(ulps(before, reference));
+            worst_step = worst_step.max(ulps(new, f64::from(before)));
+        }
+        assert!(worst_step <= 1.0, "new vs old f32: {worst_step} ulp");
+        assert!(worst_new <= worst_old + 1.0, "f32 {worst_new} ulp, before {worst_old} ulp");
+        std::eprintln!("erfcx f32 vs f64: {worst_new:.2} ulp (nine terms: {worst_old:.2})");
+    }
+
+    #[test]
+    fn erfcx_piece_index_is_the_floor() {
+        // floor through round_small, checked at and around every piece boundary in t: the
+        // value there matches the f64 table's evaluation to 1e-15 relative (either adjacent
+        // piece is valid at a boundary, so this tests that no far piece is taken)
+        let width = PIECE_WIDTH;
+        for i in 0..=crate::erfcx_table::INTERVALS {
+            let t = crate::erfcx_table::T0 + i as f64 * width;
+            for dt in [-1e-12, 0.0, 1e-12] {
+                let tt = (t + dt).clamp(crate::erfcx_table::T0, 1.0);
+                let y = 4.0 / tt - 4.0;
+                let direct = libm::exp(y * y) * libm::erfc(y);
+                if y < 5.0 {
+                    assert!((erfcx_piecewise(y) - direct).abs() <= 1e-14 * direct, "y={y}");
+                }
+            }
+        }
+        assert!(erfcx_piecewise(f64::NAN).is_nan());
+        assert!(erfcx_piecewise(f32::NAN).is_nan());
     }
 
     #[test]

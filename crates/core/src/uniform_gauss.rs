@@ -201,7 +201,7 @@ impl<T: Real> UniformGauss<T> {
             let cov_w_w2 = T::cst(2.0) * m1 * var_w + h2 * h * c3;
             let var_w2 = T::cst(4.0) * m1 * m1 * var_w
                 + T::cst(4.0) * m1 * h2 * h * c3
-                + h2 * h2 * (c4 - c2 * c2).max(T::zero());
+                + h2 * h2 * fastmath::max(c4 - c2 * c2, T::zero());
             return Moments { ln_p, m1, m2, var_w, cov_w_w2, var_w2 };
         }
         // w is N(0,1) truncated to [alpha, beta] = [u - h, u + h].
@@ -296,7 +296,7 @@ impl<T: Real> UniformGauss<T> {
             let alpha = (ae - self.d) * inv_s;
             let beta = (ae + self.d) * inv_s;
             let two_uh = uh + uh;
-            let am = alpha.min(T::zero());
+            let am = fastmath::min(alpha, T::zero());
             let x_ga = half * am * am;
             // E is 0 past EXP_INLINE_MAX (`exp_and_complement`), and exp(-alpha^2/2) past
             // EXP_NEG_ZERO (libm's exponential in `central_mass`), and so is each one's product
@@ -314,15 +314,19 @@ impl<T: Real> UniformGauss<T> {
             let em = T::one() - big_e;
             // central_mass
             let neg = alpha < T::zero();
-            let a = crate::special::erfcx_piecewise((alpha.abs() * r).min(lim_x));
-            let b = big_e * crate::special::erfcx_piecewise((beta * r).min(lim_x));
+            let a = crate::special::erfcx_piecewise(fastmath::min(alpha.abs() * r, lim_x));
+            let b = big_e * crate::special::erfcx_piecewise(fastmath::min(beta * r, lim_x));
             // past the table (beta / sqrt 2 >= ERFCX_ASYMPTOTIC) `derivs` takes erfcx from its
             // asymptotic series; b enters only through a + b or a - b, and erfcx decreases, so
             // where b at the table's end is below a eps / 4 (under half an ulp of a, and of the
             // ulp below a) both round to a and the exact b does not matter
             let tiny_b = b < a * T::EPS * T::cst(0.25);
             ok &= (beta * r < lim_x) | e_zero | tiny_b;
-            let ga = if g_zero { T::zero() } else { fastmath::exp_in_range(-x_ga.min(lim_e)) };
+            let ga = if g_zero {
+                T::zero()
+            } else {
+                fastmath::exp_in_range(-fastmath::min(x_ga, lim_e))
+            };
             let x = if neg { a + b } else { a - b };
             let c = half * ga * x;
             let y = if neg { T::one() - c } else { x };
@@ -497,9 +501,9 @@ fn stein_moments<T: Real>(
     let (b2, b3) = if centre { (b2c, b3c) } else { (b2o, b3o) };
     let m3 = T::cst(2.0) * m1 + b2;
     let m4 = T::cst(3.0) * m2 + b3;
-    let var_w = (m2 - m1 * m1).max(T::zero()).min(T::one());
+    let var_w = fastmath::min(fastmath::max(m2 - m1 * m1, T::zero()), T::one());
     let cov_w_w2 = m3 - m1 * m2;
-    let var_w2 = (m4 - m2 * m2).max(T::zero());
+    let var_w2 = fastmath::max(m4 - m2 * m2, T::zero());
     Moments { ln_p, m1, m2, var_w, cov_w_w2, var_w2 }
 }
 
@@ -543,8 +547,12 @@ fn central_mass<T: Real>(alpha: T, beta: T, big_e: T) -> (T, T) {
     let a = erfcx_nonneg(alpha.abs() * r);
     let b = big_e * erfcx_nonneg(beta * r);
     // exp(-alpha^2 / 2) where alpha < 0, and exp(0) = 1 otherwise: no branch around the call
-    let am = alpha.min(T::zero());
-    let ga = fastmath::exp(-half * am * am);
+    // where the passes run four samples at a time (LANE_PASS, the 64-bit hosts, where the sign
+    // of alpha would mispredict); where they run one at a time (the Cortex-M4F: a branch is a
+    // cycle or two, the exponential about 30 instructions) the call only for alpha < 0, which
+    // gives the same bits (`fastmath::exp(-0) = 1` exactly: test `exp_of_minus_zero_is_one`)
+    let am = fastmath::min(alpha, T::zero());
+    let ga = if LANE_PASS || neg { fastmath::exp(-half * am * am) } else { T::one() };
     // alpha < 0: 1 - P = ga (a + b) / 2; alpha >= 0: P = exp(-alpha^2 / 2) (a - b) / 2
     let x = if neg { a + b } else { a - b };
     let c = half * ga * x;
@@ -643,10 +651,12 @@ fn tail_moments<T: Real>(alpha: T, beta: T, big_l: T, delta: T, ln_p: T) -> Mome
     }
     let mu = n[0];
     let mu2 = mu * mu;
-    let c2 = (n[1] - mu2).max(T::zero());
+    let c2 = fastmath::max(n[1] - mu2, T::zero());
     let c3 = n[2] - T::cst(3.0) * mu * n[1] + T::cst(2.0) * mu2 * mu;
-    let c4 = (n[3] - T::cst(4.0) * mu * n[2] + T::cst(6.0) * mu2 * n[1] - T::cst(3.0) * mu2 * mu2)
-        .max(T::zero());
+    let c4 = fastmath::max(
+        n[3] - T::cst(4.0) * mu * n[2] + T::cst(6.0) * mu2 * n[1] - T::cst(3.0) * mu2 * mu2,
+        T::zero(),
+    );
     // w = alpha + s t, s = 1/alpha; products arranged so that alpha^2 never multiplies s^2
     let s = alpha.recip();
     let s2 = s * s;
@@ -654,7 +664,7 @@ fn tail_moments<T: Real>(alpha: T, beta: T, big_l: T, delta: T, ln_p: T) -> Mome
     let ms = m1 * s;
     let var_w = c2 * s2;
     let cov_w_w2 = c3 * s2 * s + T::cst(2.0) * ms * c2 * s;
-    let var_w2 = (c4 - c2 * c2).max(T::zero()) * s2 * s2
+    let var_w2 = fastmath::max(c4 - c2 * c2, T::zero()) * s2 * s2
         + T::cst(4.0) * ms * c3 * s2
         + T::cst(4.0) * ms * ms * c2;
     let m2 = m1 * m1 + var_w;
@@ -806,6 +816,16 @@ mod tests {
                 want.d_ss += d.d_ss;
             }
             assert_eq!(got, want, "sigma = {sigma}");
+        }
+    }
+
+    #[test]
+    fn exp_of_minus_zero_is_one() {
+        // central_mass skips exp(-am^2 / 2) for alpha >= 0 (am = 0) on targets without the lane
+        // pass: its value there, -0.5 * 0 * 0 = -0, must give exactly 1 (and so must +0)
+        for x in [-0.5 * 0.0 * 0.0, 0.0_f64] {
+            assert_eq!(fastmath::exp(x).to_bits(), 1.0_f64.to_bits());
+            assert_eq!(fastmath::exp(x as f32).to_bits(), 1.0_f32.to_bits());
         }
     }
 
