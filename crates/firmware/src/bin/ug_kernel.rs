@@ -2,9 +2,14 @@
 //! `UniformGauss::<f32>::derivs` call per sample over a window of 128 distinct residuals (what a
 //! solver pass evaluates where nothing groups), at the step-to-noise ratios of the firmware's
 //! sensors (`h = d / sigma` = 3 for the gyro, 0.25 for the accelerometers, and 1 between), and
-//! `erfcx` alone. Prints `key=value` lines: guest instructions per call under `-icount shift=3`
-//! (SysTick x 5, see README.md), the loop's own cost (the same loop around an opaque value)
-//! subtracted. Run: `cd crates/firmware && cargo run --release --bin ug_kernel`.
+//! `erfcx` alone; the same kernel on a window with a gross trend (a ramp of 20 LSB a sample
+//! against a constant location: every sample in the far tail, the `alpha > 8` branch); and
+//! whole gyro solves (`Gyro::estimate` as the stream configures it: calibrated sigma, the
+//! solver's options for `f32`) on steady windows of 128 continuous (never grouping) samples at
+//! `h` = 3 and 0.25, cold. Prints `key=value` lines: guest instructions per call under
+//! `-icount shift=3` (SysTick x 5, see README.md), the loop's own cost (the same loop around an
+//! opaque value) subtracted from the per-sample figures.
+//! Run: `cd crates/firmware && cargo run --release --bin ug_kernel`.
 
 #![no_std]
 #![no_main]
@@ -16,8 +21,10 @@ use cortex_m::peripheral::syst::SystClkSource;
 use cortex_m_rt::entry;
 use cortex_m_semihosting::{debug, hprintln};
 use panic_semihosting as _;
+use ratefuse_core::solver::Options;
 use ratefuse_core::special::erfcx;
 use ratefuse_core::uniform_gauss::UniformGauss;
+use ratefuse_core::{FitOptions, Gyro, NoiseScale};
 
 /// Samples a window.
 const N: usize = 128;
@@ -86,6 +93,45 @@ fn main() -> ! {
         black_box(acc);
         let per = instructions(t0, t1).saturating_sub(overhead) / N as u32;
         hprintln!("ug_derivs_{}_instructions_per_sample={}", name, per);
+    }
+    // a ramp against a constant location: 20.8 LSB a sample (the gyro's 2.5 rad/s^2 at 1 kHz)
+    let sigma = black_box(d / 3.0);
+    let ramp: [f32; N] = core::array::from_fn(|i| 20.8 * (i as f32 - 63.5));
+    let mut acc = 0.0_f32;
+    let t0 = SYST::get_current();
+    for &e in &ramp {
+        acc += black_box(law.derivs(black_box(e), sigma)).d_ss;
+    }
+    let t1 = SYST::get_current();
+    black_box(acc);
+    hprintln!(
+        "ug_derivs_far_tail_instructions_per_sample={}",
+        instructions(t0, t1).saturating_sub(overhead) / N as u32
+    );
+    for (name, h) in [("gyro_h3", 3.0_f32), ("accel_h0.25", 0.25)] {
+        let sigma = d / h;
+        let y = window(d, sigma).map(|e| 100.25 + e);
+        let opts = FitOptions::<f32>::new().with_solver(Options::for_precision());
+        let Ok(g) = Gyro::new(d, 1.0, 0.0)
+            .and_then(|g| g.with_noise(NoiseScale::Calibrated(sigma)))
+            .map(|g| g.with_options(opts))
+        else {
+            debug::exit(debug::EXIT_FAILURE);
+            loop {
+                cortex_m::asm::wfi();
+            }
+        };
+        let t0 = SYST::get_current();
+        let r = g.estimate(black_box(&y), None);
+        let t1 = SYST::get_current();
+        let passes = r.as_ref().map_or(0, |e| e.report.evaluations);
+        hprintln!(
+            "gyro_solve_steady_ungrouped_{}_instructions={} passes={} ok={}",
+            name,
+            instructions(t0, t1),
+            passes,
+            r.is_ok()
+        );
     }
     let xs: [f32; N] = core::array::from_fn(|i| i as f32 * (8.9 / N as f32));
     let t0 = SYST::get_current();
