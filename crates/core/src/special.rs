@@ -151,6 +151,9 @@ const PIECE_WIDTH: f64 = (1.0 - crate::erfcx_table::T0) / crate::erfcx_table::IN
 
 /// The centre of every piece of the erfcx table in `t`, `T0 + (i + 1/2) width`, evaluated at
 /// compile time with the same IEEE operations the kernel used to evaluate per call.
+// evaluated at compile time: an index out of range fails the build, nothing can panic at
+// run time
+#[allow(clippy::indexing_slicing)]
 const PIECE_CENTRES: [f64; crate::erfcx_table::INTERVALS] = {
     let mut c = [0.0; crate::erfcx_table::INTERVALS];
     let mut i = 0;
@@ -166,6 +169,9 @@ const PIECE_CENTRES: [f64; crate::erfcx_table::INTERVALS] = {
 /// degree 6 to 8 sum to below `1.4e-10` relative on every piece (the sum of their coefficients'
 /// magnitudes over the polynomial's least value on `|s| <= 1`; test
 /// `f32_erfcx_drops_only_negligible_terms`), about 1/900 of `f32`'s epsilon.
+// evaluated at compile time: an index out of range fails the build, nothing can panic at
+// run time
+#[allow(clippy::indexing_slicing)]
 const PIECES_F32: [[f32; 7]; crate::erfcx_table::INTERVALS] = {
     let mut out = [[0.0_f32; 7]; crate::erfcx_table::INTERVALS];
     let mut i = 0;
@@ -182,6 +188,9 @@ const PIECES_F32: [[f32; 7]; crate::erfcx_table::INTERVALS] = {
 };
 
 /// The `f64` table with the piece centre as a tenth entry.
+// evaluated at compile time: an index out of range fails the build, nothing can panic at
+// run time
+#[allow(clippy::indexing_slicing)]
 const PIECES_F64: [[f64; 10]; crate::erfcx_table::INTERVALS] = {
     let mut out = [[0.0; 10]; crate::erfcx_table::INTERVALS];
     let mut i = 0;
@@ -202,9 +211,11 @@ const PIECES_F64: [[f64; 10]; crate::erfcx_table::INTERVALS] = {
 /// (3.6 ulp in f64 on the script's grid; `docs/accuracy.md` has the test vectors' worst).
 ///
 /// No `f64` arithmetic in the `f32` path (on the Cortex-M4F, whose FPU is single precision,
-/// every `f64` operation is a software routine of 20 to 60 instructions): the piece index is
-/// found in `T` (`floor` through [`Real::round_small`]), the coefficients and centres come from
-/// tables rounded at compile time, and `f32` sums degree 5 (see [`PIECES_F32`]).
+/// every `f64` operation is a software routine of 20 to 60 instructions, and this function
+/// made 18 such calls, 717 instructions a call in all; now 45): the piece index is found in
+/// `f32` (`floor` through [`Real::round_small`]), the coefficients and centres come from tables
+/// rounded at compile time, and `f32` sums degree 5 (see [`PIECES_F32`]). The `f64` path
+/// computes what it did, bit for bit.
 #[inline]
 pub(crate) fn erfcx_piecewise<T: Real>(y: T) -> T {
     use crate::erfcx_table::{INTERVALS, T0, Y_MAX};
@@ -217,12 +228,12 @@ pub(crate) fn erfcx_piecewise<T: Real>(y: T) -> T {
     // floor(pos) for 0 <= pos < 2^22 (t is in [0, 1] for y >= 0); NaN and out-of-range values
     // give some index, clamped into the table, where the polynomial carries the NaN on (or is
     // never asked: the callers pass 0 <= y <= ERFCX_ASYMPTOTIC)
-    let (kf, k) = pos.round_small();
-    let k = if kf > pos { k.wrapping_sub(1) } else { k };
-    let i = usize::try_from(k).unwrap_or(0).min(INTERVALS - 1);
     let scale = T::cst(2.0 / PIECE_WIDTH);
     let s2_of = |s: T| s * s;
     if T::EPS > T::cst(1e-10) {
+        let (kf, k) = pos.round_small();
+        let k = if kf > pos { k.wrapping_sub(1) } else { k };
+        let i = usize::try_from(k).unwrap_or(0).min(INTERVALS - 1);
         // f32: `T::cst(f64::from(c))` is the identity on an f32 `c` (folded by the compiler)
         let Some(p) = PIECES_F32.get(i) else {
             return T::NAN;
@@ -233,6 +244,9 @@ pub(crate) fn erfcx_piecewise<T: Real>(y: T) -> T {
         let q0 = (c0 + c1 * s) + (c2 + c3 * s) * s2;
         return q0 + (c4 + c5 * s) * (s2 * s2);
     }
+    // f64: the saturating conversion (one instruction on the 64-bit hosts; `to_f64` is the
+    // identity here)
+    let i = (pos.to_f64() as usize).min(INTERVALS - 1);
     let Some(p) = PIECES_F64.get(i) else {
         return T::NAN;
     };
@@ -384,7 +398,8 @@ mod tests {
         // the worst error against f64 worse by more than that
         let old = |y: f32| -> f32 {
             let t = 4.0 / (4.0 + y);
-            let i = (((t - T0 as f32) * (1.0 / PIECE_WIDTH) as f32) as usize).min(31);
+            let t0 = crate::erfcx_table::T0 as f32;
+            let i = (((t - t0) * (1.0 / PIECE_WIDTH) as f32) as usize).min(31);
             let c = crate::erfcx_table::COEFFS[i].map(|v| v as f32);
             let s = (t - PIECE_CENTRES[i] as f32) * (2.0 / PIECE_WIDTH) as f32;
             let (s2, s4) = (s * s, s * s * (s * s));
@@ -392,7 +407,6 @@ mod tests {
             let q1 = (c[4] + c[5] * s) + (c[6] + c[7] * s) * s2;
             q0 + (q1 + c[8] * s4) * s4
         };
-        use crate::erfcx_table::T0;
         let ulps = |a: f32, b: f64| ((f64::from(a) - b) / b).abs() / f64::from(f32::EPSILON);
         let (mut worst_new, mut worst_old, mut worst_step): (f64, f64, f64) = (0.0, 0.0, 0.0);
         for i in 0..=90_000 {
