@@ -604,7 +604,16 @@ fn tail_raw_moments<T: Real>(x: T) -> [T; 4] {
     let y = (x * x).recip();
     let depth: usize = if T::EPS > T::cst(1e-10) { 12 } else { 24 };
     let kp1 = T::count(depth + 1);
-    let mut r = (kp1 + kp1) / (T::one() + (T::one() + T::cst(4.0) * y * kp1).sqrt());
+    // f32: from r = k + 1 (the fixed point as y -> 0, within y (k + 1) <= 13/64 relative of
+    // it) instead of the fixed point itself, whose square root is libm's software sqrtf on the
+    // Cortex-M4F (about 65 instructions, two a far-tail sample): each backward step multiplies
+    // the starting error by about k y <= k/64, the twelve steps by below 1.3e-12, so r_1..r_4
+    // move by below 3e-13 relative, 1/200 000 of f32's epsilon
+    let mut r = if T::EPS > T::cst(1e-10) {
+        kp1
+    } else {
+        (kp1 + kp1) / (T::one() + (T::one() + T::cst(4.0) * y * kp1).sqrt())
+    };
     let mut rs = [T::zero(); 4];
     for k in (1..=depth).rev() {
         r = T::count(k) / (T::one() + y * r);
@@ -827,6 +836,48 @@ mod tests {
             assert_eq!(fastmath::exp(x).to_bits(), 1.0_f64.to_bits());
             assert_eq!(fastmath::exp(x as f32).to_bits(), 1.0_f32.to_bits());
         }
+    }
+
+    #[test]
+    fn f32_tail_moments_do_not_need_the_fixed_point() {
+        // tail_raw_moments in f32 starts its backward recursion from k + 1: against the f64
+        // moments (started from the fixed point, depth 24) within 8 f32 ulp over x from 8 to 1e4
+        // (a dozen rounded steps, each damped; the start's own error is below 3e-13), and
+        // against the same f32 recursion started from the fixed point within 1 ulp
+        let from_fixed_point = |x: f32| -> [f32; 4] {
+            let y = 1.0 / (x * x);
+            let kp1 = 13.0_f32;
+            let mut r = (kp1 + kp1) / (1.0 + (1.0 + 4.0 * y * kp1).sqrt());
+            let mut rs = [0.0_f32; 4];
+            for k in (1..=12_usize).rev() {
+                r = f32::count(k) / (1.0 + y * r);
+                if k <= 4 {
+                    rs[k - 1] = r;
+                }
+            }
+            let n2 = rs[0] * rs[1];
+            let n3 = n2 * rs[2];
+            [rs[0], n2, n3, n3 * rs[3]]
+        };
+        let (mut worst64, mut worst_start): (f64, f64) = (0.0, 0.0);
+        let mut x = 8.0_f32;
+        while x < 1e4 {
+            let got = tail_raw_moments(x);
+            let want = tail_raw_moments(f64::from(x));
+            let alt = from_fixed_point(x);
+            for k in 0..4 {
+                let g = f64::from(got[k]);
+                worst64 = worst64.max(((g - want[k]) / want[k]).abs() / f64::from(f32::EPSILON));
+                let a = f64::from(alt[k]);
+                worst_start = worst_start.max(((g - a) / a).abs() / f64::from(f32::EPSILON));
+            }
+            x *= 1.01;
+        }
+        assert!(worst64 <= 8.0, "f32 tail moments vs f64: {worst64} ulp");
+        assert!(worst_start <= 1.0, "start k + 1 vs the fixed point: {worst_start} ulp");
+        std::eprintln!(
+            "tail moments f32: {worst64:.2} ulp from f64, {worst_start:.2} from the old start"
+        );
     }
 
     #[test]
