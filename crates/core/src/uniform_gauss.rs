@@ -96,8 +96,18 @@ impl<T: Real> Scale<T> {
     /// `x / sigma`.
     #[inline]
     fn of(&self, x: T) -> T {
-        if self.inv.finite() { x * self.inv } else { x / self.sigma }
+        if self.inv.finite() { x * self.inv } else { divide(x, self.sigma) }
     }
+}
+
+/// `x / sigma`, out of line: written inline in [`Scale::of`], the compiler computed the
+/// division beside the multiplication on every use and selected one (both are pure), five
+/// divisions a sample that the Cortex-M4F spends 14 cycles each on and that are almost never
+/// wanted (only for a `sigma` whose reciprocal overflows); a call is not speculated.
+#[cold]
+#[inline(never)]
+fn divide<T: Real>(x: T, sigma: T) -> T {
+    x / sigma
 }
 
 /// Moments of `w` for `z = u >= 0`: `(ln P, m1, m2, var w, cov(w, w^2), var w^2)`.
