@@ -1,12 +1,13 @@
 //! The uniform + Gaussian kernel's cost per sample on the target (issue #17): one
 //! `UniformGauss::<f32>::derivs` call per sample over a window of 128 distinct residuals (what a
 //! solver pass evaluates where nothing groups), at the step-to-noise ratios of the firmware's
-//! sensors (`h = d / sigma` = 3 for the gyro, 0.25 for the accelerometers, and 1 between), and
+//! sensors (`h = d / sigma` = 3 for the gyro, 0.25 for the accelerometers, and 1 between; 0.05,
+//! noise ten times the step, the narrow branch: a ramp's window at its fitted sigma), and
 //! `erfcx` alone; the same kernel on a window with a gross trend (a ramp of 20 LSB a sample
 //! against a constant location: every sample in the far tail, the `alpha > 8` branch); and
 //! whole gyro solves (`Gyro::estimate` as the stream configures it: calibrated sigma, the
 //! solver's options for `f32`) on steady windows of 128 continuous (never grouping) samples at
-//! `h` = 3 and 0.25, cold. Prints `key=value` lines: guest instructions per call under
+//! `h` = 3, 0.25 and 0.05, cold. Prints `key=value` lines: guest instructions per call under
 //! `-icount shift=3` (SysTick x 5, see README.md), the loop's own cost (the same loop around an
 //! opaque value) subtracted from the per-sample figures.
 //! Run: `cd crates/firmware && cargo run --release --bin ug_kernel`.
@@ -79,7 +80,9 @@ fn main() -> ! {
     let t1 = SYST::get_current();
     let overhead = instructions(t0, t1);
     hprintln!("loop_overhead_instructions_per_sample={}", overhead / N as u32);
-    for (name, h) in [("gyro_h3", 3.0_f32), ("h1", 1.0), ("accel_h0.25", 0.25)] {
+    for (name, h) in
+        [("gyro_h3", 3.0_f32), ("h1", 1.0), ("accel_h0.25", 0.25), ("narrow_h0.05", 0.05)]
+    {
         let sigma = d / h;
         let es = window(d, sigma);
         let sigma = black_box(sigma);
@@ -108,7 +111,7 @@ fn main() -> ! {
         "ug_derivs_far_tail_instructions_per_sample={}",
         instructions(t0, t1).saturating_sub(overhead) / N as u32
     );
-    for (name, h) in [("gyro_h3", 3.0_f32), ("accel_h0.25", 0.25)] {
+    for (name, h) in [("gyro_h3", 3.0_f32), ("accel_h0.25", 0.25), ("narrow_h0.05", 0.05)] {
         let sigma = d / h;
         let y = window(d, sigma).map(|e| 100.25 + e);
         let opts = FitOptions::<f32>::new().with_solver(Options::for_precision());
