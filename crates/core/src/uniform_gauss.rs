@@ -96,8 +96,18 @@ impl<T: Real> Scale<T> {
     /// `x / sigma`.
     #[inline]
     fn of(&self, x: T) -> T {
-        if self.inv.finite() { x * self.inv } else { x / self.sigma }
+        if self.inv.finite() { x * self.inv } else { divide(x, self.sigma) }
     }
+}
+
+/// `x / sigma`, out of line: written inline in [`Scale::of`], the compiler computed the
+/// division beside the multiplication on every use and selected one (both are pure), five
+/// divisions a sample that the Cortex-M4F spends 14 cycles each on and that are almost never
+/// wanted (only for a `sigma` whose reciprocal overflows); a call is not speculated.
+#[cold]
+#[inline(never)]
+fn divide<T: Real>(x: T, sigma: T) -> T {
+    x / sigma
 }
 
 /// Moments of `w` for `z = u >= 0`: `(ln P, m1, m2, var w, cov(w, w^2), var w^2)`.
@@ -201,7 +211,7 @@ impl<T: Real> UniformGauss<T> {
             let cov_w_w2 = T::cst(2.0) * m1 * var_w + h2 * h * c3;
             let var_w2 = T::cst(4.0) * m1 * m1 * var_w
                 + T::cst(4.0) * m1 * h2 * h * c3
-                + h2 * h2 * (c4 - c2 * c2).max(T::zero());
+                + h2 * h2 * fastmath::max(c4 - c2 * c2, T::zero());
             return Moments { ln_p, m1, m2, var_w, cov_w_w2, var_w2 };
         }
         // w is N(0,1) truncated to [alpha, beta] = [u - h, u + h].
@@ -296,7 +306,7 @@ impl<T: Real> UniformGauss<T> {
             let alpha = (ae - self.d) * inv_s;
             let beta = (ae + self.d) * inv_s;
             let two_uh = uh + uh;
-            let am = alpha.min(T::zero());
+            let am = fastmath::min(alpha, T::zero());
             let x_ga = half * am * am;
             // E is 0 past EXP_INLINE_MAX (`exp_and_complement`), and exp(-alpha^2/2) past
             // EXP_NEG_ZERO (libm's exponential in `central_mass`), and so is each one's product
@@ -314,15 +324,19 @@ impl<T: Real> UniformGauss<T> {
             let em = T::one() - big_e;
             // central_mass
             let neg = alpha < T::zero();
-            let a = crate::special::erfcx_piecewise((alpha.abs() * r).min(lim_x));
-            let b = big_e * crate::special::erfcx_piecewise((beta * r).min(lim_x));
+            let a = crate::special::erfcx_piecewise(fastmath::min(alpha.abs() * r, lim_x));
+            let b = big_e * crate::special::erfcx_piecewise(fastmath::min(beta * r, lim_x));
             // past the table (beta / sqrt 2 >= ERFCX_ASYMPTOTIC) `derivs` takes erfcx from its
             // asymptotic series; b enters only through a + b or a - b, and erfcx decreases, so
             // where b at the table's end is below a eps / 4 (under half an ulp of a, and of the
             // ulp below a) both round to a and the exact b does not matter
             let tiny_b = b < a * T::EPS * T::cst(0.25);
             ok &= (beta * r < lim_x) | e_zero | tiny_b;
-            let ga = if g_zero { T::zero() } else { fastmath::exp_in_range(-x_ga.min(lim_e)) };
+            let ga = if g_zero {
+                T::zero()
+            } else {
+                fastmath::exp_in_range(-fastmath::min(x_ga, lim_e))
+            };
             let x = if neg { a + b } else { a - b };
             let c = half * ga * x;
             let y = if neg { T::one() - c } else { x };
@@ -497,9 +511,9 @@ fn stein_moments<T: Real>(
     let (b2, b3) = if centre { (b2c, b3c) } else { (b2o, b3o) };
     let m3 = T::cst(2.0) * m1 + b2;
     let m4 = T::cst(3.0) * m2 + b3;
-    let var_w = (m2 - m1 * m1).max(T::zero()).min(T::one());
+    let var_w = fastmath::min(fastmath::max(m2 - m1 * m1, T::zero()), T::one());
     let cov_w_w2 = m3 - m1 * m2;
-    let var_w2 = (m4 - m2 * m2).max(T::zero());
+    let var_w2 = fastmath::max(m4 - m2 * m2, T::zero());
     Moments { ln_p, m1, m2, var_w, cov_w_w2, var_w2 }
 }
 
@@ -543,8 +557,12 @@ fn central_mass<T: Real>(alpha: T, beta: T, big_e: T) -> (T, T) {
     let a = erfcx_nonneg(alpha.abs() * r);
     let b = big_e * erfcx_nonneg(beta * r);
     // exp(-alpha^2 / 2) where alpha < 0, and exp(0) = 1 otherwise: no branch around the call
-    let am = alpha.min(T::zero());
-    let ga = fastmath::exp(-half * am * am);
+    // where the passes run four samples at a time (LANE_PASS, the 64-bit hosts, where the sign
+    // of alpha would mispredict); where they run one at a time (the Cortex-M4F: a branch is a
+    // cycle or two, the exponential about 30 instructions) the call only for alpha < 0, which
+    // gives the same bits (`fastmath::exp(-0) = 1` exactly: test `exp_of_minus_zero_is_one`)
+    let am = fastmath::min(alpha, T::zero());
+    let ga = if LANE_PASS || neg { fastmath::exp(-half * am * am) } else { T::one() };
     // alpha < 0: 1 - P = ga (a + b) / 2; alpha >= 0: P = exp(-alpha^2 / 2) (a - b) / 2
     let x = if neg { a + b } else { a - b };
     let c = half * ga * x;
@@ -596,7 +614,16 @@ fn tail_raw_moments<T: Real>(x: T) -> [T; 4] {
     let y = (x * x).recip();
     let depth: usize = if T::EPS > T::cst(1e-10) { 12 } else { 24 };
     let kp1 = T::count(depth + 1);
-    let mut r = (kp1 + kp1) / (T::one() + (T::one() + T::cst(4.0) * y * kp1).sqrt());
+    // f32: from r = k + 1 (the fixed point as y -> 0, within y (k + 1) <= 13/64 relative of
+    // it) instead of the fixed point itself, whose square root is libm's software sqrtf on the
+    // Cortex-M4F (about 65 instructions, two a far-tail sample): each backward step multiplies
+    // the starting error by about k y <= k/64, the twelve steps by below 1.3e-12, so r_1..r_4
+    // move by below 3e-13 relative, 1/200 000 of f32's epsilon
+    let mut r = if T::EPS > T::cst(1e-10) {
+        kp1
+    } else {
+        (kp1 + kp1) / (T::one() + (T::one() + T::cst(4.0) * y * kp1).sqrt())
+    };
     let mut rs = [T::zero(); 4];
     for k in (1..=depth).rev() {
         r = T::count(k) / (T::one() + y * r);
@@ -643,10 +670,12 @@ fn tail_moments<T: Real>(alpha: T, beta: T, big_l: T, delta: T, ln_p: T) -> Mome
     }
     let mu = n[0];
     let mu2 = mu * mu;
-    let c2 = (n[1] - mu2).max(T::zero());
+    let c2 = fastmath::max(n[1] - mu2, T::zero());
     let c3 = n[2] - T::cst(3.0) * mu * n[1] + T::cst(2.0) * mu2 * mu;
-    let c4 = (n[3] - T::cst(4.0) * mu * n[2] + T::cst(6.0) * mu2 * n[1] - T::cst(3.0) * mu2 * mu2)
-        .max(T::zero());
+    let c4 = fastmath::max(
+        n[3] - T::cst(4.0) * mu * n[2] + T::cst(6.0) * mu2 * n[1] - T::cst(3.0) * mu2 * mu2,
+        T::zero(),
+    );
     // w = alpha + s t, s = 1/alpha; products arranged so that alpha^2 never multiplies s^2
     let s = alpha.recip();
     let s2 = s * s;
@@ -654,7 +683,7 @@ fn tail_moments<T: Real>(alpha: T, beta: T, big_l: T, delta: T, ln_p: T) -> Mome
     let ms = m1 * s;
     let var_w = c2 * s2;
     let cov_w_w2 = c3 * s2 * s + T::cst(2.0) * ms * c2 * s;
-    let var_w2 = (c4 - c2 * c2).max(T::zero()) * s2 * s2
+    let var_w2 = fastmath::max(c4 - c2 * c2, T::zero()) * s2 * s2
         + T::cst(4.0) * ms * c3 * s2
         + T::cst(4.0) * ms * ms * c2;
     let m2 = m1 * m1 + var_w;
@@ -807,6 +836,58 @@ mod tests {
             }
             assert_eq!(got, want, "sigma = {sigma}");
         }
+    }
+
+    #[test]
+    fn exp_of_minus_zero_is_one() {
+        // central_mass skips exp(-am^2 / 2) for alpha >= 0 (am = 0) on targets without the lane
+        // pass: its value there, -0.5 * 0 * 0 = -0, must give exactly 1 (and so must +0)
+        for x in [-0.5 * 0.0 * 0.0, 0.0_f64] {
+            assert_eq!(fastmath::exp(x).to_bits(), 1.0_f64.to_bits());
+            assert_eq!(fastmath::exp(x as f32).to_bits(), 1.0_f32.to_bits());
+        }
+    }
+
+    #[test]
+    fn f32_tail_moments_do_not_need_the_fixed_point() {
+        // tail_raw_moments in f32 starts its backward recursion from k + 1: against the f64
+        // moments (started from the fixed point, depth 24) within 8 f32 ulp over x from 8 to 1e4
+        // (a dozen rounded steps, each damped; the start's own error is below 3e-13), and
+        // against the same f32 recursion started from the fixed point within 1 ulp
+        let from_fixed_point = |x: f32| -> [f32; 4] {
+            let y = 1.0 / (x * x);
+            let kp1 = 13.0_f32;
+            let mut r = (kp1 + kp1) / (1.0 + (1.0 + 4.0 * y * kp1).sqrt());
+            let mut rs = [0.0_f32; 4];
+            for k in (1..=12_usize).rev() {
+                r = f32::count(k) / (1.0 + y * r);
+                if k <= 4 {
+                    rs[k - 1] = r;
+                }
+            }
+            let n2 = rs[0] * rs[1];
+            let n3 = n2 * rs[2];
+            [rs[0], n2, n3, n3 * rs[3]]
+        };
+        let (mut worst64, mut worst_start): (f64, f64) = (0.0, 0.0);
+        let mut x = 8.0_f32;
+        while x < 1e4 {
+            let got = tail_raw_moments(x);
+            let want = tail_raw_moments(f64::from(x));
+            let alt = from_fixed_point(x);
+            for k in 0..4 {
+                let g = f64::from(got[k]);
+                worst64 = worst64.max(((g - want[k]) / want[k]).abs() / f64::from(f32::EPSILON));
+                let a = f64::from(alt[k]);
+                worst_start = worst_start.max(((g - a) / a).abs() / f64::from(f32::EPSILON));
+            }
+            x *= 1.01;
+        }
+        assert!(worst64 <= 8.0, "f32 tail moments vs f64: {worst64} ulp");
+        assert!(worst_start <= 1.0, "start k + 1 vs the fixed point: {worst_start} ulp");
+        std::eprintln!(
+            "tail moments f32: {worst64:.2} ulp from f64, {worst_start:.2} from the old start"
+        );
     }
 
     #[test]
