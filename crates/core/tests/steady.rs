@@ -34,7 +34,7 @@ fn steady_windows_are_never_gated() {
             let fit = location(d, sigma);
             for &n in &[8_usize, 10, 32, 128, 1000] {
                 for trial in 0..100 {
-                    let loc = 3.7 * unit * trial as f64;
+                    let loc = 3.7 * unit * f64::from(trial);
                     let y = if trial % 2 == 0 {
                         uniform_gauss(&mut r, n, loc, d, sigma)
                     } else {
@@ -49,8 +49,9 @@ fn steady_windows_are_never_gated() {
     }
     // the encoder under its count law, the scale held: sub-count to many counts a window,
     // narrow (0.2 counts) and wide (the tests' 3-component) error laws
-    let narrow = GaussMixture::<f64, 3>::new(&[0.5, 0.3, 0.2], &[0.0, 0.05, -0.05], &[0.15, 0.2, 0.3])
-        .unwrap();
+    let narrow =
+        GaussMixture::<f64, 3>::new(&[0.5, 0.3, 0.2], &[0.0, 0.05, -0.05], &[0.15, 0.2, 0.3])
+            .unwrap();
     for (mix, label) in [(encoder_mixture(), "wide"), (narrow, "narrow")] {
         let enc = Encoder::new(mix, 1.0e5)
             .unwrap()
@@ -74,7 +75,7 @@ fn steady_windows_are_never_gated() {
 /// Coverage of `truth` by `value +- 1.96 se` over windows made by `draw`, and how many were
 /// gated.
 fn coverage(mut draw: impl FnMut(usize) -> (f64, f64, f64, bool)) -> (f64, usize) {
-    let (mut hit, mut gated) = (0, 0);
+    let (mut hit, mut gated) = (0_usize, 0_usize);
     for i in 0..TRIALS {
         let (value, se, truth, flag) = draw(i);
         if (value - truth).abs() <= 1.96 * se {
@@ -89,7 +90,7 @@ fn coverage(mut draw: impl FnMut(usize) -> (f64, f64, f64, bool)) -> (f64, usize
 fn a_ramps_mean_covers_the_windows_average() {
     // y_i = a + b tau_i + noise: the trend spans 50 to 5000 noise standard deviations
     let mut r = rng(7);
-    let n = 128;
+    let n: usize = 128;
     for &(ratio, quantise) in &[(0.25, false), (3.0, false), (3.0, true), (10.0, true)] {
         let (d, sigma) = (ratio * 1e-4, 1e-4);
         let fit = location(d, sigma);
@@ -97,11 +98,8 @@ fn a_ramps_mean_covers_the_windows_average() {
         for &span in &[50.0, 5000.0] {
             let (cov, gated) = coverage(|i| {
                 let a = 0.37 + 1e-3 * i as f64;
-                let mut y = if quantise {
-                    vec![0.0; n]
-                } else {
-                    uniform_gauss(&mut r, n, 0.0, d, sigma)
-                };
+                let mut y =
+                    if quantise { vec![0.0; n] } else { uniform_gauss(&mut r, n, 0.0, d, sigma) };
                 for (k, v) in y.iter_mut().enumerate() {
                     let tau = 2.0 * k as f64 / (n - 1) as f64 - 1.0;
                     let x = a + 0.5 * span * sd * tau;
@@ -111,7 +109,9 @@ fn a_ramps_mean_covers_the_windows_average() {
                 (e.value, e.std_error(), a, e.flags.not_steady)
             });
             assert_eq!(gated, TRIALS, "d/sigma {ratio}, span {span} sd: not every ramp gated");
-            eprintln!("uniform + Gaussian d/sigma {ratio}, quantised {quantise}, span {span}: {cov}");
+            eprintln!(
+                "uniform + Gaussian d/sigma {ratio}, quantised {quantise}, span {span}: {cov}"
+            );
             // continuous: independent errors, the law's variance of a mean is exact (measured
             // 0.944-0.958). Quantised: the rounding of a ramp is a sawtooth of the rate, its
             // mean over the window nearly cancelled, which the law's d^2/3 counts as
@@ -133,11 +133,12 @@ fn a_ramps_line_covers_the_rate_at_its_mean_time() {
     // alpha (T/2)^2 / 2 of 20 and 2000 of the law's standard deviations (the gate's threshold
     // is a bend of about 7), the tests' wide mixture (10 counts) and a narrow one (0.35)
     let mut r = rng(11);
-    let n = 128;
-    let narrow = GaussMixture::<f64, 3>::new(&[0.5, 0.3, 0.2], &[0.0, 0.05, -0.05], &[0.15, 0.2, 0.3])
-        .unwrap();
+    let n: usize = 128;
+    let narrow =
+        GaussMixture::<f64, 3>::new(&[0.5, 0.3, 0.2], &[0.0, 0.05, -0.05], &[0.15, 0.2, 0.3])
+            .unwrap();
     for (mix, label) in [(encoder_mixture(), "wide"), (narrow, "narrow")] {
-        let enc = Encoder::new(mix.clone(), 1.0)
+        let enc = Encoder::new(mix, 1.0)
             .unwrap()
             .with_counting(true)
             .with_noise(NoiseScale::Calibrated(1.0))
@@ -148,7 +149,7 @@ fn a_ramps_line_covers_the_rate_at_its_mean_time() {
             let alpha = 2.0 * bend / (half * half);
             let (cov, gated) = coverage(|i| {
                 let omega = 2.0e4 + 37.0 * i as f64;
-                let ticks: Vec<i64> = (0..n as i64).map(|k| k * 1000).collect();
+                let ticks: Vec<i64> = (0..n).map(|k| k as i64 * 1000).collect();
                 let counts: Vec<i64> = ticks
                     .iter()
                     .map(|&k| {
@@ -173,7 +174,7 @@ fn a_ramps_line_covers_the_rate_at_its_mean_time() {
 fn the_gate_off_fits_the_ramp_as_before() {
     // with_steady_gate(false): the joint fit, as any window; the same ramp gated and not
     let mut r = rng(3);
-    let n = 128;
+    let n: usize = 128;
     let (d, sigma) = (3e-4, 1e-4);
     let mut y = uniform_gauss(&mut r, n, 0.5, d, sigma);
     for (k, v) in y.iter_mut().enumerate() {
