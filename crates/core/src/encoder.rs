@@ -976,13 +976,25 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         if ticks.len() != counts.len() {
             return Err(Error::LengthMismatch { expected: ticks.len(), got: counts.len() });
         }
-        let n = ticks.len();
         let (Some(&k0), Some(&c0)) = (ticks.first(), counts.first()) else {
             return Err(Error::TooFewSamples { needed: self.needed(), got: 0 });
         };
         if let Some(ok) = self.check_ticks_exact(ticks, counts, period, k0, c0) {
             return ok.map(|()| (period, k0, c0));
         }
+        self.check_ticks_converted(ticks, counts, period, k0, c0).map(|()| (period, k0, c0))
+    }
+
+    /// The checks of [`check_ticks`](Self::check_ticks) on the converted times.
+    fn check_ticks_converted(
+        &self,
+        ticks: &[i64],
+        counts: &[i64],
+        period: T,
+        k0: i64,
+        c0: i64,
+    ) -> Result<(), Error> {
+        let n = ticks.len();
         let pairs = ticks.iter().zip(counts).map(|(&k, &c)| {
             let kr = k
                 .checked_sub(k0)
@@ -993,15 +1005,20 @@ impl<T: Real, const R: usize> Encoder<T, R> {
             }
             rel_count(c, c0).map(|cr| (tr, cr))
         });
-        validate(n, self.needed(), pairs)?;
-        Ok((period, k0, c0))
+        validate(n, self.needed(), pairs)
     }
 
     /// The checks of [`check_ticks`](Self::check_ticks) in integers, with the same outcome,
-    /// for a window whose tick differences are exact in `T` (below `1 / EPS`, and times below
-    /// it finite): there `(k - k0) period` increases with `k`, so integer comparisons decide
-    /// what the converted times would. `None` for another window (the caller then converts
-    /// every time). On the Cortex-M4F this saves a pass of conversions a solve.
+    /// for a window whose tick differences are exact in `T` and whose times stay apart when
+    /// rounded: there `(k - k0) period` increases with `k`, so integer comparisons decide what
+    /// the converted times would. Below `1 / EPS` every step of a tick keeps two times apart;
+    /// from `1 / EPS` to `2 / EPS` (integers still exact) a step of 3 ticks does (two products
+    /// `x1 p < x2 p` round to one value only if `(x2 - x1) p` is at most its ulp, at most
+    /// `2^-p x2 p` for a `p`-bit significand, which is below `2 p` for `x2 < 2 / EPS`). `None`
+    /// for another window (the caller then converts every time): a tick difference from
+    /// `2 / EPS`, or a step below 3 ticks above `1 / EPS`. On the Cortex-M4F this saves a pass
+    /// of conversions a solve (a 128 ms window of a 100 MHz timer spans 1.28e7 ticks, above
+    /// f32's `1 / EPS`, 8.4e6).
     fn check_ticks_exact(
         &self,
         ticks: &[i64],
@@ -1011,7 +1028,8 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         c0: i64,
     ) -> Option<Result<(), Error>> {
         let exact = T::EPS.recip();
-        if !(exact * period).finite() {
+        let exact2 = exact + exact;
+        if !(exact2 * period).finite() {
             return None;
         }
         let n = ticks.len();
@@ -1021,7 +1039,8 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         let mut prev = 0_i64;
         for (index, (&k, &c)) in ticks.iter().zip(counts).enumerate() {
             let kr = k.checked_sub(k0)?;
-            if !(T::from_int(kr).abs() < exact) {
+            let x = T::from_int(kr).abs();
+            if !(x < exact2) {
                 return None;
             }
             if let Err(e) = rel_count(c, c0) {
@@ -1029,6 +1048,9 @@ impl<T: Real, const R: usize> Encoder<T, R> {
             }
             if index > 0 && kr <= prev {
                 return Some(Err(Error::NonIncreasingTime { index }));
+            }
+            if index > 0 && !(x < exact) && kr.wrapping_sub(prev) < 3 {
+                return None;
             }
             prev = kr;
         }
@@ -1663,5 +1685,60 @@ impl<T: Real, const R: usize> Encoder<T, R> {
     fn checked(est: EncoderEstimate<T>) -> Result<EncoderEstimate<T>, Error> {
         let rate = est.rate.checked()?;
         Ok(EncoderEstimate { rate, ..est })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::vec::Vec;
+
+    /// The integer checks decide as the converted times do, wherever they decide: windows of
+    /// f32 and f64 spanning up to and past `1 / EPS` and `2 / EPS` ticks, with steps of 1 to 4
+    /// ticks near the end, repeated and decreasing ticks, at periods of 1e-8 s to 1 s.
+    #[test]
+    fn integer_tick_checks_decide_as_the_converted_times() {
+        fn run<T: Real>(enc: &Encoder<T, 1>) -> usize {
+            let exact = (T::EPS.recip()).to_f64() as i64;
+            let mut decided = 0;
+            for &period in &[1e-8, 1e-3, 0.37, 1.0] {
+                let period = T::cst(period);
+                for &end in &[exact / 2, exact - 2, exact, exact + 5, 2 * exact - 7, 2 * exact + 3]
+                {
+                    for step in 1..=4_i64 {
+                        for fault in 0..3 {
+                            // 40 samples spread to `end`, the last ten `step` apart
+                            let mut ticks: Vec<i64> =
+                                (0..30).map(|i| 1_000 + i * ((end - 40 * step) / 30)).collect();
+                            let last = *ticks.last().unwrap();
+                            ticks.extend(
+                                (1..=10).map(|i| last + (end - last - 10 * step) + i * step),
+                            );
+                            match fault {
+                                1 => ticks[35] = ticks[34],
+                                2 => ticks.swap(36, 37),
+                                _ => {}
+                            }
+                            let counts: Vec<i64> = (0..ticks.len() as i64).collect();
+                            let (k0, c0) = (ticks[0], counts[0]);
+                            let slow = enc.check_ticks_converted(&ticks, &counts, period, k0, c0);
+                            if let Some(fast) =
+                                enc.check_ticks_exact(&ticks, &counts, period, k0, c0)
+                            {
+                                assert_eq!(fast, slow, "end {end} step {step} fault {fault}");
+                                decided += 1;
+                            }
+                        }
+                    }
+                }
+            }
+            decided
+        }
+        let enc32 = Encoder::new(GaussMixture::<f32, 1>::gaussian(0.3).unwrap(), 1.0e5).unwrap();
+        let enc64 = Encoder::new(GaussMixture::<f64, 1>::gaussian(0.3).unwrap(), 1.0e5).unwrap();
+        // most windows are decided in integers (those below 2 / EPS with steps of 3 or more
+        // above 1 / EPS, and every one below 1 / EPS)
+        assert!(run(&enc32) > 150, "{}", run(&enc32));
+        assert!(run(&enc64) > 150, "{}", run(&enc64));
     }
 }

@@ -128,22 +128,27 @@ fn weighted<T: Real, const K: usize>(
 ) -> Option<Pass<T, K>> {
     let mut v = [T::INF; K];
     let mut v_min = T::INF;
+    // the rate of the most precise candidate (the largest weight): the origin of the mean
+    let mut origin = T::zero();
     for (vk, c) in v.iter_mut().zip(cands) {
         if let Some(c) = c
             && let Some(x) = total_variance(c, pilot.unwrap_or(c.rate))
         {
             *vk = x;
-            v_min = v_min.min(x);
+            if x < v_min {
+                v_min = x;
+                origin = c.rate;
+            }
         }
     }
     if !v_min.finite() {
         return None;
     }
     let scale = v_min.pow2_floor();
-    // the weighted mean about the first rate: the sums hold the (small) differences, so f32
-    // rounds the rate itself once (about a whole rate it lost up to 3 ulp near 2 rad/s, 0.08
-    // of the fused standard error, the firmware's check against f64)
-    let origin = cands.iter().flatten().map(|c| c.rate).find(|r| r.finite()).unwrap_or(T::zero());
+    // the weighted mean about the most precise rate: the sums hold the (small) differences,
+    // so f32 rounds the rate itself once (about a whole rate it lost up to 3 ulp near 2 rad/s,
+    // 0.08 of the fused standard error, the firmware's check against f64); a candidate of
+    // weight 0 (an infinite budget at a rate of 1e300) is never the origin
     let mut p = [T::zero(); K];
     let mut sp = T::zero();
     let mut spw = T::zero();

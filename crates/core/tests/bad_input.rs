@@ -285,7 +285,7 @@ fn extreme_candidates_fuse_to_finite_values_or_an_error() {
     let f = fuse(&[Some(cand(1e300, v1)), Some(cand(1e300, v2))]).unwrap();
     assert_eq!((f.rate, f.chi2, f.used), (1e300, 0.0, 2));
     assert!(f.variance > 0.0 && f.variance <= v1);
-    // two rates at f64::MAX: the weighted mean is taken about the first rate, so it holds
+    // two rates at f64::MAX: the weighted mean is taken about the most precise rate, so it holds
     // (a plain weighted sum would overflow); MAX and -MAX differ by more than f64 holds, and
     // the fused rate is not representable
     let max = cand(f64::MAX, 1.0);
