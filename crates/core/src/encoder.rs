@@ -132,8 +132,8 @@ struct Frame<T> {
     t_half: T,
     a_ls: T,
     b_ls: T,
-    /// `b_ls` as the chord's slope per time unit `s0` and the rest `db` (per `tau`), which
-    /// f32 keeps apart: `b_ls = s0 t_half + db`.
+    /// The least-squares slope as the chord's slope per time unit `s0` and the rest `db` (per
+    /// `tau`), summed apart (`b_ls = s0 t_half + db` but for rounding).
     s0: T,
     db: T,
     lambda0: T,
@@ -150,11 +150,11 @@ struct Frame<T> {
 }
 
 impl<T: Real> Frame<T> {
-    /// The slope per time unit of the line `b_ls + extra` (per `tau`), summed as the chord's
-    /// slope plus the rest, so that f32 rounds the large part once.
+    /// The least-squares slope per time unit, summed as the chord's slope plus the rest, so
+    /// that f32 rounds the large part once (the steady-window gate's closed form).
     #[inline]
-    fn per_time(&self, extra: T) -> T {
-        self.s0 + (self.db + extra) * self.inv_th
+    fn chord_slope(&self) -> T {
+        self.s0 + self.db * self.inv_th
     }
 }
 
@@ -1288,29 +1288,33 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         if !(t_half > T::zero() && inv_th.finite() && tbar.finite() && cbar.finite()) {
             return Err(Error::Degenerate { what: "the time span is not representable" });
         }
-        // The slope is summed about the chord (first to last sample, `s0` per time unit): the
-        // sums then hold the window's bend and noise, not its whole span. In f32 at 1.3 rad/s
-        // the span is 10^5 units and the plain sum of `tau (c - cbar)` lost 0.18 standard
-        // errors of the closed-form rate to rounding (the firmware's check against f64).
+        // The slope is also summed about the chord (first to last sample, `s0` per time unit),
+        // for the steady-window gate's closed form: those sums hold the window's bend and
+        // noise, not its whole span. In f32 at 1.3 rad/s the span is 10^5 units, and the plain
+        // sum of `tau (c - cbar)` lost 0.18 standard errors of the closed-form rate to rounding
+        // (the firmware's check against f64). The likelihood's frame keeps the plain sum: its
+        // rounding is not the same, and the toggling counts of a coarse encoder at sub-count
+        // motion (flat likelihoods: where the solve stops depends on its start) moved by it
+        // (docs/sweep's 4x-interpolation candidate at 1e-3 deg/s).
         let s0 = c_last * t_last.recip();
         let s0 = if s0.finite() { s0 } else { T::zero() };
-        let (mut stt, mut stc) = (T::zero(), T::zero());
+        let (mut stt, mut stc, mut stc_chord) = (T::zero(), T::zero(), T::zero());
         for (t, c) in data() {
             let dt = t - tbar;
             let tau = dt * inv_th;
             stt += tau * tau;
-            stc += tau * (c - cbar - s0 * dt);
+            stc += tau * (c - cbar);
+            stc_chord += tau * (c - cbar - s0 * dt);
         }
-        let db = stc / stt;
-        let b_ls = s0 * t_half + db;
+        let b_ls = stc / stt;
+        let db = stc_chord / stt;
         let mut ss = T::zero();
         // the steady-window gate's trend, where a scale to judge it by is given
         let gate = self.options.steady_gate && self.noise.value().is_some();
         let mut trend = TrendSums::new();
         for (t, c) in data() {
-            let dt = t - tbar;
-            let tau = dt * inv_th;
-            let r = c - cbar - s0 * dt - db * tau;
+            let tau = (t - tbar) * inv_th;
+            let r = c - cbar - b_ls * tau;
             ss += r * r;
             if gate {
                 trend.add(tau, r);
@@ -1405,6 +1409,7 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         {
             let flags = Flags { not_steady: true, scale_fixed: true, ..flags };
             let mut est = self.least_squares_with(&fr, law, flags, first_count);
+            est.rate.value = fr.chord_slope() / self.counts_per_rad;
             est.rate.variance_source = VarianceSource::Expected;
             est.rate.noise_scale = self.noise.value().unwrap_or(T::zero());
             return self.finish(est, &fr).map(|e| (e, None));
@@ -1433,24 +1438,17 @@ impl<T: Real, const R: usize> Encoder<T, R> {
             );
             // a calibrated scale is held only while the window is consistent with it: counts
             // the law gives (on average) less than e^-INCONSISTENT_NATS are not what it
-            // describes (a dead or jumping reading, a bend that has just begun: a ramp's first
-            // milliseconds, before the steady gate sees it). Such a window gets the
-            // least-squares line with its residuals' own variance (at least the law's), at no
-            // further pass: a joint refit on the exact law, whose scale grows with the
-            // residuals, cost the MCU 0.7-9 million instructions for the same line
+            // describes (a dead or jumping reading, counts toggling at sub-count motion, a bend
+            // that has just begun, before the steady gate sees it), and the joint fit, whose
+            // scale grows with them, reports what the window holds. (The least-squares line in
+            // its place cost the MCU 0.2 M instructions less at worst, but fitted the coarse
+            // encoder's toggling windows of docs/sweep 4 % worse: not taken.)
             let consistent = est.as_ref().is_ok_and(|e| {
                 let per_sample = e.rate.report.value / T::count(n);
                 per_sample < T::cst(INCONSISTENT_NATS)
             });
             if !held || consistent || est.is_err() {
                 return est.map(|e| (e, None));
-            }
-            if let Some(law) = self.law_variance(&fr) {
-                let flags = Flags { not_steady: true, scale_fixed: false, ..flags };
-                let v = fr.resid_var.max(law);
-                let mut est = self.least_squares_with(&fr, v, flags, first_count);
-                est.rate.noise_scale = (v / law).sqrt() * self.noise.value().unwrap_or(T::one());
-                return self.finish(est, &fr).map(|e| (e, None));
             }
         }
         // (the joint fit of an inconsistent window starts from the scale of its residuals)
@@ -1600,7 +1598,7 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         let nf = T::count(fr.n);
         let rate_var = v / fr.sum_tau2 / (fr.t_half * fr.t_half) / (k * k);
         let rate = Estimate {
-            value: fr.per_time(T::zero()) / k,
+            value: fr.b_ls * fr.inv_th / k,
             variance: rate_var,
             variance_source: VarianceSource::ClosedForm,
             noise_scale: T::zero(),
@@ -1615,7 +1613,7 @@ impl<T: Real, const R: usize> Encoder<T, R> {
             angle_variance: v / nf / (k * k),
             time: fr.tbar,
             first_count,
-            ls_rate: fr.per_time(T::zero()) / k,
+            ls_rate: fr.b_ls * fr.inv_th / k,
             ls_angle: fr.a_ls / k,
         }
     }
@@ -1636,7 +1634,7 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         let k = self.counts_per_rad;
         let l0 = fr.lambda0;
         let rate = Estimate {
-            value: fr.per_time(l0 * b) / k,
+            value: (fr.b_ls + l0 * b) * fr.inv_th / k,
             variance: var_b / (fr.t_half * fr.t_half) / (k * k),
             variance_source: VarianceSource::Observed,
             noise_scale: lambda,
@@ -1651,7 +1649,7 @@ impl<T: Real, const R: usize> Encoder<T, R> {
             angle_variance: var_a / (k * k),
             time: fr.tbar,
             first_count,
-            ls_rate: fr.per_time(T::zero()) / k,
+            ls_rate: fr.b_ls * fr.inv_th / k,
             ls_angle: fr.a_ls / k,
         }
     }

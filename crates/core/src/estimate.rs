@@ -103,13 +103,10 @@ pub struct Flags {
     pub uninformative: bool,
     /// The solver ran from the previous estimate (warm start).
     pub warm_start: bool,
-    /// The window is not a constant rate seen through the calibrated error law, and the closed
-    /// form was used instead of the likelihood: either its trend fired the steady-window gate
-    /// ([`crate::steady`]: a ramp, a manoeuvre; the mean, or the encoder's least-squares line,
-    /// with the law's variance of that estimator, `variance_source` `Expected`), or (the
-    /// encoder, its scale held) its counts are inconsistent with the law (a bend that has just
-    /// begun, a dead or jumping reading; the least-squares line with its residuals' variance,
-    /// at least the law's, `ClosedForm`).
+    /// The window is not a constant rate: its trend fired the steady-window gate
+    /// ([`crate::steady`]: a ramp, a manoeuvre), and the closed form was used instead of the
+    /// likelihood: the mean, or the encoder's least-squares line, with the calibrated law's
+    /// variance of that estimator (`variance_source` `Expected`).
     pub not_steady: bool,
 }
 

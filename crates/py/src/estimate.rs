@@ -230,10 +230,9 @@ impl RateEstimate {
         self.flags.uninformative
     }
 
-    /// The window is not a constant rate seen through the calibrated error law (a ramp, or
-    /// encoder counts the law cannot explain), and the estimate is the closed form: the mean,
-    /// or the encoder's least-squares line, with the law's variance of it (a ramp) or the
-    /// residuals' own (inconsistent counts).
+    /// The window is not a constant rate (its trend fired the steady-window gate: a ramp), and
+    /// the estimate is the closed form: the mean, or the encoder's least-squares line, with
+    /// the calibrated law's variance of it.
     #[getter]
     fn not_steady(&self) -> bool {
         self.flags.not_steady
