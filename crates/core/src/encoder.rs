@@ -144,6 +144,8 @@ struct Frame<T> {
     /// ([`crate::steady`]; 0 without a calibrated or known scale, where the gate does not
     /// apply).
     trend: T,
+    /// A gated window's residual variance about its fitted cubic (0 for a steady window).
+    trend_scatter: T,
     /// Whether the window's values are whole counts under the count law
     /// ([`Encoder::with_counting`]).
     counted: bool,
@@ -1322,7 +1324,24 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         }
         let dof = if n > 2 { T::count(n - 2) } else { T::one() };
         let resid_var = ss / dof;
+        let trend_sums = trend;
         let trend = if gate { trend.trend_variance(2).unwrap_or(T::zero()) } else { T::zero() };
+        // a gated window's scatter about its fitted cubic: a ramp's is the law's, while a jump
+        // or a dead reading (a fault, not a ramp) leaves its step in it
+        let mut trend_scatter = T::zero();
+        if let Some(law) = self.law_variance_of(counted)
+            && !steady::is_steady(trend, law)
+            && let Some(co) = trend_sums.coefficients(4)
+            && n > 4
+        {
+            let mut ss4 = T::zero();
+            for (t, c) in data() {
+                let tau = (t - tbar) * inv_th;
+                let e = c - cbar - b_ls * tau - TrendSums::trend_at(&co, tau);
+                ss4 += e * e;
+            }
+            trend_scatter = ss4 / T::count(n - 4);
+        }
         if !(b_ls.finite() && resid_var.finite() && stt > T::zero()) {
             return Err(Error::Degenerate { what: "the window's counts are not representable" });
         }
@@ -1349,6 +1368,7 @@ impl<T: Real, const R: usize> Encoder<T, R> {
             sum_tau2: stt,
             resid_var,
             trend,
+            trend_scatter,
             counted,
         })
     }
@@ -1408,9 +1428,11 @@ impl<T: Real, const R: usize> Encoder<T, R> {
             && !steady::is_steady(fr.trend, law)
         {
             let flags = Flags { not_steady: true, scale_fixed: true, ..flags };
-            let mut est = self.least_squares_with(&fr, law, flags, first_count);
+            let v = law.max(fr.trend_scatter);
+            let mut est = self.least_squares_with(&fr, v, flags, first_count);
             est.rate.value = fr.chord_slope() / self.counts_per_rad;
-            est.rate.variance_source = VarianceSource::Expected;
+            est.rate.variance_source =
+                if v > law { VarianceSource::ClosedForm } else { VarianceSource::Expected };
             est.rate.noise_scale = self.noise.value().unwrap_or(T::zero());
             return self.finish(est, &fr).map(|e| (e, None));
         }
@@ -1577,12 +1599,17 @@ impl<T: Real, const R: usize> Encoder<T, R> {
     /// The calibrated or known law's variance of one value in the frame's unit (the rounding's
     /// `1/12` included under the count law); `None` with the scale estimated.
     fn law_variance(&self, fr: &Frame<T>) -> Option<T> {
+        self.law_variance_of(fr.counted)
+    }
+
+    /// [`law_variance`](Self::law_variance) for whole counts (`counted`) or not.
+    fn law_variance_of(&self, counted: bool) -> Option<T> {
         if !self.options.steady_gate {
             return None;
         }
         let l = self.noise.value()?;
         let sd = l * self.mixture_sd;
-        let rounding = if fr.counted { self.rounding_variance() } else { T::zero() };
+        let rounding = if counted { self.rounding_variance() } else { T::zero() };
         Some(sd * sd + rounding)
     }
 

@@ -105,8 +105,9 @@ pub struct Flags {
     pub warm_start: bool,
     /// The window is not a constant rate: its trend fired the steady-window gate
     /// ([`crate::steady`]: a ramp, a manoeuvre), and the closed form was used instead of the
-    /// likelihood: the mean, or the encoder's least-squares line, with the calibrated law's
-    /// variance of that estimator (`variance_source` `Expected`).
+    /// likelihood: the mean, or the encoder's least-squares line, with that estimator's
+    /// variance under the calibrated law (`variance_source` `Expected`) or, where larger, under
+    /// the window's scatter about its fitted trend (`ClosedForm`: a jump, a dead reading).
     pub not_steady: bool,
 }
 

@@ -706,7 +706,8 @@ impl<T: Real> UniformGaussLocation<T> {
     /// whose linear and quadratic trend (over the sample index) explains more than
     /// [`STEADY_RATIO`](crate::steady::STEADY_RATIO) times the law's variance `sigma^2 + d^2/3`
     /// is not a constant plus noise; it gets the mean (the window's average, whatever the
-    /// trend) with the law's variance of a mean, `(sigma^2 + d^2/3) / N`. `None` for a steady
+    /// trend) with the variance of a mean, `max(sigma^2 + d^2/3, s^2) / N`, `s^2` the scatter
+    /// about the fitted trend (a ramp's is the law's; a jump's is not). `None` for a steady
     /// window, without a scale, with the gate off, or when the sums are not finite (the fit
     /// then reports what is wrong).
     fn not_steady(&self, y: &[T]) -> Option<Estimate<T>> {
@@ -729,13 +730,26 @@ impl<T: Real> UniformGaussLocation<T> {
         if steady::is_steady(trend, law) {
             return None;
         }
+        // the scatter about the fitted trend, at least the law's: a ramp's is the law's, while a
+        // jump (a fault, not a ramp) leaves its step in it, and its window says so
+        let c = sums.coefficients(3)?;
+        let mut ss = T::zero();
+        for (i, &v) in y.iter().enumerate() {
+            let e = v - y0 - TrendSums::trend_at(&c, T::count(i) * to_tau - T::one());
+            ss += e * e;
+        }
+        let scatter = ss / T::count(n - 3);
         let nf = T::count(n);
         let value = y0 + sums.sum() / nf;
-        let variance = law / nf;
+        let variance = law.max(scatter) / nf;
         let est = Estimate {
             value,
             variance,
-            variance_source: VarianceSource::Expected,
+            variance_source: if scatter > law {
+                VarianceSource::ClosedForm
+            } else {
+                VarianceSource::Expected
+            },
             noise_scale: sigma,
             log_likelihood: -T::INF,
             samples: n,

@@ -31,7 +31,10 @@
 //!
 //! A window that fails the gate gets the closed form: the mean (the window's average rate,
 //! whatever the trend) or the encoder's least-squares line (the rate at the window's centre
-//! under constant acceleration), with the variance the calibrated law gives that estimator
+//! under constant acceleration), with the variance of that estimator under the larger of the
+//! calibrated law's variance and the window's scatter about its fitted trend (the quadratic, or
+//! the encoder's cubic): a ramp's scatter is the law's, while a jump or a dead reading (a
+//! fault, not a ramp) leaves its step in the scatter and its interval widens with it
 //! ([`Flags::not_steady`](crate::estimate::Flags::not_steady)). The gate needs the error law's
 //! scale: it applies only where that is calibrated or known, never with the scale estimated.
 //! It is one formula for the MCU's stream and the host's pipeline (both call the estimators).
@@ -118,6 +121,30 @@ impl<T: Real> TrendSums<T> {
     /// The sum of the centred values.
     pub fn sum(&self) -> T {
         self.v[0]
+    }
+
+    /// The least-squares coefficients of `y` on `1, tau, .., tau^(p-1)` (`p <= 4`; the rest
+    /// 0): the trend the closed form's variance is measured about, by
+    /// [`trend_at`](Self::trend_at). `None` when the design is singular.
+    pub fn coefficients(&self, p: usize) -> Option<[T; 4]> {
+        let mut a = SMatrix::<T, 4, 4>::identity();
+        let mut b = SVector::<T, 4>::zeros();
+        for i in 0..p.min(4) {
+            for j in 0..p.min(4) {
+                *a.get_mut((i, j))? = *self.m.get(i + j)?;
+            }
+            *b.get_mut(i)? = *self.v.get(i)?;
+        }
+        let beta = a.cholesky()?.solve(&b);
+        let c = [beta[0], beta[1], beta[2], beta[3]];
+        c.iter().all(|x| x.finite()).then_some(c)
+    }
+
+    /// The fitted trend at `tau` (coefficients from [`coefficients`](Self::coefficients)).
+    #[inline]
+    pub fn trend_at(c: &[T; 4], tau: T) -> T {
+        let [c0, c1, c2, c3] = *c;
+        c0 + tau * (c1 + tau * (c2 + tau * c3))
     }
 
     /// `v' beta` of the least-squares fit of `y` on `1, tau, .., tau^(p-1)` (`p <= 4` terms):

@@ -43,7 +43,11 @@
 //!
 //! A tick costs one warm-started solve per sensor with a new sample (1-2 Newton steps on a
 //! sliding window, METHOD.md section 6), `O(N)` moves to make each window contiguous, and three
-//! fusion passes. Nothing allocates and nothing panics: pushes return `Err` for a sample that
+//! fusion passes. A window whose trend the calibrated law cannot explain (a ramp, a
+//! manoeuvre) is not solved: the steady-window gate ([`crate::steady`]) gives it the closed
+//! form (the mean, or the encoder's least-squares line, with the law's variance, flagged
+//! [`Flags::not_steady`](crate::estimate::Flags::not_steady)), the same in the host's
+//! pipeline. Nothing allocates and nothing panics: pushes return `Err` for a sample that
 //! cannot be used (non-finite, a timestamp that does not increase, a full tangential block), a
 //! failed per-sensor solve drops that sensor for the tick (its error is in
 //! [`StreamEstimate::errors`], and its next solve starts cold), and [`update`] returns `Err`

@@ -113,10 +113,10 @@ fn a_ramps_mean_covers_the_windows_average() {
                 "uniform + Gaussian d/sigma {ratio}, quantised {quantise}, span {span}: {cov}"
             );
             // continuous: independent errors, the law's variance of a mean is exact (measured
-            // 0.944-0.958). Quantised: the rounding of a ramp is a sawtooth of the rate, its
+            // 0.947-0.959). Quantised: the rounding of a ramp is a sawtooth of the rate, its
             // mean over the window nearly cancelled, which the law's d^2/3 counts as
             // independent: conservative, slightly where the noise dithers the grid (sigma =
-            // d/3: 0.964-0.967), fully where it does not (sigma = d/10: 0.998)
+            // d/3: 0.965-0.969), fully where it does not (sigma = d/10: 0.998-0.9995)
             let top = match (quantise, ratio > 3.0) {
                 (false, _) => 0.965,
                 (true, false) => 0.975,
@@ -163,8 +163,9 @@ fn a_ramps_line_covers_the_rate_at_its_mean_time() {
                 (e.rate.value, e.rate.std_error(), truth, e.rate.flags.not_steady)
             });
             assert_eq!(gated, TRIALS, "{label}, bend {bend}: not every ramp gated");
-            // measured 0.947-0.957: the rounding is independent enough from sample to sample
+            // measured 0.950-0.958: the rounding is independent enough from sample to sample
             // even under the narrow law, the ramp moving 20 counts a sample
+            eprintln!("encoder {label}, bend {bend:.1} counts: {cov}");
             assert!((0.935..=0.965).contains(&cov), "{label}, bend {bend}: coverage {cov}");
         }
     }
@@ -188,4 +189,47 @@ fn the_gate_off_fits_the_ramp_as_before() {
     assert!(on.flags.not_steady && !off.flags.not_steady);
     // the joint fit inflates sigma to the trend: its interval is far wider (here 100x)
     assert!(off.std_error() > 10.0 * on.std_error(), "{} vs {}", off.std_error(), on.std_error());
+}
+
+#[test]
+fn a_jump_is_gated_with_its_scatter_not_the_laws_variance() {
+    // a step of 1000 noise standard deviations in the middle (a fault, not a ramp): the gate
+    // fires, and the interval is the scatter's about the fitted trend, far wider than the law's
+    let mut r = rng(5);
+    let n: usize = 128;
+    let (d, sigma) = (3e-4, 1e-4);
+    let sd = (sigma * sigma + d * d / 3.0_f64).sqrt();
+    let mut y = uniform_gauss(&mut r, n, 0.5, d, sigma);
+    for v in y.iter_mut().skip(n / 2) {
+        *v += 1000.0 * sd;
+    }
+    let e = location(d, sigma).fit(&y, None).unwrap();
+    assert!(e.flags.not_steady);
+    let law_se = sd / (n as f64).sqrt();
+    // the step's scatter about a quadratic is of the step's order: 100x the law's here
+    assert!(e.std_error() > 30.0 * law_se, "{} vs {law_se}", e.std_error());
+    // the encoder: counts that go dead (read 0) two thirds into a window at 2e4 counts/s
+    let mix = encoder_mixture();
+    let enc = Encoder::new(mix, 1.0)
+        .unwrap()
+        .with_counting(true)
+        .with_noise(NoiseScale::Calibrated(1.0))
+        .unwrap();
+    let ticks: Vec<i64> = (0..n).map(|k| k as i64 * 1000).collect();
+    let counts: Vec<i64> = ticks
+        .iter()
+        .enumerate()
+        .map(|(i, &k)| {
+            let e = mixture_draw(&mut r, &mix);
+            if i > 2 * n / 3 { 0 } else { (2.0e4 * k as f64 * 1e-6 + e).round() as i64 }
+        })
+        .collect();
+    let e = enc.estimate_ticks(&ticks, 1e-6, &counts, None).unwrap();
+    // the law's standard error of a least-squares slope: sd / sqrt(sum (t - tbar)^2)
+    let times: Vec<f64> = ticks.iter().map(|&k| k as f64 * 1e-6).collect();
+    let tbar = times.iter().sum::<f64>() / n as f64;
+    let stt: f64 = times.iter().map(|t| (t - tbar) * (t - tbar)).sum();
+    let law_se = (mix.variance() + 1.0 / 12.0).sqrt() / stt.sqrt();
+    assert!(e.rate.flags.not_steady);
+    assert!(e.rate.std_error() > 10.0 * law_se, "{} vs {law_se}", e.rate.std_error());
 }

@@ -232,7 +232,8 @@ impl RateEstimate {
 
     /// The window is not a constant rate (its trend fired the steady-window gate: a ramp), and
     /// the estimate is the closed form: the mean, or the encoder's least-squares line, with
-    /// the calibrated law's variance of it.
+    /// its variance under the calibrated law or, where larger, the window's scatter about its
+    /// fitted trend.
     #[getter]
     fn not_steady(&self) -> bool {
         self.flags.not_steady
