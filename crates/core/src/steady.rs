@@ -136,7 +136,7 @@ impl<T: Real> TrendSums<T> {
             *b.get_mut(i)? = *self.v.get(i)?;
         }
         let beta = a.cholesky()?.solve(&b);
-        let c = [beta[0], beta[1], beta[2], beta[3]];
+        let c = [beta.x, beta.y, beta.z, beta.w];
         c.iter().all(|x| x.finite()).then_some(c)
     }
 
