@@ -1179,7 +1179,14 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         let moved = prev.moved + left_ticks.len();
         let fresh_frame = common == 0 || moved > n / 2 || prev.id.period != id.period;
         let newton = self.options.method == crate::estimate::Method::Newton;
-        if fresh_frame || matches!(self.noise, NoiseScale::Known(_)) || !newton {
+        // with the scale held (calibrated, under the count law or below the small-window size)
+        // a window's own solve is the fixed-scale fit, jointly only when the window is
+        // inconsistent with the law: a joint solve slid on from such a window would keep
+        // fitting the scale where the cold solve holds it (measured: 30 windows after a ramp
+        // at another optimum than the host's cold solves, crates/sim/tests/stream_parity.rs)
+        let held = matches!(self.noise, NoiseScale::Calibrated(_))
+            && (self.counting || n < self.options.small_window);
+        if fresh_frame || held || matches!(self.noise, NoiseScale::Known(_)) || !newton {
             return None;
         }
         // every sample relative to the frame's origin in i64 (the ticks increase from an
@@ -1423,7 +1430,7 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         });
         let flags = Flags { warm_start: warm_start.is_some(), ..Flags::default() };
         // a window the line does not describe (a ramp: its angle bends by far more than the
-        // law's noise) gets the least-squares line with the law's variance (crate::steady)
+        // law's noise) gets the least-squares line (crate::steady)
         if let Some(law) = self.law_variance(&fr)
             && !steady::is_steady(fr.trend, law)
         {

@@ -45,7 +45,8 @@
 //! sliding window, METHOD.md section 6), `O(N)` moves to make each window contiguous, and three
 //! fusion passes. A window whose trend the calibrated law cannot explain (a ramp, a
 //! manoeuvre) is not solved: the steady-window gate ([`crate::steady`]) gives it the closed
-//! form (the mean, or the encoder's least-squares line, with the law's variance, flagged
+//! form (the mean, or the encoder's least-squares line, with the law's variance or the
+//! window's scatter about its trend, whichever is larger, flagged
 //! [`Flags::not_steady`](crate::estimate::Flags::not_steady)), the same in the host's
 //! pipeline. Nothing allocates and nothing panics: pushes return `Err` for a sample that
 //! cannot be used (non-finite, a timestamp that does not increase, a full tangential block), a

@@ -18,12 +18,12 @@
 //! fixed-scale one: the cold solve stopped at a decrement of 9e-16; the end of the ramp inside
 //! a window, a line that does not fit, mixture scale 438: the sliding solve at 2e-16).
 //!
-//! One window of the 2 481 (random-only, seed 7, tick 406: the ramp's onset, the last five
-//! counts of 128 moving) is not compared: there the stream's sliding encoder solve, started
-//! from the previous tick's optimum at rest, stays at a local optimum of the mixture
-//! likelihood 2.5 below the cold solve's (rate 5.1e-5 against 1.1e-4 rad/s, 4.6 standard
-//! errors apart). That is the solvers' start, not the policy; windows like it are counted and
-//! asserted rare (at most 5 a run).
+//! A window where the stream's encoder solve sits at another local optimum of the likelihood
+//! than the cold solve is counted, not compared, and asserted rare (at most 5 a run). With the
+//! scale held, the stream no longer slides a joint solve on from an inconsistent window (it
+//! had kept fitting the scale where the cold solve holds it: 30 windows after the ramp of
+//! seed 1 000 003 once the steady-window gate changed which windows were refitted); measured
+//! now, none in the 6 runs.
 //!
 //! Windows that the host screens for gross outliers are not compared: the stream has no
 //! screening stage (the MCU takes its samples as they come), and at the start of the ramp the
