@@ -464,8 +464,14 @@ ESTIMATOR_VALUE_ERRORS = [
         lambda: rf.fuse([(1e300, 1e-150), (1.0, 1.0)]),
         "estimates: degenerate data: the consistency statistic is not representable",
     ),
+    # the mean is taken about the most precise rate, so 1e308 and 1.7e308 fuse (1.35e308), but
+    # their consistency statistic overflows; -1.7e308 and 1.7e308 differ by more than f64 holds
     (
         lambda: rf.fuse([(1e308, 1.0), (1.7e308, 1.0)]),
+        "estimates: degenerate data: the consistency statistic is not representable",
+    ),
+    (
+        lambda: rf.fuse([(-1.7e308, 1.0), (1.7e308, 1.0)]),
         "estimates: degenerate data: the fused rate is not representable",
     ),
 ]

@@ -274,7 +274,7 @@ def test_round_trip(index: int, how: str, built: dict[int, Any]) -> None:
 
 def test_a_pickled_state_is_checked() -> None:
     with pytest.raises(ValueError, match="variance source"):
-        rf.RateEstimate._from_state((1.0, 0.1, 1.0, 0.0, True, 3, (False,) * 5, "guessed"))  # type: ignore[attr-defined]
+        rf.RateEstimate._from_state((1.0, 0.1, 1.0, 0.0, True, 3, (False,) * 6, "guessed"))  # type: ignore[attr-defined]
     with pytest.raises(ValueError, match="weights"):
         rf.GaussMixture._from_state((np.array([0.5]), np.array([0.0]), np.array([1.0])))  # type: ignore[attr-defined]
 
