@@ -1206,7 +1206,7 @@ impl<T: Real, const R: usize> Encoder<T, R> {
                 self.counting,
             )
             .ok()?;
-        if self.law_variance(&own).is_some_and(|law| !steady::is_steady(own.trend, law)) {
+        if self.law_variance(own.counted).is_some_and(|law| !steady::is_steady(own.trend, law)) {
             return None;
         }
         let data = || relative(ticks, counts, period, prev.origin, corr, self.inv_unit);
@@ -1320,25 +1320,24 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         let mut ss = T::zero();
         // the steady-window gate's trend, where a scale to judge it by is given
         let gate = self.options.steady_gate && self.noise.value().is_some();
-        let mut trend = TrendSums::new();
+        let mut sums = TrendSums::new();
         for (t, c) in data() {
             let tau = (t - tbar) * inv_th;
             let r = c - cbar - b_ls * tau;
             ss += r * r;
             if gate {
-                trend.add(tau, r);
+                sums.add(tau, r);
             }
         }
         let dof = if n > 2 { T::count(n - 2) } else { T::one() };
         let resid_var = ss / dof;
-        let trend_sums = trend;
-        let trend = if gate { trend.trend_variance(2).unwrap_or(T::zero()) } else { T::zero() };
+        let trend = if gate { sums.trend_variance(2).unwrap_or(T::zero()) } else { T::zero() };
         // a gated window's scatter about its fitted cubic: a ramp's is the law's, while a jump
         // or a dead reading (a fault, not a ramp) leaves its step in it
         let mut trend_scatter = T::zero();
-        if let Some(law) = self.law_variance_of(counted)
+        if let Some(law) = self.law_variance(counted)
             && !steady::is_steady(trend, law)
-            && let Some(co) = trend_sums.coefficients(4)
+            && let Some(co) = sums.coefficients(4)
             && n > 4
         {
             let mut ss4 = T::zero();
@@ -1431,7 +1430,7 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         let flags = Flags { warm_start: warm_start.is_some(), ..Flags::default() };
         // a window the line does not describe (a ramp: its angle bends by far more than the
         // law's noise) gets the least-squares line (crate::steady)
-        if let Some(law) = self.law_variance(&fr)
+        if let Some(law) = self.law_variance(fr.counted)
             && !steady::is_steady(fr.trend, law)
         {
             let flags = Flags { not_steady: true, scale_fixed: true, ..flags };
@@ -1605,12 +1604,7 @@ impl<T: Real, const R: usize> Encoder<T, R> {
 
     /// The calibrated or known law's variance of one value in the frame's unit (the rounding's
     /// `1/12` included under the count law); `None` with the scale estimated.
-    fn law_variance(&self, fr: &Frame<T>) -> Option<T> {
-        self.law_variance_of(fr.counted)
-    }
-
-    /// [`law_variance`](Self::law_variance) for whole counts (`counted`) or not.
-    fn law_variance_of(&self, counted: bool) -> Option<T> {
+    fn law_variance(&self, counted: bool) -> Option<T> {
         if !self.options.steady_gate {
             return None;
         }
@@ -1770,7 +1764,7 @@ mod tests {
         let enc64 = Encoder::new(GaussMixture::<f64, 1>::gaussian(0.3).unwrap(), 1.0e5).unwrap();
         // most windows are decided in integers (those below 2 / EPS with steps of 3 or more
         // above 1 / EPS, and every one below 1 / EPS)
-        assert!(run(&enc32) > 150, "{}", run(&enc32));
-        assert!(run(&enc64) > 150, "{}", run(&enc64));
+        let (d32, d64) = (run(&enc32), run(&enc64));
+        assert!(d32 > 150 && d64 > 150, "{d32} {d64}");
     }
 }

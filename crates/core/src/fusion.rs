@@ -128,7 +128,10 @@ fn weighted<T: Real, const K: usize>(
 ) -> Option<Pass<T, K>> {
     let mut v = [T::INF; K];
     let mut v_min = T::INF;
-    // the rate of the most precise candidate (the largest weight): the origin of the mean
+    // The weighted mean is taken about the most precise candidate's rate: the sums hold the
+    // (small) differences, so f32 rounds the rate itself once (about a whole rate it lost up
+    // to 3 ulp near 2 rad/s, 0.08 of the fused standard error, the firmware's check against
+    // f64); a candidate of weight 0 (an infinite budget at a rate of 1e300) is never the origin
     let mut origin = T::zero();
     for (vk, c) in v.iter_mut().zip(cands) {
         if let Some(c) = c
@@ -145,10 +148,6 @@ fn weighted<T: Real, const K: usize>(
         return None;
     }
     let scale = v_min.pow2_floor();
-    // the weighted mean about the most precise rate: the sums hold the (small) differences,
-    // so f32 rounds the rate itself once (about a whole rate it lost up to 3 ulp near 2 rad/s,
-    // 0.08 of the fused standard error, the firmware's check against f64); a candidate of
-    // weight 0 (an infinite budget at a rate of 1e300) is never the origin
     let mut p = [T::zero(); K];
     let mut sp = T::zero();
     let mut spw = T::zero();

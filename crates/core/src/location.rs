@@ -717,7 +717,7 @@ impl<T: Real> UniformGaussLocation<T> {
         let sigma = self.noise.value()?;
         let n = y.len();
         let &y0 = y.first()?;
-        if n < 3 {
+        if n < steady::MIN_SAMPLES {
             return None;
         }
         let to_tau = T::cst(2.0) / T::count(n - 1);

@@ -150,17 +150,8 @@ impl<T: Real> TrendSums<T> {
     /// `v' beta` of the least-squares fit of `y` on `1, tau, .., tau^(p-1)` (`p <= 4` terms):
     /// the sum of squares the fit explains. `None` when the design is singular.
     fn explained(&self, p: usize) -> Option<T> {
-        // unused rows and columns carry the identity and a zero right-hand side
-        let mut a = SMatrix::<T, 4, 4>::identity();
-        let mut b = SVector::<T, 4>::zeros();
-        for i in 0..p.min(4) {
-            for j in 0..p.min(4) {
-                *a.get_mut((i, j))? = *self.m.get(i + j)?;
-            }
-            *b.get_mut(i)? = *self.v.get(i)?;
-        }
-        let beta = a.cholesky()?.solve(&b);
-        let e = beta.dot(&b);
+        let c = self.coefficients(p)?;
+        let e = c.iter().zip(&self.v).take(p).fold(T::zero(), |acc, (&ci, &vi)| acc + ci * vi);
         e.finite().then_some(e)
     }
 
@@ -191,6 +182,11 @@ pub fn is_steady<T: Real>(trend: T, law_variance: T) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::vec::Vec;
+
+    fn mean(x: &[f64]) -> f64 {
+        x.iter().sum::<f64>() / x.len() as f64
+    }
 
     fn sums(n: usize, f: impl Fn(f64) -> f64) -> TrendSums<f64> {
         let mut s = TrendSums::new();
@@ -225,10 +221,17 @@ mod tests {
             .sum::<f64>()
             / n as f64;
         assert!((s.trend_variance(1).unwrap() - var).abs() < 1e-12 * var.max(1.0));
-        // a cubic beyond a line, likewise (its part along tau is the line's)
-        let s = sums(n, |t| t * t * t + 0.5 * t * t);
-        let tr = s.trend_variance(2).unwrap();
-        assert!(tr > 0.0 && tr.is_finite());
+        // a cubic beyond a line, likewise: the quadratic and cubic terms explain all that the
+        // least-squares line leaves, so the trend is the residual variance about that line
+        let f = |t: f64| t * t * t + 0.5 * t * t;
+        let taus: Vec<f64> = (0..n).map(|i| 2.0 * i as f64 / (n - 1) as f64 - 1.0).collect();
+        let (tm, ym) = (mean(&taus), taus.iter().map(|&t| f(t)).sum::<f64>() / n as f64);
+        let stt: f64 = taus.iter().map(|t| (t - tm) * (t - tm)).sum();
+        let b = taus.iter().map(|&t| (t - tm) * (f(t) - ym)).sum::<f64>() / stt;
+        let resid =
+            taus.iter().map(|&t| (f(t) - ym - b * (t - tm)).powi(2)).sum::<f64>() / n as f64;
+        let tr = sums(n, f).trend_variance(2).unwrap();
+        assert!((tr - resid).abs() < 1e-12 * resid, "{tr} vs {resid}");
     }
 
     #[test]

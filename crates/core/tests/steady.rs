@@ -16,6 +16,11 @@ mod estimation;
 use estimation::{encoder, encoder_mixture, mixture_draw, quantised, rng, uniform_gauss};
 use ratefuse_core::{Encoder, FitOptions, GaussMixture, NoiseScale, UniformGaussLocation};
 
+/// A narrow encoder law (0.35 counts with the rounding): its counts are mostly the line's.
+fn narrow_mixture() -> GaussMixture<f64, 3> {
+    GaussMixture::new(&[0.5, 0.3, 0.2], &[0.0, 0.05, -0.05], &[0.15, 0.2, 0.3]).unwrap()
+}
+
 /// Windows per case of the coverage tests.
 const TRIALS: usize = 2000;
 
@@ -48,11 +53,8 @@ fn steady_windows_are_never_gated() {
         }
     }
     // the encoder under its count law, the scale held: sub-count to many counts a window,
-    // narrow (0.2 counts) and wide (the tests' 3-component) error laws
-    let narrow =
-        GaussMixture::<f64, 3>::new(&[0.5, 0.3, 0.2], &[0.0, 0.05, -0.05], &[0.15, 0.2, 0.3])
-            .unwrap();
-    for (mix, label) in [(encoder_mixture(), "wide"), (narrow, "narrow")] {
+    // narrow (0.35 counts with the rounding) and wide (the tests' 3-component) error laws
+    for (mix, label) in [(encoder_mixture(), "wide"), (narrow_mixture(), "narrow")] {
         let enc = Encoder::new(mix, 1.0e5)
             .unwrap()
             .with_counting(true)
@@ -134,10 +136,7 @@ fn a_ramps_line_covers_the_rate_at_its_mean_time() {
     // is a bend of about 7), the tests' wide mixture (10 counts) and a narrow one (0.35)
     let mut r = rng(11);
     let n: usize = 128;
-    let narrow =
-        GaussMixture::<f64, 3>::new(&[0.5, 0.3, 0.2], &[0.0, 0.05, -0.05], &[0.15, 0.2, 0.3])
-            .unwrap();
-    for (mix, label) in [(encoder_mixture(), "wide"), (narrow, "narrow")] {
+    for (mix, label) in [(encoder_mixture(), "wide"), (narrow_mixture(), "narrow")] {
         let enc = Encoder::new(mix, 1.0)
             .unwrap()
             .with_counting(true)
