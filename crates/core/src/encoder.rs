@@ -1206,7 +1206,7 @@ impl<T: Real, const R: usize> Encoder<T, R> {
                 self.counting,
             )
             .ok()?;
-        if self.law_variance(own.counted).is_some_and(|law| !steady::is_steady(own.trend, law)) {
+        if self.law_variance(own.counted).is_some_and(|law| !steady::is_steady(own.trend, law, n)) {
             return None;
         }
         let data = || relative(ticks, counts, period, prev.origin, corr, self.inv_unit);
@@ -1336,7 +1336,7 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         // or a dead reading (a fault, not a ramp) leaves its step in it
         let mut trend_scatter = T::zero();
         if let Some(law) = self.law_variance(counted)
-            && !steady::is_steady(trend, law)
+            && !steady::is_steady(trend, law, n)
             && let Some(co) = sums.coefficients(4)
             && n > 4
         {
@@ -1431,16 +1431,9 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         // a window the line does not describe (a ramp: its angle bends by far more than the
         // law's noise) gets the least-squares line (crate::steady)
         if let Some(law) = self.law_variance(fr.counted)
-            && !steady::is_steady(fr.trend, law)
+            && !steady::is_steady(fr.trend, law, n)
         {
-            let flags = Flags { not_steady: true, scale_fixed: true, ..flags };
-            let v = law.max(fr.trend_scatter);
-            let mut est = self.least_squares_with(&fr, v, flags, first_count);
-            est.rate.value = fr.chord_slope() / self.counts_per_rad;
-            est.rate.variance_source =
-                if v > law { VarianceSource::ClosedForm } else { VarianceSource::Expected };
-            est.rate.noise_scale = self.noise.value().unwrap_or(T::zero());
-            return self.finish(est, &fr).map(|e| (e, None));
+            return self.not_steady(&fr, law, flags, first_count).map(|e| (e, None));
         }
         let (a0, b0, l0) = warm_start.unwrap_or((-self.mixture_mean, T::zero(), T::zero()));
         // under the count law a calibrated scale is held: below a count the window's counts
@@ -1612,6 +1605,26 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         let sd = l * self.mixture_sd;
         let rounding = if counted { self.rounding_variance() } else { T::zero() };
         Some(sd * sd + rounding)
+    }
+
+    /// The steady-window gate's closed form ([`crate::steady`]): the least-squares line, its
+    /// slope summed about the window's chord, with the larger of the law's variance `law` and
+    /// the window's scatter about its fitted cubic, flagged `not_steady`.
+    fn not_steady(
+        &self,
+        fr: &Frame<T>,
+        law: T,
+        flags: Flags,
+        first_count: i64,
+    ) -> Result<EncoderEstimate<T>, Error> {
+        let flags = Flags { not_steady: true, scale_fixed: true, ..flags };
+        let v = law.max(fr.trend_scatter);
+        let mut est = self.least_squares_with(fr, v, flags, first_count);
+        est.rate.value = fr.chord_slope() / self.counts_per_rad;
+        est.rate.variance_source =
+            if v > law { VarianceSource::ClosedForm } else { VarianceSource::Expected };
+        est.rate.noise_scale = self.noise.value().unwrap_or(T::zero());
+        self.finish(est, fr)
     }
 
     /// The least-squares line with the variance `v` of one value (in the frame's unit).

@@ -191,6 +191,96 @@ fn scan_grouped<T: Real>(y: &[T], step: T, g: &mut Groups<T>) -> Option<Scan<T>>
     if g.len >= 3 { Some(Scan { min, max, distinct: 3 }) } else { scan(y).ok() }
 }
 
+/// Steps from the first sample within which [`scan_grouped_wide`] groups (its step indices are
+/// exact to `2^22`).
+const WIDE_STEPS: f64 = (1 << 20) as f64;
+
+/// The grouping of a window on the grid that spans [`GROUPS`] steps or more but holds at most
+/// `GROUPS` distinct steps (a young ramp: the steady part's few codes and a handful of new
+/// ones), after [`scan_grouped`] has refused it: the steps found by an open-addressed table of
+/// `GROUPS` slots, then put in increasing order, so that the groups are what
+/// [`scan_grouped`] makes of a narrower window (the last sample's exact value, in increasing
+/// order). A sample is on the grid within `max(1e-6, 8 eps (|y| + |first|) / step)` steps
+/// (the readings' own rounding, as there). `None` off the grid, beyond [`WIDE_STEPS`] or
+/// with more than `GROUPS` distinct steps. A continuous window leaves at its second sample.
+///
+/// Measured on the Cortex-M4F (crates/firmware, the centripetal accelerometer in a ramp's
+/// first milliseconds): each of the joint fit's passes then costs `GROUPS` evaluations of the
+/// kernel rather than 128.
+// a frame of its own, gone before the solver's, as `scan_grouped`'s
+#[inline(never)]
+fn scan_grouped_wide<T: Real>(y: &[T], step: T, g: &mut Groups<T>) -> Option<Scan<T>> {
+    let &first = y.first()?;
+    let inv = step.recip();
+    if !first.finite() || !inv.finite() {
+        return None;
+    }
+    let eps8 = T::cst(8.0) * T::EPS * inv;
+    let floor = T::cst(1e-6);
+    let limit = T::cst(WIDE_STEPS);
+    let first_abs = first.abs();
+    let mut keys = [0_i32; GROUPS];
+    let mut counts = [0_u32; GROUPS];
+    let mut values = [T::zero(); GROUPS];
+    let (mut min, mut max) = (first, first);
+    for &v in y {
+        let k = (v - first) * inv;
+        let (kr, ki) = k.round_small();
+        let tol = floor.max(eps8 * (v.abs() + first_abs));
+        // a NaN or infinite sample fails here
+        if !((k - kr).abs() <= tol && kr.abs() < limit) {
+            return None;
+        }
+        min = if v < min { v } else { min };
+        max = if v > max { v } else { max };
+        let mut slot = (ki as usize) & (GROUPS - 1);
+        let mut placed = false;
+        for _ in 0..GROUPS {
+            let (Some(key), Some(c), Some(val)) =
+                (keys.get_mut(slot), counts.get_mut(slot), values.get_mut(slot))
+            else {
+                return None;
+            };
+            if *c == 0 || *key == ki {
+                *key = ki;
+                *c += 1;
+                *val = v;
+                placed = true;
+                break;
+            }
+            slot = (slot + 1) & (GROUPS - 1);
+        }
+        if !placed {
+            return None;
+        }
+    }
+    // the occupied slots in increasing order of their steps (insertion sort of at most
+    // GROUPS), into the front of `g`
+    let mut order = [0_u8; GROUPS];
+    let mut len = 0;
+    for (i, &c) in counts.iter().enumerate() {
+        if c == 0 {
+            continue;
+        }
+        let key = *keys.get(i)?;
+        let mut j = len;
+        while j > 0 && *keys.get(usize::from(*order.get(j - 1)?))? > key {
+            *order.get_mut(j)? = *order.get(j - 1)?;
+            j -= 1;
+        }
+        *order.get_mut(j)? = i as u8;
+        len += 1;
+    }
+    g.len = 0;
+    for &i in order.get(..len)? {
+        let i = usize::from(i);
+        *g.counts.get_mut(g.len)? = T::count(*counts.get(i)? as usize);
+        *g.values.get_mut(g.len)? = *values.get(i)?;
+        g.len += 1;
+    }
+    if g.len >= 3 { Some(Scan { min, max, distinct: 3 }) } else { scan(y).ok() }
+}
+
 /// A starting point: location and (if known) the noise scale, in the data's units.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Start<T> {
@@ -396,6 +486,11 @@ impl<T: Real> Problem<T, 1> for Fixed<'_, T> {
 /// estimate).
 const PLATEAU_GRID: usize = 129;
 
+/// Nats below the largest value beyond which [`plateau_variance`] stops evaluating (the rest
+/// of the grid holds under `PLATEAU_GRID e^-PLATEAU_CUT` of the mass: below half an ulp of
+/// `f64`).
+const PLATEAU_CUT: f64 = 48.0;
+
 /// The variance whose normal 95 % interval has the width of the likelihood's own: the
 /// half-width `h` of the interval about `m` that holds 95 % of the normalised likelihood of
 /// `problem` (a flat prior over the location: at a grid phase that is not known, every phase
@@ -406,30 +501,51 @@ const PLATEAU_GRID: usize = 129;
 /// plateau with Gaussian edges, not a parabola: the observed information at the estimate says
 /// nothing of its width, and the cell's uniform variance `d^2 / 3` makes the interval too wide
 /// (the edges sharpen with every sample). This is what the window holds.
+// a frame of its own: its grid of likelihoods is live only here, not below the rest of the
+// fixed-scale fit's calls
+#[inline(never)]
 fn plateau_variance<T: Real>(problem: &Fixed<'_, T>, m: T, half: T) -> Option<T> {
     let mid = PLATEAU_GRID / 2;
     let step = half / T::count(mid);
-    let mut ll = [T::zero(); PLATEAU_GRID];
-    let mut mx = -T::INF;
-    for (i, l) in ll.iter_mut().enumerate() {
-        let x = m + step * (T::count(i) - T::count(mid));
-        *l = -problem.value(&SVector::<T, 1>::new(x));
-        if !(*l < T::INF) || l.is_nan() {
-            return None;
-        }
-        if *l > mx {
-            mx = *l;
+    let at =
+        |i: usize| -problem.value(&SVector::<T, 1>::new(m + step * (T::count(i) - T::count(mid))));
+    let fine = |l: T| l < T::INF && !l.is_nan();
+    let mut ll = [-T::INF; PLATEAU_GRID];
+    let mut mx = at(mid);
+    if !fine(mx) {
+        return None;
+    }
+    *ll.get_mut(mid)? = mx;
+    // outward from the estimate, each side until the likelihood is PLATEAU_CUT nats below its
+    // largest value so far: it is log-concave in the location (a sum of logs of the uniform +
+    // Gaussian density, a convolution of log-concave laws), so every point beyond lies lower
+    // still, and those points hold less than 129 e^-48 = 2e-19 of the mass (left at 0)
+    for side in [false, true] {
+        for j in 1..=mid {
+            let i = if side { mid + j } else { mid - j };
+            let l = at(i);
+            if !fine(l) {
+                return None;
+            }
+            *ll.get_mut(i)? = l;
+            if l > mx {
+                mx = l;
+            }
+            if l < mx - T::cst(PLATEAU_CUT) {
+                break;
+            }
         }
     }
     if !mx.finite() {
         return None;
     }
-    let mut mass = [T::zero(); PLATEAU_GRID];
+    // the mass in place of the log-likelihood (one array of the grid on the stack, not two)
     let mut total = T::zero();
-    for (p, &l) in mass.iter_mut().zip(&ll) {
-        *p = (l - mx).exp();
-        total += *p;
+    for l in &mut ll {
+        *l = (*l - mx).exp();
+        total += *l;
     }
+    let mass = ll;
     // outward from the estimate, pair by pair, to 95 % of the mass
     let target = T::cst(0.95) * total;
     let mut acc = mass.get(mid).copied().unwrap_or(T::zero());
@@ -571,7 +687,11 @@ impl<T: Real> UniformGaussLocation<T> {
         let mut groups =
             Groups { values: [T::zero(); GROUPS], counts: [T::zero(); GROUPS], len: 0 };
         let step = self.d + self.d;
-        let grouped = if self.options.grouping { scan_grouped(y, step, &mut groups) } else { None };
+        let grouped = if self.options.grouping {
+            scan_grouped(y, step, &mut groups).or_else(|| scan_grouped_wide(y, step, &mut groups))
+        } else {
+            None
+        };
         let (sc, table) = match grouped {
             Some(sc) => (sc, Some(&groups)),
             None => (scan(y)?, None),
@@ -727,7 +847,7 @@ impl<T: Real> UniformGaussLocation<T> {
         }
         let law = sigma * sigma + self.d * self.d / T::cst(3.0);
         let trend = sums.trend_variance(1)?;
-        if steady::is_steady(trend, law) {
+        if steady::is_steady(trend, law, n) {
             return None;
         }
         // the scatter about the fitted trend, at least the law's: a ramp's is the law's, while a
@@ -951,5 +1071,122 @@ impl<T: Real> Pilot<T> {
         let l0 = sigma0.ln().max(l_min + T::ln_2()).min(l_max);
         let l0 = if l0.finite() { l0 } else { T::zero() };
         Self { mean, var, r, m0, l0, l_min, l_max, gaussian }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn groups() -> Groups<f64> {
+        Groups { values: [0.0; GROUPS], counts: [0.0; GROUPS], len: 0 }
+    }
+
+    /// The wide grouping is the narrow one's where both apply (the same groups, in the same
+    /// order), groups what the narrow one refuses for its span, and refuses more than `GROUPS`
+    /// distinct steps, a sample off the grid and a NaN.
+    #[test]
+    fn wide_grouping_is_the_narrow_one_spread_out() {
+        let step = 0.25;
+        // narrow: both agree
+        let y: std::vec::Vec<f64> =
+            (0..100).map(|i| 3.0 + f64::from((i * 7) % 13) * step).collect();
+        let (mut a, mut b) = (groups(), groups());
+        assert!(scan_grouped(&y, step, &mut a).is_some());
+        assert!(scan_grouped_wide(&y, step, &mut b).is_some());
+        assert_eq!(a.len, b.len);
+        assert_eq!(a.values[..a.len], b.values[..b.len]);
+        assert_eq!(a.counts[..a.len], b.counts[..b.len]);
+        // wide: 32 distinct steps over 1 000 steps, below and above the first sample
+        let codes: std::vec::Vec<i32> = (0..32).map(|k| (k * 61) % 1000 - 500).collect();
+        let y: std::vec::Vec<f64> =
+            (0..128).map(|i| 3.0 + f64::from(codes[(i * 5) % 32]) * step).collect();
+        let mut g = groups();
+        assert!(scan_grouped(&y, step, &mut g).is_none());
+        let sc = scan_grouped_wide(&y, step, &mut g).unwrap();
+        assert_eq!(g.len, 32);
+        assert!(g.values[..32].windows(2).all(|w| w[0] < w[1]), "increasing");
+        assert_eq!(g.counts[..32].iter().sum::<f64>(), 128.0);
+        let lo = y.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = y.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        assert_eq!((sc.min, sc.max), (lo, hi));
+        assert_eq!((g.values[0], g.values[31]), (lo, hi));
+        for (&v, &c) in g.values.iter().zip(&g.counts).take(32) {
+            assert_eq!(c, y.iter().filter(|&&x| x == v).count() as f64);
+        }
+        // 33 distinct steps, off the grid, NaN: refused
+        let mut y33 = y.clone();
+        y33[7] = 3.0 + 700.0 * step;
+        assert!(scan_grouped_wide(&y33, step, &mut g).is_none());
+        let mut off = y.clone();
+        off[9] += 0.01 * step;
+        assert!(scan_grouped_wide(&off, step, &mut g).is_none());
+        let mut nan = y;
+        nan[3] = f64::NAN;
+        assert!(scan_grouped_wide(&nan, step, &mut g).is_none());
+    }
+
+    /// The plateau's variance with the grid cut where the likelihood is `PLATEAU_CUT` nats
+    /// down is the whole grid's, to 1e-12 relative: one and two levels, 2 to 1 000 samples,
+    /// `d / sigma` from 0.3 to 30, the estimate anywhere on the plateau, half-widths from the
+    /// plateau's own to 30 times it.
+    #[test]
+    fn the_plateaus_cut_grid_is_the_whole_grid() {
+        fn whole(problem: &Fixed<'_, f64>, m: f64, half: f64) -> Option<f64> {
+            let mid = PLATEAU_GRID / 2;
+            let step = half / mid as f64;
+            let ll: std::vec::Vec<f64> = (0..PLATEAU_GRID)
+                .map(|i| {
+                    -problem.value(&SVector::<f64, 1>::new(m + step * (i as f64 - mid as f64)))
+                })
+                .collect();
+            let mx = ll.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            let mass: std::vec::Vec<f64> = ll.iter().map(|l| (l - mx).exp()).collect();
+            let total: f64 = mass.iter().sum();
+            let target = 0.95 * total;
+            let mut acc = mass[mid];
+            let z2 = 1.959_963_984_540_054_f64.powi(2);
+            if acc >= target {
+                return Some((step * 0.5 * target / acc).powi(2) / z2);
+            }
+            for j in 1..=mid {
+                let pair = mass[mid - j] + mass[mid + j];
+                if acc + pair >= target {
+                    return Some((step * (j as f64 - 0.5 + (target - acc) / pair)).powi(2) / z2);
+                }
+                acc += pair;
+            }
+            None
+        }
+        let mut worst = 0.0_f64;
+        let mut cases = 0;
+        for &n in &[2_usize, 10, 128, 1000] {
+            for &h in &[0.3, 1.0, 3.0, 10.0, 30.0] {
+                for &split in &[0.0, 0.1, 0.5] {
+                    let d = 0.5;
+                    let sigma = d / h;
+                    let upper = (split * n as f64).round() as usize;
+                    let y: std::vec::Vec<f64> =
+                        (0..n).map(|i| if i < upper { 2.0 * d } else { 0.0 }).collect();
+                    let law = UniformGauss::new(d).unwrap();
+                    let w = Scaled { y: &y, c: 0.0, s: 1.0, inv_s: 1.0, d, law, groups: None };
+                    let problem = Fixed { w, sigma };
+                    for &m in &[0.0, 0.3 * d, d, 1.7 * d] {
+                        for &k in &[1.0, 3.0, 30.0] {
+                            let half = k * (2.0 * d + 8.0 * sigma);
+                            let (a, b) =
+                                (plateau_variance(&problem, m, half), whole(&problem, m, half));
+                            match (a, b) {
+                                (Some(a), Some(b)) => worst = worst.max((a - b).abs() / b),
+                                (a, b) => assert_eq!(a.is_some(), b.is_some(), "n={n} h={h}"),
+                            }
+                            cases += 1;
+                        }
+                    }
+                }
+            }
+        }
+        assert_eq!(cases, 720);
+        assert!(worst < 1e-12, "worst relative difference {worst:e}");
     }
 }

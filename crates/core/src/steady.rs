@@ -14,20 +14,25 @@
 //!
 //! ```text
 //! trend = (SS_res(model) - SS_res(model + terms)) / N
-//! steady  <=>  trend <= STEADY_RATIO * law_variance
+//! steady  <=>  trend <= max(ALARM_CHI2 / N, 1) * law_variance
 //! ```
 //!
 //! with `law_variance` the calibrated error law's variance of one sample, for windows of at
 //! least [`MIN_SAMPLES`]. For a steady window with independent errors, `N trend /
 //! law_variance` is about chi-square with 2 degrees of freedom (exactly so for Gaussian
-//! errors), so a false alarm needs `chi2_2 > STEADY_RATIO N`, probability `e^-(2N)`: 1e-7 at
-//! the smallest window gated (8 samples), 2e-9 at 10, nothing at 128. A single outlier of `k`
+//! errors), so a false alarm needs `chi2_2 > max(ALARM_CHI2, N)`: probability
+//! `e^-(ALARM_CHI2 / 2) = e^-16` (1e-7) up to 32 samples, `e^-(N/2)` beyond (1e-28 at 128).
+//! Past 32 samples the ratio stays at 1, a trend that explains more than the law's whole
+//! variance of a sample: a long window's slight wobble (a servo's ripple, a residual periodic
+//! error) is not called a ramp on a significance alone that the law's calibration could not
+//! carry. (It was a fixed ratio of 4, `e^-(2N)`, until the firmware's ramps showed bends
+//! between 1 and 4 law variances whose windows the held fit found already inconsistent with
+//! the encoder's law: refitted jointly on the exact law, 319 k instructions on the MCU, and
+//! 117 k for the held fits just before. Neither `ratefuse reproduce`'s tables nor
+//! `docs/sweep` moved: no study window is gated at either ratio.) A single outlier of `k`
 //! standard deviations raises the trend by about `3 k^2 / N^2` law variances (it projects
-//! weakly onto a smooth trend): it takes `k > 1.15 N` to fire, 9 standard deviations at
-//! `N = 8`, 147 at `N = 128`. The ratio is set low enough that a bend fires the gate before
-//! it makes the window inconsistent with the encoder's law (the refit of such a window on
-//! the exact law costs the MCU about a million instructions): measured on the firmware's
-//! ramps, a ratio of 16 left windows in between, 4 none.
+//! weakly onto a smooth trend): it takes `k > N / sqrt(3)` to fire beyond 32 samples, 74
+//! standard deviations at `N = 128`, and `k > sqrt(32 N / 3)`, 9 at `N = 8`, below.
 //!
 //! A window that fails the gate gets the closed form: the mean (the window's average rate,
 //! whatever the trend) or the encoder's least-squares line (the rate at the window's centre
@@ -43,9 +48,8 @@ use nalgebra::{SMatrix, SVector};
 
 use crate::Real;
 
-/// The gate's threshold: a window is steady while the variance its trend explains is at most
-/// this many times the calibrated law's variance of a sample (see the module's text for the
-/// false-alarm rate: `e^-(2N)` for `N` samples).
+/// The gate's ratio at its smallest window, [`MIN_SAMPLES`]: `ALARM_CHI2 / 8` (see
+/// [`ratio`]).
 pub const STEADY_RATIO: f64 = 4.0;
 
 /// The smallest window the gate judges: below it a trend and noise are not told apart at the
@@ -171,12 +175,29 @@ impl<T: Real> TrendSums<T> {
     }
 }
 
-/// Whether a window whose trend explains `trend` variance per sample is steady under an error
-/// law of `law_variance` per sample ([`STEADY_RATIO`]). Steady when either is not finite or
-/// the law's variance is not positive (nothing to judge by).
+/// The gate's threshold on the chi-square statistic `N trend / law_variance` (about
+/// chi-square with 2 degrees of freedom for a steady window): `2 ln(1e7)`, rounded, a false
+/// alarm once in `e^16 = 9e6` windows.
+pub const ALARM_CHI2: f64 = 32.0;
+
+/// The gate's ratio for a window of `n` samples: `max(ALARM_CHI2 / n, 1)`. From
+/// [`MIN_SAMPLES`] (8: [`STEADY_RATIO`]) to 32 samples it is the chi-square alarm, a false
+/// alarm in `e^-16` of steady windows; beyond, a trend must also explain more than the law's
+/// own variance of a sample, so that a long window's slight wobble (a servo's ripple, a
+/// residual periodic error) is not taken for a ramp at a significance the law's calibration
+/// cannot carry.
 #[inline]
-pub fn is_steady<T: Real>(trend: T, law_variance: T) -> bool {
-    !(law_variance > T::zero() && trend > T::cst(STEADY_RATIO) * law_variance)
+pub fn ratio<T: Real>(n: usize) -> T {
+    // in `T`: an `f64` division is software on an `f32`-only FPU
+    (T::cst(ALARM_CHI2) / T::count(n.max(1))).max(T::one())
+}
+
+/// Whether a window of `n` samples whose trend explains `trend` variance per sample is steady
+/// under an error law of `law_variance` per sample ([`ratio`]). Steady when either is not
+/// finite or the law's variance is not positive (nothing to judge by).
+#[inline]
+pub fn is_steady<T: Real>(trend: T, law_variance: T, n: usize) -> bool {
+    !(law_variance > T::zero() && trend > ratio::<T>(n) * law_variance)
 }
 
 #[cfg(test)]
@@ -258,10 +279,23 @@ mod tests {
 
     #[test]
     fn the_gate_fires_only_beyond_its_ratio() {
-        assert!(is_steady(STEADY_RATIO, 1.0));
-        assert!(!is_steady(STEADY_RATIO * 1.01, 1.0));
-        assert!(is_steady(f64::NAN, 1.0));
-        assert!(is_steady(1.0e9, 0.0));
+        // the chi-square alarm up to 32 samples, then the law's own variance
+        assert_eq!(ratio::<f64>(MIN_SAMPLES), STEADY_RATIO);
+        assert_eq!(ratio::<f32>(MIN_SAMPLES), STEADY_RATIO as f32);
+        for n in [8, 10, 16, 31, 32, 33, 64, 128, 1000, 1 << 20] {
+            let r = (ALARM_CHI2 / n as f64).max(1.0);
+            assert_eq!(ratio::<f64>(n), r, "n={n}");
+            assert!(is_steady(r, 1.0, n), "n={n}");
+            assert!(!is_steady(r * 1.01, 1.0, n), "n={n}");
+            assert!(is_steady(f64::NAN, 1.0, n));
+            assert!(is_steady(1.0e9, 0.0, n));
+            // in the law's units, whatever they are
+            for unit in [1e-9, 1e-3, 1.0, 1e6] {
+                let law = unit * unit;
+                assert!(is_steady(r * law * 0.99, law, n) && !is_steady(r * law * 1.01, law, n));
+            }
+        }
+        assert_eq!(ratio::<f64>(0), ALARM_CHI2);
         // too few samples for the gate
         assert!(sums(MIN_SAMPLES - 1, |t| t * t).trend_variance(1).is_none());
         assert!(sums(MIN_SAMPLES, |t| t * t).trend_variance(1).is_some());

@@ -87,3 +87,48 @@ fn grouped_fit_in_f32_near_a_large_offset() {
     assert!(worst < 1e-3, "{worst}");
     assert!(worst64 < 0.05, "{worst64}");
 }
+
+/// A window on the grid that spans more than the narrow grouping's 32 steps but holds at most
+/// 32 distinct steps (a ramp's first samples after a steady stretch, an outlier code) is
+/// grouped too: the grouped and the per-sample fits agree to 1e-9 relative, over steps from
+/// 1e-6 to 1e3 (the output's unit), offsets of 0 to 1e4 steps, spans of 33 to 5 000 steps,
+/// both noise treatments and with up to 40 distinct steps (beyond 32 it is per sample). Only
+/// the order of the additions differs, but a far code's terms are up to `(5000 steps /
+/// sigma)^2`, 1e8 times a near one's, so the sums' rounding, and Newton's answer with it, is
+/// that much larger than in the narrow test's 1e-12 (measured: 3.3e-10 at worst).
+#[test]
+fn wide_windows_with_few_codes_group_alike() {
+    let mut worst = 0.0_f64;
+    let mut cases = 0;
+    for seed in 0..240_u64 {
+        let step = 10f64.powf(-6.0 + 9.0 * (seed % 10) as f64 / 9.0);
+        let d = step / 2.0;
+        let sigma = d / (0.5 + (seed % 7) as f64);
+        let offset = ((seed * 7919) % 10_000) as f64 * step;
+        let mut y = quantised(90, offset + 0.3 * step, sigma, step, seed);
+        // a tail of 1 to 30 new codes far from the rest: 33 to 5 000 steps away
+        let tail = 1 + (seed % 30) as usize;
+        let reach = 33.0 + ((seed * 104_729) % 4967) as f64;
+        for k in 0..(128 - y.len()) {
+            let j = (k % tail) as f64;
+            y.push(offset + (reach - 3.0 * j).round() * step);
+        }
+        for noise in [NoiseScale::Calibrated(sigma), NoiseScale::Known(sigma)] {
+            let make =
+                |grouping| {
+                    Gyro::new(d, 1.0, 0.0).unwrap().with_noise(noise).unwrap().with_options(
+                        FitOptions::new().with_grouping(grouping).with_steady_gate(false),
+                    )
+                };
+            let a = make(true).estimate(&y, None).unwrap();
+            let b = make(false).estimate(&y, None).unwrap();
+            let rel = |x: f64, y: f64| (x - y).abs() / y.abs().max(1e-300);
+            let se = b.variance.sqrt();
+            worst = worst.max((a.value - b.value).abs() / se).max(rel(a.variance, b.variance));
+            assert_eq!(a.flags, b.flags, "seed {seed}");
+            cases += 1;
+        }
+    }
+    assert_eq!(cases, 480);
+    assert!(worst < 1e-9, "worst relative difference {worst:e}");
+}

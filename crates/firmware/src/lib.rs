@@ -136,7 +136,13 @@ pub struct Report {
     /// The costliest solve of each sensor (gyro, encoder, centripetal): tick, instructions,
     /// and the estimate (its solver report and flags).
     pub costliest: [Option<(u32, u32, Estimate<f32>)>; 3],
+    /// The costliest updates (steady state): tick, instructions, and each stage's instructions
+    /// in [`STAGES`] order, largest first.
+    pub top: [(u32, u32, [u32; 6]); TOP],
 }
+
+/// How many of the costliest updates a [`Report`] keeps.
+pub const TOP: usize = 8;
 
 /// The squared difference in standard errors beyond [`TOL_ULP`] ulp of `b` in `f32`.
 fn z2(a: f64, b: f64, var: f64) -> f64 {
@@ -227,8 +233,7 @@ impl Report {
 /// The report is written into `rep` (the caller's, so that it is not copied).
 #[inline(never)]
 pub fn run(stream: &mut Stream<f32>, now: &impl Fn() -> u32, rep: &mut Report) {
-    *rep = Report::default();
-    rep.digest = setup::DIGEST_SEED;
+    reset(rep);
     if let Err(e) = setup::begin(stream) {
         rep.error = Some(e);
         return;
@@ -247,6 +252,14 @@ pub fn run(stream: &mut Stream<f32>, now: &impl Fn() -> u32, rep: &mut Report) {
         let t2 = now();
         account(rep, k, (t0, t1, t2), &marks, result, r);
     }
+}
+
+/// A fresh report (a frame of its own: a `Report` built in the loop's frame stays in it, under
+/// every update's stack).
+#[inline(never)]
+fn reset(rep: &mut Report) {
+    *rep = Report::default();
+    rep.digest = setup::DIGEST_SEED;
 }
 
 /// Books one tick's costs and checks its result (a frame of its own, not live during the
@@ -286,6 +299,7 @@ fn account(
             rep.push.add(elapsed(t0, t1) * INSTRUCTIONS_PER_TICK);
         }
         let mut prev = t1;
+        let mut costs = [0_u32; 6];
         let solved = [
             e.solved.gyro,
             e.solved.encoder,
@@ -297,6 +311,9 @@ fn account(
         let ests = [e.gyro, e.encoder.map(|x| x.rate), None, e.centripetal.map(|x| x.rate)];
         for (i, ((s, &m), &on)) in rep.stage.iter_mut().zip(marks).zip(&solved).enumerate() {
             let c = elapsed(prev, m) * INSTRUCTIONS_PER_TICK;
+            if let Some(slot) = costs.get_mut(i) {
+                *slot = c;
+            }
             if on {
                 s.add(c);
                 if let Some(p) = ph.as_deref_mut().and_then(|p| p.get_mut(i + 1)) {
@@ -309,6 +326,15 @@ fn account(
                 && w.is_none_or(|(_, worst, _)| c > worst)
             {
                 *w = Some((k as u32, c, *est));
+            }
+        }
+        if steady {
+            // insertion into the list of the costliest updates, largest first
+            let mut item = (k as u32, cost, costs);
+            for slot in &mut rep.top {
+                if item.1 > slot.1 {
+                    core::mem::swap(slot, &mut item);
+                }
             }
         }
         let evals = [

@@ -84,6 +84,12 @@ fn print(rep: &Report, stack_bytes: usize, update_stack: usize) {
             );
         }
     }
+    for (tick, cost, st) in rep.top.iter().filter(|t| t.1 > 0) {
+        hprintln!(
+            "costliest_update tick={} instructions={} gyro={} encoder={} pilot={} centripetal={} tangential={} fusion={}",
+            tick, cost, st[0], st[1], st[2], st[3], st[4], st[5]
+        );
+    }
     hprintln!(
         "f32_digest_mcu={:#018x} f32_digest_host={:#018x} f32_differing_ticks={} bitwise_host_f32={}",
         rep.digest,

@@ -199,6 +199,9 @@ fn due(at: &[u16], i: usize, tick: usize) -> bool {
 ///
 /// # Errors
 /// The stream's push error.
+// a frame of its own: the pushes' locals are not live below the update (inlined into the
+// harness's loop they made its frame 504 B, all of it under every update's stack)
+#[inline(never)]
 pub fn push_tick<T: Real>(
     s: &mut Stream<T>,
     d: &Data<'_>,
