@@ -46,6 +46,7 @@ bss() { "$bin/llvm-size" "$1" | awk 'NR == 2 { print $3 }'; }
 core_flash=$(( $(text "$out/footprint") - $(text "$out/empty") ))
 echo "core_flash_bytes=$core_flash (footprint minus empty: the streaming API and all it reaches)"
 echo "core_static_ram_bytes=$(( $(bss "$out/footprint") - $(bss "$out/empty") )) (the stream's state, windows included)"
+if [ "$core_flash" -le 49152 ]; then echo "budget_core_flash_48k=met"; else echo "budget_core_flash_48k=missed"; fi
 if [ "$core_flash" -le 32768 ]; then echo "budget_core_flash_32k=met"; else echo "budget_core_flash_32k=missed"; fi
 
 step "no-panic check: the footprint binary with a panic handler that calls an undefined symbol"

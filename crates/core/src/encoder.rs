@@ -292,8 +292,20 @@ where
     /// Value, gradient and Hessian at `(a, b)` with the scale fixed, through the table where
     /// it covers a sample.
     fn vgh2(&self, a: T, b: T, g: &mut SVector<T, 2>, h: &mut SMatrix<T, 2, 2>) -> T {
+        self.vgh2_over((self.data)(), a, b, g, h)
+    }
+
+    /// [`vgh2`](Self::vgh2) over `items` (relative `(t, c)` pairs, in this problem's frame).
+    fn vgh2_over(
+        &self,
+        items: impl Iterator<Item = (T, T)>,
+        a: T,
+        b: T,
+        g: &mut SVector<T, 2>,
+        h: &mut SMatrix<T, 2, 2>,
+    ) -> T {
         let (Some(tab), Some(cell)) = (self.table, &self.cell) else {
-            let Some(s) = self.sums(a, b, self.fixed_l) else {
+            let Some(s) = self.sums_over(items, a, b, self.fixed_l) else {
                 return T::INF;
             };
             *g = SVector::<T, 2>::new(s.ga, s.gb);
@@ -306,7 +318,7 @@ where
         let lam = self.fixed_l.exp();
         let (mut f, mut ga, mut gb, mut haa, mut hab, mut hbb) =
             (T::zero(), T::zero(), T::zero(), T::zero(), T::zero(), T::zero());
-        for (t, c) in (self.data)() {
+        for (t, c) in items {
             let (tau, r) = self.residual(t, c);
             let e = r - a - b * tau;
             let (ln_f, d_e, d_ee) = if let Some(d) = tab.derivs(e) {
@@ -404,13 +416,30 @@ struct Solved<T> {
     f: T,
     g: SVector<T, 3>,
     h: SMatrix<T, 3, 3>,
+    /// The scale was held at `x.z` (the fixed-scale fit: `g` and `h` hold its angle and slope
+    /// only, the scale's row and column are 0).
+    held: bool,
 }
 
 impl<T: Real> Solved<T> {
     /// The state of the solve `sol` in the frame `frame` (`None` from BFGS: no Hessian).
     fn of(frame: Frame<T>, sol: &Solution<T, 3>) -> Option<Self> {
         let h = sol.hessian?;
-        Some(Self { frame, x: sol.evaluated, f: sol.report.value, g: sol.gradient, h })
+        Some(Self { frame, x: sol.evaluated, f: sol.report.value, g: sol.gradient, h, held: false })
+    }
+
+    /// The state of the fixed-scale solve `sol` (angle and slope) at the scale `l` held.
+    fn held(frame: Frame<T>, sol: &Solution<T, 2>, l: T) -> Option<Self> {
+        let h = sol.hessian?;
+        let z = T::zero();
+        Some(Self {
+            frame,
+            x: SVector::<T, 3>::new(sol.evaluated.x, sol.evaluated.y, l),
+            f: sol.report.value,
+            g: SVector::<T, 3>::new(sol.gradient.x, sol.gradient.y, z),
+            h: SMatrix::<T, 3, 3>::new(h.m11, h.m12, z, h.m21, h.m22, z, z, z, z),
+            held: true,
+        })
     }
 }
 
@@ -1186,7 +1215,11 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         // at another optimum than the host's cold solves, crates/sim/tests/stream_parity.rs)
         let held = matches!(self.noise, NoiseScale::Calibrated(_))
             && (self.counting || n < self.options.small_window);
-        if fresh_frame || held || matches!(self.noise, NoiseScale::Known(_)) || !newton {
+        if fresh_frame
+            || held != solved.held
+            || matches!(self.noise, NoiseScale::Known(_))
+            || !newton
+        {
             return None;
         }
         // every sample relative to the frame's origin in i64 (the ticks increase from an
@@ -1209,6 +1242,34 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         if self.law_variance(own.counted).is_some_and(|law| !steady::is_steady(own.trend, law, n)) {
             return None;
         }
+        let left = (left_ticks, left_counts, left_corr);
+        let window = (ticks, counts, corr);
+        if held {
+            self.slide_held(id, prev, &solved, &own, left, window, common)
+        } else {
+            self.slide_joint(id, prev, &solved, &own, left, window, common)
+        }
+    }
+
+    /// [`slide_update`](Self::slide_update) of a joint solve (angle, slope and scale).
+    // its own frame, beside `slide_held`'s rather than under it (the update's stack)
+    #[allow(clippy::too_many_arguments)]
+    #[inline(never)]
+    fn slide_joint(
+        &self,
+        id: WindowId<T>,
+        prev: &EncoderSlide<T>,
+        solved: &Solved<T>,
+        own: &Frame<T>,
+        left: (&[i64], &[i64], Corr<'_, T>),
+        window: (&[i64], &[i64], Corr<'_, T>),
+        common: usize,
+    ) -> Option<EncoderSlide<T>> {
+        let ((left_ticks, left_counts, left_corr), (ticks, counts, corr)) = (left, window);
+        let n = ticks.len();
+        let period = id.period;
+        let moved = prev.moved + left_ticks.len();
+        let (tk0, tc0) = prev.origin;
         let data = || relative(ticks, counts, period, prev.origin, corr, self.inv_unit);
         let problem = self.joint_line(&data, solved.frame);
         let x = solved.x;
@@ -1253,15 +1314,111 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         let lambda = l0 * sol.x.z.exp();
         let flags = Flags { warm_start: true, ..Flags::default() };
         let mut est =
-            self.assemble(&own, a, b, var_theta, var_b, lambda, sol.report, flags, id.first.1);
+            self.assemble(own, a, b, var_theta, var_b, lambda, sol.report, flags, id.first.1);
         // the likelihood in the solve's units
         est.rate.log_likelihood = -sol.report.value - T::count(n) * (l0 * self.unit).ln();
-        self.floor_counts(&mut est, &own);
+        self.floor_counts(&mut est, own);
         Some(EncoderSlide {
             estimate: Self::checked(est).ok()?,
             solved: Some(Solved::of(fo, &sol)?),
             origin: prev.origin,
             moved,
+            updated: true,
+            id,
+        })
+    }
+
+    /// [`slide_update`](Self::slide_update) with the scale held (calibrated, under the count
+    /// law): the fixed-scale fit's angle and slope, their derivatives updated by the samples
+    /// that left and entered, then Newton in the previous frame from there, as the joint
+    /// slide does: usually one pass over the window where the cold fixed-scale fit from its
+    /// warm start makes two (crates/core/tests/sliding.rs: 1.2-1.7 passes a window against
+    /// 2.1-2.7; on the Cortex-M4F the encoder's solve at rest 75 k -> 62 k instructions, at
+    /// constant rate 74 k -> 59 k). `None`, for the cold path to decide, unless it converges on a
+    /// positive-definite Hessian with counts consistent with the law (and off a line:
+    /// `own.resid_var > 0`), as the cold fit's answer would be taken.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(never)]
+    fn slide_held(
+        &self,
+        id: WindowId<T>,
+        prev: &EncoderSlide<T>,
+        solved: &Solved<T>,
+        own: &Frame<T>,
+        left: (&[i64], &[i64], Corr<'_, T>),
+        window: (&[i64], &[i64], Corr<'_, T>),
+        common: usize,
+    ) -> Option<EncoderSlide<T>> {
+        let ((left_ticks, left_counts, left_corr), (ticks, counts, corr)) = (left, window);
+        let n = ticks.len();
+        let lambda = self.noise.value()?;
+        if !(own.resid_var > T::zero()) {
+            return None;
+        }
+        let period = id.period;
+        let fo = solved.frame;
+        let l = solved.x.z;
+        let data = || relative(ticks, counts, period, prev.origin, corr, self.inv_unit);
+        let base = self.joint_line(&data, fo);
+        // the cold fit's problem (`fit_fixed`) in the previous window's frame
+        let table = self.table.as_ref().filter(|t| fo.counted && t.fits(fo.inv_l0));
+        let fixed = Line { fixed_l: l, l_min: l - T::one(), l_max: l + T::one(), table, ..base };
+        let x = SVector::<T, 2>::new(solved.x.x, solved.x.y);
+        let (mut g_out, mut h_out) = (SVector::<T, 2>::zeros(), SMatrix::<T, 2, 2>::zeros());
+        let (mut g_in, mut h_in) = (SVector::<T, 2>::zeros(), SMatrix::<T, 2, 2>::zeros());
+        let left_items =
+            relative(left_ticks, left_counts, period, prev.origin, left_corr, self.inv_unit);
+        let f_out = fixed.vgh2_over(left_items, x.x, x.y, &mut g_out, &mut h_out);
+        let new_items = relative(
+            ticks.get(common..)?,
+            counts.get(common..)?,
+            period,
+            prev.origin,
+            corr.tail(common),
+            self.inv_unit,
+        );
+        let f_in = fixed.vgh2_over(new_items, x.x, x.y, &mut g_in, &mut h_in);
+        if !(f_out.finite() && f_in.finite()) {
+            return None;
+        }
+        let g_prev = SVector::<T, 2>::new(solved.g.x, solved.g.y);
+        let h_prev =
+            SMatrix::<T, 2, 2>::new(solved.h.m11, solved.h.m12, solved.h.m21, solved.h.m22);
+        let f0 = solved.f - f_out + f_in;
+        let g0 = g_prev - g_out + g_in;
+        let h0 = h_prev - h_out + h_in;
+        let sol = newton_from(&fixed, &x, f0, &g0, &h0, &self.options.solver).ok()?;
+        if sol.report.termination != Termination::Converged || !Self::consistent(&sol.report, n) {
+            return None;
+        }
+        let cov = sol.hessian.filter(|h| h.cholesky().is_some()).and_then(SMatrix::try_inverse);
+        let cov =
+            cov.filter(|c| crate::solver::all_finite(c) && crate::solver::all_finite(&sol.x))?;
+        // the line in the solve's frame, then in this window's (as the joint slide)
+        let l0 = fo.lambda0;
+        let slope = (fo.b_ls + l0 * sol.x.y) * fo.inv_th;
+        let (tk0, tc0) = prev.origin;
+        let dt = count_to_real::<T>(id.first.0.wrapping_sub(tk0)) * period;
+        let dc = count_to_real::<T>(id.first.1.wrapping_sub(tc0)) * self.inv_unit;
+        let delta = own.tbar + dt - fo.tbar;
+        let theta = fo.a_ls + l0 * sol.x.x + slope * delta - dc;
+        let c_aa = cov.m11 * l0 * l0;
+        let c_ab = cov.m12 * l0 * l0 * fo.inv_th;
+        let c_bb = cov.m22 * l0 * l0 * fo.inv_th * fo.inv_th;
+        let var_theta = c_aa + T::cst(2.0) * delta * c_ab + delta * delta * c_bb;
+        let a = (theta - own.a_ls) * own.inv_l0;
+        let b = (slope * own.t_half - own.b_ls) * own.inv_l0;
+        let var_b = c_bb * own.t_half * own.t_half;
+        let flags = Flags { warm_start: true, scale_fixed: true, ..Flags::default() };
+        let mut est =
+            self.assemble(own, a, b, var_theta, var_b, lambda, sol.report, flags, id.first.1);
+        est.rate.log_likelihood = -sol.report.value - T::count(n) * (l0 * self.unit).ln();
+        self.floor_counts(&mut est, own);
+        Some(EncoderSlide {
+            estimate: Self::checked(est).ok()?,
+            solved: Some(Solved::held(fo, &sol, l)?),
+            origin: prev.origin,
+            moved: prev.moved + left_ticks.len(),
             updated: true,
             id,
         })
@@ -1464,12 +1621,9 @@ impl<T: Real, const R: usize> Encoder<T, R> {
             // scale grows with them, reports what the window holds. (The least-squares line in
             // its place cost the MCU 0.2 M instructions less at worst, but fitted the coarse
             // encoder's toggling windows of docs/sweep 4 % worse: not taken.)
-            let consistent = est.as_ref().is_ok_and(|e| {
-                let per_sample = e.rate.report.value / T::count(n);
-                per_sample < T::cst(INCONSISTENT_NATS)
-            });
+            let consistent = est.as_ref().is_ok_and(|(e, _)| Self::consistent(&e.rate.report, n));
             if !held || consistent || est.is_err() {
-                return est.map(|e| (e, None));
+                return est;
             }
         }
         // (the joint fit of an inconsistent window starts from the scale of its residuals)
@@ -1513,6 +1667,7 @@ impl<T: Real, const R: usize> Encoder<T, R> {
                         flags,
                         first_count,
                     )
+                    .map(|(e, _)| e)
                 } else {
                     self.finish(self.least_squares::<WHOLE>(&fr, flags, first_count), &fr)
                 };
@@ -1551,7 +1706,7 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         start: Option<(T, T)>,
         flags: Flags,
         first_count: i64,
-    ) -> Result<EncoderEstimate<T>, Error>
+    ) -> Result<(EncoderEstimate<T>, Option<Solved<T>>), Error>
     where
         I: Iterator<Item = (T, T)>,
         F: Fn() -> I,
@@ -1561,7 +1716,9 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         let l = (lambda * fr.inv_l0).ln();
         let flags = Flags { scale_fixed: true, ..flags };
         if !l.finite() {
-            return self.finish(self.least_squares::<WHOLE>(&fr, flags, first_count), &fr);
+            return self
+                .finish(self.least_squares::<WHOLE>(&fr, flags, first_count), &fr)
+                .map(|e| (e, None));
         }
         // the table is the law of this frame's held scale (`l` is then 0 to rounding)
         let table = self.table.as_ref().filter(|t| fr.counted && t.fits(fr.inv_l0));
@@ -1569,18 +1726,23 @@ impl<T: Real, const R: usize> Encoder<T, R> {
             Line { fixed_l: l, l_min: l - T::one(), l_max: l + T::one(), table, ..*problem };
         let (a0, b0) = start.unwrap_or((-l.exp() * self.mixture_mean, T::zero()));
         let Ok(sol) = solve(&fixed, &SVector::<T, 2>::new(a0, b0), &self.options) else {
-            return self.finish(self.least_squares::<WHOLE>(&fr, flags, first_count), &fr);
+            return self
+                .finish(self.least_squares::<WHOLE>(&fr, flags, first_count), &fr)
+                .map(|e| (e, None));
         };
         let l0 = fr.lambda0;
         let cov = sol.hessian.filter(|h| h.cholesky().is_some()).and_then(SMatrix::try_inverse);
         let Some(cov) = cov.filter(|c| crate::solver::all_finite(c)) else {
-            return self.finish(self.least_squares::<WHOLE>(&fr, flags, first_count), &fr);
+            return self
+                .finish(self.least_squares::<WHOLE>(&fr, flags, first_count), &fr)
+                .map(|e| (e, None));
         };
         let (va, vb) = (cov.m11 * l0 * l0, cov.m22 * l0 * l0);
         let mut est =
             self.assemble(&fr, sol.x.x, sol.x.y, va, vb, lambda, sol.report, flags, first_count);
         self.floor_counts(&mut est, &fr);
-        Self::checked(est)
+        // the solve's state, for the next window's slide (`slide_held`)
+        Self::checked(est).map(|e| (e, Solved::held(fr, &sol, l)))
     }
 
     /// The least-squares closed form; with `WHOLE` (whole counts) its variance is floored at
@@ -1593,6 +1755,12 @@ impl<T: Real, const R: usize> Encoder<T, R> {
     ) -> EncoderEstimate<T> {
         let v = if WHOLE { fr.resid_var.max(self.rounding_variance()) } else { fr.resid_var };
         self.least_squares_with(fr, v, flags, first_count)
+    }
+
+    /// Whether a fixed-scale solve over `n` samples that ended with `report` is consistent with
+    /// the held law: `-ln P` below [`INCONSISTENT_NATS`] a sample on average.
+    fn consistent(report: &Report<T>, n: usize) -> bool {
+        report.value / T::count(n) < T::cst(INCONSISTENT_NATS)
     }
 
     /// The calibrated or known law's variance of one value in the frame's unit (the rounding's

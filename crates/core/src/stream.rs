@@ -572,6 +572,9 @@ impl<T: Real, const N: usize, const R: usize> StreamingFusion<T, N, R> {
         window_duration(span, self.enc_ticks.len())
     }
 
+    // each stage in a frame of its own: inlined into `update`, their locals shared one frame
+    // under every solve (measured on the Cortex-M4F: crates/firmware/README.md, "Memory")
+    #[inline(never)]
     fn gyro_stage(&mut self) {
         if !self.gyro.is_full() {
             self.last.gyro = None;
@@ -593,6 +596,9 @@ impl<T: Real, const N: usize, const R: usize> StreamingFusion<T, N, R> {
         self.fresh.gyro = false;
     }
 
+    // each stage in a frame of its own: inlined into `update`, their locals shared one frame
+    // under every solve (measured on the Cortex-M4F: crates/firmware/README.md, "Memory")
+    #[inline(never)]
     fn encoder_stage(&mut self) {
         if !self.enc_ticks.is_full() {
             self.last.encoder = None;
@@ -625,6 +631,9 @@ impl<T: Real, const N: usize, const R: usize> StreamingFusion<T, N, R> {
         self.fresh.encoder = false;
     }
 
+    // each stage in a frame of its own: inlined into `update`, their locals shared one frame
+    // under every solve (measured on the Cortex-M4F: crates/firmware/README.md, "Memory")
+    #[inline(never)]
     fn centripetal_stage(&mut self, pilot: Option<T>) {
         if !self.centripetal.is_full() {
             self.last.centripetal = None;
@@ -646,6 +655,9 @@ impl<T: Real, const N: usize, const R: usize> StreamingFusion<T, N, R> {
         self.fresh.centripetal = false;
     }
 
+    // each stage in a frame of its own: inlined into `update`, their locals shared one frame
+    // under every solve (measured on the Cortex-M4F: crates/firmware/README.md, "Memory")
+    #[inline(never)]
     fn tangential_stage(&mut self) {
         let Some(mut integ) = self.integrator else {
             self.last.tangential = None;

@@ -216,3 +216,75 @@ fn slides_without_an_update_are_solves_of_their_own() {
     assert!(!state.from_update() && !next.from_update());
     assert_eq!(next.estimate, enc.estimate_ticks(t, PERIOD, c, Some(&state.estimate)).unwrap());
 }
+
+/// The scale held (calibrated, under the count law: the stream's encoder): the fixed-scale fit
+/// slides as the joint fit does, in fewer passes than the cold fit from a warm start (measured
+/// 1.2-1.7 a window against 2.1-2.7) and with the cold fit's answers. Sub-count noise (0.16 and 0.3 counts) and multi-count
+/// noise (the 3-component mixture, 3.5-5 counts), 3 to 3 000 counts a window of 128, one-sample
+/// hops, 200 windows a case. Tolerances as above: two Newton solves of the same window agree to
+/// well under 1e-3 standard errors; the variance, the observed information at the last point
+/// evaluated, to 5 %.
+#[test]
+fn held_scale_slides_match_cold_fixed_scale_solves() {
+    fn run<const R: usize>(mix: ratefuse_core::GaussMixture<f64, R>, span: f64, seed: u64) {
+        let (n, windows) = (128, 200);
+        let enc = Encoder::new(mix, K)
+            .unwrap()
+            .with_noise(NoiseScale::Calibrated(1.0))
+            .unwrap()
+            .with_counting(true);
+        // counts per window `span`: a rate of span / (n 100 PERIOD) counts a second
+        let omega_c = span / (n as f64 * 100.0 * PERIOD);
+        let mut r = rng(seed);
+        let mut ticks = Vec::new();
+        let mut counts = Vec::new();
+        for i in 0..(n + windows) as i64 {
+            let t = i as f64 * 100.0 * PERIOD;
+            let e = estimation::mixture_draw(&mut r, &mix);
+            ticks.push(i * 100);
+            counts.push((1_i64 << 31) - 1000 + (omega_c * t + e).round() as i64);
+        }
+        let mut state = enc.slide_ticks(&ticks[..n], PERIOD, &counts[..n], None).unwrap();
+        let (mut rate_err, mut var_err, mut updated, mut passes) = (0.0_f64, 0.0_f64, 0, 0);
+        let mut warm_passes = 0;
+        for s in 1..=windows {
+            let (t, c) = (&ticks[s..s + n], &counts[s..s + n]);
+            let left = (&ticks[s - 1..s], &counts[s - 1..s]);
+            let next = enc.slide_ticks(t, PERIOD, c, Some((&state, left.0, left.1))).unwrap();
+            let cold = enc.estimate_ticks(t, PERIOD, c, None).unwrap();
+            let (e, k) = (&next.estimate.rate, &cold.rate);
+            rate_err = rate_err.max((e.value - k.value).abs() / k.std_error());
+            var_err = var_err.max((e.variance / k.variance - 1.0).abs());
+            assert!(e.flags.scale_fixed && k.flags.scale_fixed, "span {span}: held");
+            let strip = |f: ratefuse_core::Flags| ratefuse_core::Flags { warm_start: false, ..f };
+            assert_eq!(strip(e.flags), strip(k.flags), "span {span}, window {s}");
+            assert_eq!(e.noise_scale, k.noise_scale);
+            updated += usize::from(next.from_update());
+            passes += e.report.evaluations;
+            // the cold fit from the usual warm start, as the stream made it before
+            let warm = enc.estimate_ticks(t, PERIOD, c, Some(&state.estimate)).unwrap();
+            warm_passes += warm.rate.report.evaluations;
+            state = next;
+        }
+        let (upd, per) = (updated as f64 / windows as f64, passes as f64 / windows as f64);
+        let warm_per = warm_passes as f64 / windows as f64;
+        eprintln!(
+            "R = {R}, {span} counts a window: {per:.2} passes a window ({warm_per:.2} warm \
+             started), {:.0} % from the update; max |d rate| {rate_err:.1e} SE, variance \
+             {var_err:.1e}",
+            100.0 * upd
+        );
+        assert!(rate_err <= 1e-3, "span {span}: {rate_err} SE");
+        assert!(var_err <= 0.05, "span {span}: variance {var_err}");
+        // a fresh frame once the window has moved by half its length (one window in 65)
+        assert!(upd >= 0.9, "span {span}: {upd:.2} from the update");
+        // fewer passes than the warm-started cold fit (measured: 1.2-1.7 against 2.1-2.7)
+        assert!(per + 0.4 <= warm_per, "span {span}: {per:.2} passes against {warm_per:.2}");
+    }
+    let sub = ratefuse_core::GaussMixture::<f64, 2>::new(&[0.7, 0.3], &[-0.02, 0.05], &[0.16, 0.3])
+        .unwrap();
+    for (span, seed) in [(3.0, 91), (30.0, 92), (300.0, 93), (3000.0, 94)] {
+        run(sub, span, seed);
+        run(encoder_mixture(), span, seed + 10);
+    }
+}

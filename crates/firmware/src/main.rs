@@ -147,8 +147,10 @@ fn print(rep: &Report, stack_bytes: usize, update_stack: usize) {
     }
     let budgets = [
         ("budget_fused_update_mean_100k", rep.fused.mean() <= 100_000),
+        ("budget_fused_update_max_150k", rep.fused.max <= 150_000),
         ("budget_stack_4k", stack_bytes <= 4096),
         ("budget_ram_beyond_windows_4k", core_beyond <= 4096),
+        ("budget_ram_beyond_windows_8k", core_beyond <= 8192),
     ];
     for (k, ok) in budgets {
         hprintln!("{}={}", k, if ok { "met" } else { "missed" });

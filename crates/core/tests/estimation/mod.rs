@@ -62,7 +62,7 @@ pub fn encoder_mixture_f32() -> GaussMixture<f32, 3> {
 }
 
 /// One draw from a mixture.
-pub fn mixture_draw(rng: &mut Xoshiro256PlusPlus, m: &GaussMixture<f64, 3>) -> f64 {
+pub fn mixture_draw<const R: usize>(rng: &mut Xoshiro256PlusPlus, m: &GaussMixture<f64, R>) -> f64 {
     let u: f64 = rng.random();
     let mut acc = 0.0;
     let w = m.weights();
