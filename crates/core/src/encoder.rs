@@ -444,7 +444,8 @@ impl<T: Real> Solved<T> {
 }
 
 /// What [`Encoder::slide_ticks`] keeps from one window for the next: the estimate, and (when
-/// the joint ML fit made it) the frame of the solve and the likelihood's value, gradient and
+/// the joint ML fit or the held scale's fixed-scale fit made it) the frame of the solve and the
+/// likelihood's value, gradient and
 /// Hessian at the last point evaluated, with what identifies the window (its first and last
 /// samples, its length, and the sums of its ticks and counts).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -473,8 +474,9 @@ struct WindowId<T> {
 }
 
 impl<T: Real> EncoderSlide<T> {
-    /// Whether the next window can be solved from this one's derivatives (the joint ML fit
-    /// made this estimate); otherwise the next slide is a warm-started solve of its own.
+    /// Whether the next window can be solved from this one's derivatives (the joint ML fit, or
+    /// the fixed-scale fit of a held scale, made this estimate); otherwise the next slide is a
+    /// warm-started solve of its own.
     pub fn updatable(&self) -> bool {
         self.solved.is_some()
     }
@@ -1095,7 +1097,8 @@ impl<T: Real, const R: usize> Encoder<T, R> {
     /// only grew). The window is then the previous one without them and with any number of new
     /// samples after its last.
     ///
-    /// Where the previous window was fitted jointly (its [`EncoderSlide::updatable`]), this
+    /// Where the previous window was fitted jointly, or with its calibrated scale held (its
+    /// [`EncoderSlide::updatable`]; the same kind of fit as this window's own would be), this
     /// window's likelihood at the previous solve's last evaluated point is that one's value,
     /// gradient and Hessian minus the terms of the samples that left plus those of the samples
     /// that entered: `k` sample terms instead of a pass over all `N`, in the previous solve's
@@ -1104,8 +1107,9 @@ impl<T: Real, const R: usize> Encoder<T, R> {
     /// after it (1 when the first step lands within the tolerance). The frame is renewed (a
     /// warm-started solve of the window's own, as [`estimate_ticks`](Self::estimate_ticks) with
     /// `warm`) once the window has moved by more than half its length since it was set, when
-    /// the tick period changes, for a known `lambda` (a 2-parameter fit), with BFGS, and
-    /// whenever the updated solve is not usable; the estimate is always reported in the
+    /// the tick period changes, for a known `lambda`, with BFGS, and whenever the updated
+    /// solve is not usable (not converged, or under a held scale inconsistent with the law or
+    /// on a line: the cold path decides those); the estimate is always reported in the
     /// window's own frame (its angle at its own mean time).
     ///
     /// # Errors
