@@ -1273,7 +1273,6 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         let n = ticks.len();
         let period = id.period;
         let moved = prev.moved + left_ticks.len();
-        let (tk0, tc0) = prev.origin;
         let data = || relative(ticks, counts, period, prev.origin, corr, self.inv_unit);
         let problem = self.joint_line(&data, solved.frame);
         let x = solved.x;
@@ -1298,33 +1297,59 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         let Some((sol, cov, _, true)) = joint_solution(&problem, sol) else {
             return None;
         };
+        let lambda = solved.frame.lambda0 * sol.x.z.exp();
+        let flags = Flags { warm_start: true, ..Flags::default() };
+        let line = (sol.x.x, sol.x.y, cov.m11, cov.m12, cov.m22);
+        let state = Solved::of(solved.frame, &sol)?;
+        self.slid(id, prev, own, line, lambda, sol.report, flags, n, state, moved)
+    }
+
+    /// A slide's answer: the line `(a, b)` of the solve's frame (`state.frame`) with its
+    /// covariance `(c_aa, c_ab, c_bb)` (scaled units) taken to this window's frame `own` (its
+    /// angle at its own mean time, from its first count), assembled with the scale `lambda`,
+    /// and the state kept for the next slide.
+    // inlined into both slides: as a call of its own its frame sat on top of theirs, 160 B more
+    // stack on the Cortex-M4F (4 100 B, over the 4 KiB budget)
+    #[allow(clippy::too_many_arguments, clippy::inline_always)]
+    #[inline(always)]
+    fn slid(
+        &self,
+        id: WindowId<T>,
+        prev: &EncoderSlide<T>,
+        own: &Frame<T>,
+        (xa, xb, m11, m12, m22): (T, T, T, T, T),
+        lambda: T,
+        report: Report<T>,
+        flags: Flags,
+        n: usize,
+        state: Solved<T>,
+        moved: usize,
+    ) -> Option<EncoderSlide<T>> {
         // the line in the solve's frame: counts from the origin's at times from its tick
-        let fo = solved.frame;
+        let fo = state.frame;
+        let (tk0, tc0) = prev.origin;
         let l0 = fo.lambda0;
-        let slope = (fo.b_ls + l0 * sol.x.y) * fo.inv_th;
-        let dt = count_to_real::<T>(id.first.0.wrapping_sub(tk0)) * period;
+        let slope = (fo.b_ls + l0 * xb) * fo.inv_th;
+        let dt = count_to_real::<T>(id.first.0.wrapping_sub(tk0)) * id.period;
         let dc = count_to_real::<T>(id.first.1.wrapping_sub(tc0)) * self.inv_unit;
         // from the frame's mean time to this window's, and the angle there from its first count
         let delta = own.tbar + dt - fo.tbar;
-        let theta = fo.a_ls + l0 * sol.x.x + slope * delta - dc;
-        let c_aa = cov.m11 * l0 * l0;
-        let c_ab = cov.m12 * l0 * l0 * fo.inv_th;
-        let c_bb = cov.m22 * l0 * l0 * fo.inv_th * fo.inv_th;
+        let theta = fo.a_ls + l0 * xa + slope * delta - dc;
+        let c_aa = m11 * l0 * l0;
+        let c_ab = m12 * l0 * l0 * fo.inv_th;
+        let c_bb = m22 * l0 * l0 * fo.inv_th * fo.inv_th;
         let var_theta = c_aa + T::cst(2.0) * delta * c_ab + delta * delta * c_bb;
         // in this window's frame
         let a = (theta - own.a_ls) * own.inv_l0;
         let b = (slope * own.t_half - own.b_ls) * own.inv_l0;
         let var_b = c_bb * own.t_half * own.t_half;
-        let lambda = l0 * sol.x.z.exp();
-        let flags = Flags { warm_start: true, ..Flags::default() };
-        let mut est =
-            self.assemble(own, a, b, var_theta, var_b, lambda, sol.report, flags, id.first.1);
+        let mut est = self.assemble(own, a, b, var_theta, var_b, lambda, report, flags, id.first.1);
         // the likelihood in the solve's units
-        est.rate.log_likelihood = -sol.report.value - T::count(n) * (l0 * self.unit).ln();
+        est.rate.log_likelihood = -report.value - T::count(n) * (l0 * self.unit).ln();
         self.floor_counts(&mut est, own);
         Some(EncoderSlide {
             estimate: Self::checked(est).ok()?,
-            solved: Some(Solved::of(fo, &sol)?),
+            solved: Some(state),
             origin: prev.origin,
             moved,
             updated: true,
@@ -1398,34 +1423,11 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         let cov = sol.hessian.filter(|h| h.cholesky().is_some()).and_then(SMatrix::try_inverse);
         let cov =
             cov.filter(|c| crate::solver::all_finite(c) && crate::solver::all_finite(&sol.x))?;
-        // the line in the solve's frame, then in this window's (as the joint slide)
-        let l0 = fo.lambda0;
-        let slope = (fo.b_ls + l0 * sol.x.y) * fo.inv_th;
-        let (tk0, tc0) = prev.origin;
-        let dt = count_to_real::<T>(id.first.0.wrapping_sub(tk0)) * period;
-        let dc = count_to_real::<T>(id.first.1.wrapping_sub(tc0)) * self.inv_unit;
-        let delta = own.tbar + dt - fo.tbar;
-        let theta = fo.a_ls + l0 * sol.x.x + slope * delta - dc;
-        let c_aa = cov.m11 * l0 * l0;
-        let c_ab = cov.m12 * l0 * l0 * fo.inv_th;
-        let c_bb = cov.m22 * l0 * l0 * fo.inv_th * fo.inv_th;
-        let var_theta = c_aa + T::cst(2.0) * delta * c_ab + delta * delta * c_bb;
-        let a = (theta - own.a_ls) * own.inv_l0;
-        let b = (slope * own.t_half - own.b_ls) * own.inv_l0;
-        let var_b = c_bb * own.t_half * own.t_half;
         let flags = Flags { warm_start: true, scale_fixed: true, ..Flags::default() };
-        let mut est =
-            self.assemble(own, a, b, var_theta, var_b, lambda, sol.report, flags, id.first.1);
-        est.rate.log_likelihood = -sol.report.value - T::count(n) * (l0 * self.unit).ln();
-        self.floor_counts(&mut est, own);
-        Some(EncoderSlide {
-            estimate: Self::checked(est).ok()?,
-            solved: Some(Solved::held(fo, &sol, l)?),
-            origin: prev.origin,
-            moved: prev.moved + left_ticks.len(),
-            updated: true,
-            id,
-        })
+        let line = (sol.x.x, sol.x.y, cov.m11, cov.m12, cov.m22);
+        let state = Solved::held(fo, &sol, l)?;
+        let moved = prev.moved + left_ticks.len();
+        self.slid(id, prev, own, line, lambda, sol.report, flags, n, state, moved)
     }
 
     /// The noise scale `lambda` the window's least-squares residual variance says, relative to
