@@ -80,4 +80,6 @@ step "stubtest (python/ratefuse/_native.pyi against the built module)"
 (cd / && "$py" -m mypy.stubtest ratefuse._native)
 
 step "pytest"
-"$py" -m pytest
+# two workers (pytest-xdist): the suite is 155 s on one core of the 2-core CI machine, 116 s
+# on two; the slowest tests are printed
+"$py" -m pytest -n 2 --durations=12

@@ -3,10 +3,10 @@
 # Usage: scripts/test.sh            (from the repository root or anywhere)
 # Env:   RATEFUSE_SKIP_SETUP=1      skip installing toolchains and packages
 set -euo pipefail
+t0=$(date +%s)
 cd "$(dirname "$0")/.."
 
-step() { printf '\n==> %s\n' "$*"; }
-t0=$(date +%s)
+step() { printf '\n==> [%ss] %s\n' "$(( $(date +%s) - t0 ))" "$*"; }
 
 if [ "${RATEFUSE_SKIP_SETUP:-0}" != 1 ]; then
   step "setup: rustup targets and components"

@@ -53,7 +53,7 @@ const INVARIANCE: &str = r"
 Every estimator gives the same answer, in standard errors, and takes the same number of solver
 iterations whatever the unit of its data. `crates/core/tests/invariance.rs` holds it as
 property tests (proptest, fixed seed, 48 cases per property, about 10 s:
-`cargo test --release -p ratefuse-core --test invariance`). Each case draws one window from the
+`cargo test --release -p ratefuse-core --test integration invariance::`). Each case draws one window from the
 model at the reference unit (`k = 0`), re-expresses it at every scale of the range, and fits it
 cold (no warm start) and warm (from the cold answer of the window advanced by 5 % of its
 length); every scale is compared with the reference.
@@ -94,8 +94,8 @@ floor, which is also in whole counts.
 
 Before and after, cold fits (ticks, `lambda` calibrated: the default) of 200 windows of N = 100
 and N = 1000 at 1.3 rad/s, counts and mixture times `2^k` (mixture standard deviation
-`10 x 2^k` counts), against `k = 0` (`cargo test --release -p ratefuse-core --test invariance
-resolution_table -- --ignored --nocapture`, before on commit 5b5dded with this test file):
+`10 x 2^k` counts), against `k = 0` (`cargo test --release -p ratefuse-core --test integration
+invariance::resolution_table -- --ignored --nocapture`, before on commit 5b5dded with this test file):
 
 | N | k | sd (counts) | before: iterations mean / max | before: at limit / fallback | before: rate diff (SE) / SE diff | after: iterations mean / max | after: rate diff / SE diff |
 |---|---|---|---|---|---|---|---|

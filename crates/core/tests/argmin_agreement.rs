@@ -19,7 +19,7 @@
 //! limit, and argmin's answer is its best iterate by gradient. The check then needs that
 //! iterate to be within 1e-6 standard errors, which it is.
 
-mod estimation;
+use crate::estimation;
 
 use std::cell::RefCell;
 use std::rc::Rc;

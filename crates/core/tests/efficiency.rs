@@ -18,7 +18,7 @@
 //! known-`sigma` fit, 1.05. The heavy tail of the h = 100 errors makes the ratio's sampling error
 //! about twice `sqrt(2/R)`, so that row uses 4000 replicates in the release-only test.
 
-mod estimation;
+use crate::estimation;
 
 use estimation::{encoder, encoder_mixture, mse, rng, uniform_gauss};
 use rand_distr::{Distribution, StandardNormal};

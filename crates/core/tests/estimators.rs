@@ -2,7 +2,7 @@
 //! ridges, sigma known from calibration, small windows, the centripetal sign and rest, the
 //! tangential integration, the encoder's window-relative arithmetic, warm starts and streaming.
 
-mod estimation;
+use crate::estimation;
 
 use estimation::{encoder, encoder_mixture, mean, quantised, rng, uniform_gauss};
 use ratefuse_core::{

@@ -33,10 +33,10 @@
 //! `same`).
 //!
 //! 48 cases per property, fixed seed; the file runs in about 10 s in release
-//! (`cargo test --release -p ratefuse-core --test invariance`). `resolution_table` (ignored:
+//! (`cargo test --release -p ratefuse-core --test integration invariance::`). `resolution_table` (ignored:
 //! `-- --ignored --nocapture`) prints the before/after table of docs/accuracy.md.
 
-mod estimation;
+use crate::estimation;
 
 use estimation::{encoder, encoder_mixture, rng, uniform_gauss};
 use proptest::prelude::*;

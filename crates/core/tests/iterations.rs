@@ -13,7 +13,7 @@
 //! one-sample hop moves the ML slope by 0.3 standard errors (the end samples carry the most
 //! leverage on a slope), so Newton needs two steps where the gyro needs one.
 
-mod estimation;
+use crate::estimation;
 
 use estimation::{encoder, encoder_mixture, mean, rng, uniform_gauss};
 use ratefuse_core::{Encoder, Gyro};

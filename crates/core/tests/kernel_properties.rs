@@ -20,7 +20,7 @@
 //!   (`rel` = 1e-7 in f64, 1e-3 in f32), plus, for mixtures, the conditioning allowance
 //!   `eps K` of `common::competition`.
 
-mod common;
+use crate::common;
 
 use proptest::prelude::*;
 use proptest::test_runner::{Config, FileFailurePersistence, RngSeed};

@@ -22,7 +22,7 @@
 //! components compete far from both are held to a bound in units of their condition number
 //! instead (see `common::competition`).
 
-mod common;
+use crate::common;
 
 use common::assert_all;
 

@@ -5,7 +5,7 @@
 //! counts are `i64` near, at and across `2^31` (and negative), its timestamps `i64` ticks far
 //! from zero, identical for both; the `f32` times API gets times relative to the window's start.
 
-mod estimation;
+use crate::estimation;
 
 use estimation::{encoder, encoder_mixture, encoder_mixture_f32, rng, uniform_gauss};
 use ratefuse_core::{Centripetal, Encoder, GaussMixture, Gyro, NoiseScale, Tangential};

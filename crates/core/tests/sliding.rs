@@ -7,7 +7,7 @@
 //! advanced by `hop` samples. The passes counted are full likelihood passes over the window
 //! (`report.evaluations`); the update itself costs `2 hop` sample terms, reported apart.
 
-mod estimation;
+use crate::estimation;
 
 use estimation::{EncoderWindow, encoder, encoder_mixture, mean, rng};
 use ratefuse_core::{Encoder, EncoderSlide, Error, FitOptions, Method, NoiseScale};

@@ -9,9 +9,9 @@
 //! at 0.95, so the bounds [0.935, 0.965] are three standard errors; where the reading is a
 //! deterministic function of a ramp (a quantised output, or counts with sub-count noise) the
 //! rounding errors of consecutive samples are not independent draws, and the bound is stated
-//! per case below (a quantised output with little noise: conservative, 0.998). `cargo test --release -p ratefuse-core --test steady` (about 10 s).
+//! per case below (a quantised output with little noise: conservative, 0.998). `cargo test --release -p ratefuse-core --test integration steady::` (about 10 s).
 
-mod estimation;
+use crate::estimation;
 
 use estimation::{encoder, encoder_mixture, mixture_draw, quantised, rng, uniform_gauss};
 use ratefuse_core::{Encoder, FitOptions, GaussMixture, NoiseScale, UniformGaussLocation};

@@ -24,7 +24,7 @@
 //!   systematic budget (`WindowResult::ml_stated`), and the fused RMS error:
 //!
 //!   ```text
-//!   cargo test --release -p ratefuse-sim --test user_path_coverage -- --nocapture
+//!   cargo test --release -p ratefuse-sim --test integration user_path_coverage:: -- --nocapture
 //!   ```
 //!
 //! - `user_path_intervals_cover_random_only` (about 2 s): the same 400 windows at the four
