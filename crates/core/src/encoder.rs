@@ -160,6 +160,15 @@ impl<T: Real> Frame<T> {
     }
 }
 
+/// The solved slope `b'` (counted from the least-squares slope), or exactly 0 where the window's
+/// values lie exactly on a line (a stuck count, say): at any scale every term of the likelihood
+/// is then at its largest where each residual sits at the law's mode, so the ML slope is the
+/// line's own, which the solve reaches only to the rounding of its sums.
+#[inline]
+fn on_line_slope<T: Real>(fr: &Frame<T>, b: T) -> T {
+    if fr.resid_var > T::zero() { b } else { T::zero() }
+}
+
 /// Minus the log-likelihood in `(a', b', l')` (`P = 3`) or `(a', b')` with `l'` fixed (`P = 2`).
 struct Line<'a, T: Real, const R: usize, F> {
     data: &'a F,
@@ -1341,7 +1350,7 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         let var_theta = c_aa + T::cst(2.0) * delta * c_ab + delta * delta * c_bb;
         // in this window's frame
         let a = (theta - own.a_ls) * own.inv_l0;
-        let b = (slope * own.t_half - own.b_ls) * own.inv_l0;
+        let b = on_line_slope(own, (slope * own.t_half - own.b_ls) * own.inv_l0);
         let var_b = c_bb * own.t_half * own.t_half;
         let mut est = self.assemble(own, a, b, var_theta, var_b, lambda, report, flags, id.first.1);
         // the likelihood in the solve's units
@@ -1651,7 +1660,7 @@ impl<T: Real, const R: usize> Encoder<T, R> {
                 let mut est = self.assemble(
                     &fr,
                     sol.x.x,
-                    sol.x.y,
+                    on_line_slope(&fr, sol.x.y),
                     va,
                     vb,
                     lambda,
@@ -1744,8 +1753,9 @@ impl<T: Real, const R: usize> Encoder<T, R> {
                 .map(|e| (e, None));
         };
         let (va, vb) = (cov.m11 * l0 * l0, cov.m22 * l0 * l0);
+        let b = on_line_slope(&fr, sol.x.y);
         let mut est =
-            self.assemble(&fr, sol.x.x, sol.x.y, va, vb, lambda, sol.report, flags, first_count);
+            self.assemble(&fr, sol.x.x, b, va, vb, lambda, sol.report, flags, first_count);
         self.floor_counts(&mut est, &fr);
         // the solve's state, for the next window's slide (`slide_held`)
         Self::checked(est).map(|e| (e, Solved::held(fr, &sol, l)))

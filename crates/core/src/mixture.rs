@@ -14,10 +14,14 @@
 //! ```
 //!
 //! `ln g` by log-sum-exp (no underflow however far `x` lies), and `Var_r(k)` in two passes
-//! (no cancellation of `E[k^2]` against `E[k]^2` in the tails).
+//! (no cancellation of `E[k^2]` against `E[k]^2` in the tails). The log-sum-exp's `exp` and
+//! `ln` are [`crate::fastmath`]'s inline polynomials (2 ulp, the same code on every target), as
+//! in the uniform + Gaussian kernel: through `libm`'s calls the host's encoder fit was 1.2x
+//! slower (docs/benchmarks.md, "Rerun for issue #17").
 
 use crate::Real;
 use crate::error::{Error, Reason, finite, positive};
+use crate::fastmath;
 use crate::special::{LN_SQRT_2PI, veltkamp_split};
 use crate::uniform_gauss::UniformGauss;
 
@@ -246,9 +250,9 @@ impl<T: Real, const R: usize> GaussMixture<T, R> {
         }
         let mut s = T::zero();
         for &v in lt.iter().take(self.len) {
-            s += (v - mx).exp();
+            s += fastmath::exp(v - mx);
         }
-        mx + s.ln()
+        mx + fastmath::ln(s)
     }
 
     /// `(ln g, (ln g)', (ln g)'')` from the offsets.
@@ -260,7 +264,7 @@ impl<T: Real, const R: usize> GaussMixture<T, R> {
         let mut r = [T::zero(); R];
         let mut s = T::zero();
         for (rj, &l) in r.iter_mut().zip(&lt).take(self.len) {
-            *rj = (l - mx).exp();
+            *rj = fastmath::exp(l - mx);
             s += *rj;
         }
         let inv = s.recip();
@@ -284,7 +288,7 @@ impl<T: Real, const R: usize> GaussMixture<T, R> {
                 var_k += rj * d * d;
             }
         }
-        (mx + s.ln(), -kbar, var_k - prec)
+        (mx + fastmath::ln(s), -kbar, var_k - prec)
     }
 
     /// `ln g(x)` of the unscaled mixture. NaN for NaN `x`.

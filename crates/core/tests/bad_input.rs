@@ -703,3 +703,46 @@ fn integrator_refuses_bad_durations_and_starts() {
     assert_eq!(RateIntegrator::new(f64::NAN, 0.0).unwrap_err(), invalid("rate", Reason::NotFinite));
     assert_eq!(RateIntegrator::new(0.0, -1.0).unwrap_err(), invalid("variance", Reason::Negative));
 }
+
+/// Counts exactly on a line, whatever the length, slope, sample interval, first count, noise
+/// mode and law: the rate is the line's slope (exactly 0 for a count that does not move, not 0
+/// to the rounding of the solver's sums; an asymmetric two-component mixture, so that no
+/// symmetry of the law gives the zero), and the window is flagged as not identifiable.
+#[test]
+fn counts_on_a_line_give_the_lines_slope() {
+    let mix = GaussMixture::<f64, 2>::new(&[0.4, 0.6], &[-1.0, 1.0], &[0.5, 0.7]).unwrap();
+    let cpr = 100.0;
+    let mut checked = 0;
+    for noise in [NoiseScale::Calibrated(1.0), NoiseScale::Known(0.3), NoiseScale::Estimated] {
+        for counting in [false, true] {
+            let enc = Encoder::new(mix, cpr).unwrap().with_counting(counting);
+            let enc = enc.with_noise(noise).unwrap();
+            for n in [2usize, 3, 4, 5, 7, 10, 16, 31, 32, 33, 64, 128] {
+                for k in [0i64, 1, -1, 3, 1000, -12_345] {
+                    for dt in [1e-4, 1e-3, 1.0, 1e3] {
+                        for c0 in [0i64, 5, -700_000_000_000, 1 << 40] {
+                            let t: Vec<f64> = (0..n).map(|i| i as f64 * dt).collect();
+                            let c: Vec<i64> = (0..n as i64).map(|i| c0 + k * i).collect();
+                            let e = match enc.estimate(&t, &c, None) {
+                                Ok(e) => e,
+                                Err(Error::TooFewSamples { .. }) => continue,
+                                Err(e) => panic!("n={n} k={k} dt={dt} c0={c0}: {e:?}"),
+                            };
+                            let want = k as f64 / (dt * cpr);
+                            let ctx = format!("{noise:?} counting={counting} n={n} k={k} dt={dt}");
+                            if k == 0 {
+                                assert_eq!(e.rate.value, 0.0, "{ctx}");
+                            } else {
+                                let rel = (e.rate.value - want).abs() / want.abs();
+                                assert!(rel <= 1e-13, "{ctx}: {} vs {want}", e.rate.value);
+                            }
+                            assert!(e.rate.variance > 0.0, "{ctx}");
+                            checked += 1;
+                        }
+                    }
+                }
+            }
+        }
+    }
+    assert!(checked > 6000, "{checked}");
+}
