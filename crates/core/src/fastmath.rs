@@ -1,4 +1,5 @@
-//! `exp` and `ln` written out for the uniform + Gaussian kernel's inner loop.
+//! `exp` and `ln` written out for the inner loops of the uniform + Gaussian kernel and of the
+//! mixture's log-sum-exp.
 //!
 //! The `libm` calls cost 7-10 ns each and are opaque to the optimiser; these are short
 //! straight-line polynomials that inline into the loop (no call, no table), so the compiler

@@ -15,7 +15,7 @@
 //!
 //! `ln g` by log-sum-exp (no underflow however far `x` lies), and `Var_r(k)` in two passes
 //! (no cancellation of `E[k^2]` against `E[k]^2` in the tails). The log-sum-exp's `exp` and
-//! `ln` are [`crate::fastmath`]'s inline polynomials (2 ulp, the same code on every target), as
+//! `ln` are the inline polynomials of `fastmath` (2 ulp, the same code on every target), as
 //! in the uniform + Gaussian kernel: through `libm`'s calls the host's encoder fit was 1.2x
 //! slower (docs/benchmarks.md, "Rerun for issue #17").
 
