@@ -1350,7 +1350,7 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         let var_theta = c_aa + T::cst(2.0) * delta * c_ab + delta * delta * c_bb;
         // in this window's frame
         let a = (theta - own.a_ls) * own.inv_l0;
-        let b = on_line_slope(own, (slope * own.t_half - own.b_ls) * own.inv_l0);
+        let b = (slope * own.t_half - own.b_ls) * own.inv_l0;
         let var_b = c_bb * own.t_half * own.t_half;
         let mut est = self.assemble(own, a, b, var_theta, var_b, lambda, report, flags, id.first.1);
         // the likelihood in the solve's units
@@ -1660,7 +1660,7 @@ impl<T: Real, const R: usize> Encoder<T, R> {
                 let mut est = self.assemble(
                     &fr,
                     sol.x.x,
-                    on_line_slope(&fr, sol.x.y),
+                    sol.x.y,
                     va,
                     vb,
                     lambda,
@@ -1753,9 +1753,8 @@ impl<T: Real, const R: usize> Encoder<T, R> {
                 .map(|e| (e, None));
         };
         let (va, vb) = (cov.m11 * l0 * l0, cov.m22 * l0 * l0);
-        let b = on_line_slope(&fr, sol.x.y);
         let mut est =
-            self.assemble(&fr, sol.x.x, b, va, vb, lambda, sol.report, flags, first_count);
+            self.assemble(&fr, sol.x.x, sol.x.y, va, vb, lambda, sol.report, flags, first_count);
         self.floor_counts(&mut est, &fr);
         // the solve's state, for the next window's slide (`slide_held`)
         Self::checked(est).map(|e| (e, Solved::held(fr, &sol, l)))
@@ -1858,6 +1857,7 @@ impl<T: Real, const R: usize> Encoder<T, R> {
     ) -> EncoderEstimate<T> {
         let k = self.counts_per_rad;
         let l0 = fr.lambda0;
+        let b = on_line_slope(fr, b);
         let rate = Estimate {
             value: (fr.b_ls + l0 * b) * fr.inv_th / k,
             variance: var_b / (fr.t_half * fr.t_half) / (k * k),

@@ -707,7 +707,9 @@ fn integrator_refuses_bad_durations_and_starts() {
 /// Counts exactly on a line, whatever the length, slope, sample interval, first count, noise
 /// mode and law: the rate is the line's slope (exactly 0 for a count that does not move, not 0
 /// to the rounding of the solver's sums; an asymmetric two-component mixture, so that no
-/// symmetry of the law gives the zero), and the window is flagged as not identifiable.
+/// symmetry of the law gives the zero); a stuck count where a calibrated scale is held (whole
+/// counts under the count law, or a window below the small-window size) is flagged as not
+/// identifiable with its scale collapsed.
 #[test]
 fn counts_on_a_line_give_the_lines_slope() {
     let mix = GaussMixture::<f64, 2>::new(&[0.4, 0.6], &[-1.0, 1.0], &[0.5, 0.7]).unwrap();
@@ -729,7 +731,9 @@ fn counts_on_a_line_give_the_lines_slope() {
                                 Err(e) => panic!("n={n} k={k} dt={dt} c0={c0}: {e:?}"),
                             };
                             let want = k as f64 / (dt * cpr);
-                            let ctx = format!("{noise:?} counting={counting} n={n} k={k} dt={dt}");
+                            let ctx = format!(
+                                "{noise:?} counting={counting} n={n} k={k} dt={dt} c0={c0}"
+                            );
                             if k == 0 {
                                 assert_eq!(e.rate.value, 0.0, "{ctx}");
                             } else {
@@ -737,6 +741,15 @@ fn counts_on_a_line_give_the_lines_slope() {
                                 assert!(rel <= 1e-13, "{ctx}: {} vs {want}", e.rate.value);
                             }
                             assert!(e.rate.variance > 0.0, "{ctx}");
+                            // (a count that moves lies on its line only to the rounding of
+                            // the times, so only a stuck count is exactly on one)
+                            let held = k == 0
+                                && matches!(noise, NoiseScale::Calibrated(_))
+                                && (counting || n < 32);
+                            if held {
+                                let f = e.rate.flags;
+                                assert!(f.not_identifiable && f.scale_collapsed, "{ctx}: {f:?}");
+                            }
                             checked += 1;
                         }
                     }
@@ -744,5 +757,8 @@ fn counts_on_a_line_give_the_lines_slope() {
             }
         }
     }
-    assert!(checked > 6000, "{checked}");
+    // 3 modes x 2 laws x 12 lengths x 6 slopes x 4 intervals x 4 first counts, less the
+    // two-sample windows of a calibrated or estimated scale (too few samples: only a known
+    // scale fits a line through two)
+    assert_eq!(checked, 6912 - 2 * 2 * 6 * 4 * 4, "{checked}");
 }
