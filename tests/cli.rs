@@ -597,6 +597,79 @@ fn the_readme_wide_log_command_gives_the_long_formats_estimates() {
     }
 }
 
+/// The example log as another logger writes it (a preamble of free lines, `;` between fields,
+/// decimal commas, a row of units under the header, CRLF line ends), read through the same map
+/// with its dialect keys, gives the same table, byte for byte; read without them, it fails
+/// with a hint naming the key to set, and writes nothing.
+#[test]
+fn a_log_in_a_loggers_own_dialect_gives_the_same_table() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("stands/wide");
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(root.join("log.csv")).unwrap();
+    let mut lines = text.lines().filter(|l| !l.starts_with('#'));
+    let header = lines.next().unwrap().replace(',', ";");
+    let mut out = String::from("DAQ export 2.1\r\nStand T-45; operator A. N. Other\r\n\r\n");
+    out.extend([header.as_str(), "\r\nms;deg;code;g;g;C\r\n"]);
+    for l in lines {
+        out += &l.replace(',', ";").replace('.', ",");
+        out += "\r\n";
+    }
+    let log = dir.path().join("export.csv");
+    std::fs::write(&log, out).unwrap();
+    let map_text = std::fs::read_to_string(root.join("columns.toml")).unwrap();
+    let dialect = "delimiter = \";\"\ndecimal = \",\"\nheader_line = 4\nskip_after_header = 1\n";
+    let map = dir.path().join("map.toml");
+    std::fs::write(&map, format!("{dialect}{map_text}")).unwrap();
+    let run = |map: &Path, out: &Path| {
+        ratefuse()
+            .arg("estimate")
+            .arg(&log)
+            .arg("--columns")
+            .arg(map)
+            .arg("--out")
+            .arg(out)
+            .output()
+            .unwrap()
+    };
+    let (got, want) = (dir.path().join("got.csv"), dir.path().join("want.csv"));
+    let st = run(&map, &got);
+    assert!(st.status.success(), "{}", String::from_utf8_lossy(&st.stderr));
+    let st = ratefuse()
+        .arg("estimate")
+        .arg(root.join("log.csv"))
+        .arg("--columns")
+        .arg(root.join("columns.toml"))
+        .arg("--out")
+        .arg(&want)
+        .output()
+        .unwrap();
+    assert!(st.status.success(), "{}", String::from_utf8_lossy(&st.stderr));
+    assert_eq!(std::fs::read(&got).unwrap(), std::fs::read(&want).unwrap());
+    // the map without its dialect keys, one key at a time: each error names the key to set
+    let none = dir.path().join("none.csv");
+    for (drop, hint) in [
+        ("header_line = 4\n", "export.csv:1: t_ms: no such column in the header"),
+        ("header_line = 4\n", "set `header_line = 4` in the column map"),
+        (
+            "delimiter = \";\"\ndecimal = \",\"\n",
+            "(one field: is it separated by `;`? set `delimiter = \";\"` in the column map)",
+        ),
+        (
+            "skip_after_header = 1\n",
+            "export.csv:5: t_ms: not a number: `ms` (is this row the header's units",
+        ),
+        (
+            "decimal = \",\"\n",
+            "export.csv:6: enc_deg: not a number: `737403,1539916992` (a decimal comma?",
+        ),
+    ] {
+        let partial = dialect.replace(drop, "");
+        std::fs::write(&map, format!("{partial}{map_text}")).unwrap();
+        failed_with(&run(&map, &none), &[hint]);
+        assert!(!none.exists());
+    }
+}
+
 /// A wide log's errors name the file, the line and the column (or the map's key), and no
 /// table is written.
 #[test]

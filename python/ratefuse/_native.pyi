@@ -517,6 +517,9 @@ def read_recording(
     profile: str | None = None,
     gravity_m_s2: float | None = None,
     delimiter: str | None = None,
+    decimal: str | None = None,
+    header_line: int | None = None,
+    skip_after_header: int | None = None,
     metadata: Mapping[str, str] | None = None,
 ) -> Recording: ...
 def recording_from_columns(

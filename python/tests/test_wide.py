@@ -91,6 +91,64 @@ def test_units_convert_and_empty_cells_are_missing_samples(tmp_path: Path) -> No
     assert len(rec.encoder_counts) == 0
 
 
+def _dialect(delimiter: str, decimal: str, preamble: list[str], units_row: bool) -> str:
+    """stands/wide/log.csv rewritten in another dialect."""
+    lines = [ln for ln in LOG.read_text().splitlines() if not ln.startswith("#")]
+    header, rows = lines[0], lines[1:]
+    out = [*preamble, header.replace(",", delimiter)]
+    if units_row:
+        out.append(delimiter.join(["ms", "deg", "code", "g", "g", "C"]))
+    for row in rows:
+        cells = [c.replace(".", decimal) for c in row.split(",")]
+        out.append(delimiter.join(cells))
+    return "\r\n".join(out) + "\r\n"
+
+
+@pytest.mark.parametrize(
+    ("delimiter", "decimal", "preamble", "units_row"),
+    [
+        (";", ",", [], False),
+        (";", ",", ["DAQ export 2.1", "stand T-45; operator A", ""], True),
+        ("\t", ".", ["Sampling: 1 kHz"], True),
+        ("\t", ",", [], True),
+        ("|", ".", [], False),
+    ],
+)
+def test_a_log_in_another_dialect_reads_as_the_example(
+    tmp_path: Path, delimiter: str, decimal: str, preamble: list[str], units_row: bool
+) -> None:
+    log = tmp_path / "log.csv"
+    log.write_text(_dialect(delimiter, decimal, preamble, units_row), newline="")
+    dialect: dict[str, Any] = {"delimiter": delimiter, "decimal": decimal}
+    if preamble:
+        dialect["header_line"] = len(preamble) + 1
+    if units_row:
+        dialect["skip_after_header"] = 1
+    rec = rf.read_recording(log, columns=COLUMNS, units=UNITS, **KEYS, **dialect)
+    assert rec == rf.read_recording(LOG, columns=COLUMNS, units=UNITS, **KEYS)
+    _same_run(rec)
+    # and read as if it were the plain dialect: the error says what to set
+    hint = r"set `header_line = \d+` and `delimiter = " if preamble else r"set `delimiter = "
+    with pytest.raises(ValueError, match=hint):
+        rf.read_recording(log, columns=COLUMNS, units=UNITS, **KEYS)
+
+
+@pytest.mark.parametrize(
+    ("change", "error", "message"),
+    [
+        ({"header_line": -1}, ValueError, "header_line must not be negative, got -1"),
+        ({"header_line": 1.5}, TypeError, "header_line must be an integer, not float"),
+        ({"skip_after_header": True}, TypeError, "skip_after_header must be an integer, not bool"),
+        ({"header_line": 0}, ValueError, "header_line: lines count from 1, got 0"),
+        ({"decimal": ","}, ValueError, "decimal: `,` is also the delimiter"),
+        ({"header_line": 10_000}, ValueError, r"header_line is 10000, but the log has 504 lines"),
+    ],
+)
+def test_bad_dialect_keys_name_the_key(change: dict[str, Any], error: type, message: str) -> None:
+    with pytest.raises(error, match=message):
+        rf.read_recording(LOG, columns=COLUMNS, units=UNITS, **KEYS, **change)
+
+
 @pytest.mark.parametrize(
     ("change", "error", "message"),
     [

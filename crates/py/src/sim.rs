@@ -463,6 +463,9 @@ impl Recording {
     profile = None,
     gravity_m_s2 = None,
     delimiter = None,
+    decimal = None,
+    header_line = None,
+    skip_after_header = None,
     metadata = None,
 ))]
 pub(crate) fn read_recording(
@@ -476,8 +479,19 @@ pub(crate) fn read_recording(
     profile: Option<String>,
     gravity_m_s2: Option<f64>,
     delimiter: Option<String>,
+    decimal: Option<String>,
+    header_line: Option<&Bound<'_, PyAny>>,
+    skip_after_header: Option<&Bound<'_, PyAny>>,
     metadata: Option<std::collections::BTreeMap<String, String>>,
 ) -> PyResult<Recording> {
+    let header_line = header_line
+        .filter(|o| !o.is_none())
+        .map(|o| non_negative_int(o, "header_line"))
+        .transpose()?;
+    let skip_after_header = skip_after_header
+        .filter(|o| !o.is_none())
+        .map(|o| non_negative_int(o, "skip_after_header"))
+        .transpose()?;
     let keys = crate::wide::MapKeys {
         units,
         steps,
@@ -486,6 +500,9 @@ pub(crate) fn read_recording(
         profile,
         gravity_m_s2,
         delimiter,
+        decimal,
+        header_line,
+        skip_after_header,
         metadata,
     };
     if let Some(map) = crate::wide::column_map(columns, &keys)? {

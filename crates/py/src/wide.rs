@@ -29,6 +29,9 @@ pub(crate) struct MapKeys<'a, 'py> {
     pub(crate) profile: Option<String>,
     pub(crate) gravity_m_s2: Option<f64>,
     pub(crate) delimiter: Option<String>,
+    pub(crate) decimal: Option<String>,
+    pub(crate) header_line: Option<u64>,
+    pub(crate) skip_after_header: Option<u64>,
     pub(crate) metadata: Option<BTreeMap<String, String>>,
 }
 
@@ -43,6 +46,9 @@ impl MapKeys<'_, '_> {
             ("profile", self.profile.is_some()),
             ("gravity_m_s2", self.gravity_m_s2.is_some()),
             ("delimiter", self.delimiter.is_some()),
+            ("decimal", self.decimal.is_some()),
+            ("header_line", self.header_line.is_some()),
+            ("skip_after_header", self.skip_after_header.is_some()),
             ("metadata", self.metadata.is_some()),
         ]
         .into_iter()
@@ -114,6 +120,9 @@ pub(crate) fn column_map(
         profile: keys.profile.clone().unwrap_or_default(),
         gravity_m_s2: keys.gravity_m_s2,
         delimiter: keys.delimiter.clone(),
+        decimal: keys.decimal.clone(),
+        header_line: keys.header_line,
+        skip_after_header: keys.skip_after_header,
         metadata: keys.metadata.clone().unwrap_or_default(),
     };
     ColumnMap::from_spec(&spec, "the column map")
@@ -204,6 +213,9 @@ pub(crate) fn recording_from_columns(
         profile,
         gravity_m_s2,
         delimiter,
+        decimal: None,
+        header_line: None,
+        skip_after_header: None,
         metadata,
     };
     let Some(map) = column_map(Some(columns), &keys)? else {

@@ -248,7 +248,7 @@ pub(crate) fn parse_finite(text: &str) -> Result<f64, String> {
 }
 
 /// Number of `\n` bytes in `bytes`.
-fn newlines(bytes: &[u8]) -> u64 {
+pub(crate) fn newlines(bytes: &[u8]) -> u64 {
     bytes.iter().map(|&b| u64::from(b == b'\n')).sum()
 }
 

@@ -35,7 +35,12 @@
 //! ignored. The map is checked when it is built ([`ColumnMap::from_spec`]): unknown keys and
 //! units, a step missing or given where none is meant, a column named twice; its errors name
 //! the map's file, line and key. The log's errors name the log's file, line and column.
+//!
+//! The map also says the logger's dialect: `delimiter`, `decimal` (`,` for `0,5`),
+//! `header_line` (a preamble before the header, not read) and `skip_after_header` (a row of
+//! units). A log read in the wrong dialect fails with a hint naming the key to set.
 
+use std::borrow::Cow;
 use std::collections::BTreeMap;
 use std::fmt;
 use std::fs::File;
@@ -46,7 +51,9 @@ use serde::de::{self, Deserializer, Visitor};
 use serde::{Deserialize, Serialize};
 
 use crate::config::{self, ConfigError, FieldError};
-use crate::recording::{Recording, RecordingError, Sensor, csv_reader, csv_rows, parse_finite};
+use crate::recording::{
+    Recording, RecordingError, Sensor, csv_reader, csv_rows, newlines, parse_finite,
+};
 
 /// Standard gravity, m/s^2: the `g` of the accelerometer units unless the map's
 /// `gravity_m_s2` says otherwise.
@@ -83,6 +90,17 @@ pub struct Spec {
     /// The field separator, one character (default `,`; `"\t"` for tab-separated logs).
     #[serde(default)]
     pub delimiter: Option<String>,
+    /// The decimal mark of the numbers, `.` (default) or `,` (the logs of a locale that writes
+    /// `0,5`, with another delimiter, usually `;`).
+    #[serde(default)]
+    pub decimal: Option<String>,
+    /// The 1-based line of the header; the lines before it, whatever they hold (a logger's
+    /// preamble), are not read. By default the first line that is not blank or a `#` comment.
+    #[serde(default)]
+    pub header_line: Option<u64>,
+    /// Rows right after the header that are not data (a row of units), skipped (default 0).
+    #[serde(default)]
+    pub skip_after_header: Option<u64>,
     /// Free metadata of the recording (`[metadata]`: the date, the operator...).
     #[serde(default)]
     pub metadata: BTreeMap<String, String>,
@@ -277,6 +295,12 @@ pub struct ColumnMap {
     /// Encoder, gyro, centripetal, tangential (the order of [`Sensor::ALL`]).
     sensors: [Option<Channel>; 4],
     delimiter: u8,
+    /// The decimal mark is `,` (not `.`).
+    decimal_comma: bool,
+    /// The header's 1-based line, if the map fixes it.
+    header_line: Option<u64>,
+    /// Rows after the header that are not data.
+    skip_after_header: u64,
     /// An empty recording with the map's metadata.
     template: Recording,
 }
@@ -469,6 +493,25 @@ impl ColumnMap {
             },
         };
 
+        let decimal_comma = match spec.decimal.as_deref() {
+            None | Some(".") => false,
+            Some(",") if delimiter == b',' => {
+                return Err(FieldError::new(
+                    "decimal",
+                    "`,` is also the delimiter: a log with decimal commas separates its fields \
+                     with another character (set `delimiter`, usually `;`)",
+                ));
+            }
+            Some(",") => true,
+            Some(d) => {
+                return Err(FieldError::new("decimal", format!("must be `.` or `,`, got {d:?}")));
+            }
+        };
+        if spec.header_line == Some(0) {
+            return Err(FieldError::new("header_line", "lines count from 1, got 0"));
+        }
+        let skip_after_header = spec.skip_after_header.unwrap_or(0);
+
         let c = &spec.columns;
         let u = &spec.units;
         let s = &spec.steps;
@@ -570,7 +613,16 @@ impl ColumnMap {
             };
             FieldError::new(field, e.message)
         })?;
-        Ok(Self { source_name: source_name.to_owned(), time, sensors, delimiter, template })
+        Ok(Self {
+            source_name: source_name.to_owned(),
+            time,
+            sensors,
+            delimiter,
+            decimal_comma,
+            header_line: spec.header_line,
+            skip_after_header,
+            template,
+        })
     }
 
     /// Reads a wide CSV log (format in `crates/sim/RECORDING.md`, "Wide logs").
@@ -592,17 +644,24 @@ impl ColumnMap {
         mut reader: R,
         source_name: &str,
     ) -> Result<Recording, RecordingError> {
-        let mut body = Vec::new();
-        reader.read_to_end(&mut body).map_err(|e| RecordingError::io(source_name, e))?;
+        let mut whole = Vec::new();
+        reader.read_to_end(&mut whole).map_err(|e| RecordingError::io(source_name, e))?;
         let err = |line: u64, field: Option<&str>, message: String| {
             RecordingError::at(source_name, Some(line), field, message)
         };
+        // the header's line, if the map fixes it: the lines before it are not read
+        let (body, first_line) = match self.header_line {
+            None => (whole.as_slice(), 1),
+            Some(n) => (body_from_line(&whole, n, source_name)?, n),
+        };
         let mut header: Option<(u64, Vec<String>)> = None;
+        let mut skip = self.skip_after_header;
+        let mut data_seen = false;
         // column indices of time and the sensors
         let mut index = [0usize; 5];
         let mut builder = Builder::new(self, "line");
-        let column_name = |i: usize| header_names(&body, self.delimiter, i);
-        csv_rows(&body, 1, self.delimiter, source_name, column_name, |line, record| {
+        let column_name = |i: usize| header_names(body, self.delimiter, i);
+        csv_rows(body, first_line, self.delimiter, source_name, column_name, |line, record| {
             let Some((header_line, names)) = &header else {
                 let names: Vec<String> = record.iter().map(str::to_owned).collect();
                 for (k, channel) in self.channels() {
@@ -621,10 +680,11 @@ impl ColumnMap {
                                 Some(&channel.column),
                                 format!(
                                     "no such column in the header (named by columns.{} of {}); \
-                                     the header has {}",
+                                     the header has {}{}",
                                     channel_key(k),
                                     self.map_place(channel),
-                                    names.join(", ")
+                                    names.join(", "),
+                                    self.header_hint(&names, body, first_line, &channel.column),
                                 ),
                             ));
                         }
@@ -640,6 +700,12 @@ impl ColumnMap {
                 header = Some((line, names));
                 return Ok(());
             };
+            if skip > 0 {
+                skip -= 1;
+                return Ok(());
+            }
+            let first_data = !data_seen;
+            data_seen = true;
             if record.len() != names.len() {
                 return Err(err(
                     line,
@@ -651,13 +717,35 @@ impl ColumnMap {
                     ),
                 ));
             }
+            // the mapped cells' text, with a decimal comma made a point
+            let mut text: [Cow<'_, str>; 5] = Default::default();
+            for (k, channel) in self.channels() {
+                if let Some(channel) = channel {
+                    text[k] = self
+                        .decimal_point(&record[index[k]])
+                        .map_err(|message| err(line, Some(&channel.column), message))?;
+                }
+            }
             let cell = |k: usize| {
-                if self.channel(k).is_some() { Cell::Text(&record[index[k]]) } else { Cell::Empty }
+                if self.channel(k).is_some() { Cell::Text(&text[k]) } else { Cell::Empty }
             };
             builder.row(line, cell(0), [cell(1), cell(2), cell(3), cell(4)]).map_err(
                 |(k, message)| {
                     let column = self.channel(k).map(|c| c.column.as_str());
-                    err(line, column, message)
+                    let mut hint = if self.decimal_comma {
+                        String::new()
+                    } else {
+                        decimal_comma_hint(&text[k], &message).to_owned()
+                    };
+                    if hint.is_empty() && first_data && message.starts_with("not a") {
+                        // the first row after the header, and not numbers: a row of units?
+                        hint = format!(
+                            " (is this row the header's units, not data? set \
+                             `skip_after_header = {}` in the column map)",
+                            self.skip_after_header + 1
+                        );
+                    }
+                    err(line, column, format!("{message}{hint}"))
                 },
             )
         })?;
@@ -746,11 +834,134 @@ impl ColumnMap {
     }
 
     /// `map.toml:4` or `the column map`.
+    /// A hint for a header that lacks `column`: another delimiter, or a later line that has
+    /// it (a preamble before the header: `header_line`).
+    fn header_hint(&self, names: &[String], body: &[u8], first_line: u64, column: &str) -> String {
+        let candidates = [self.delimiter, b';', b'\t', b'|', b','];
+        let later =
+            body.split(|&b| b == b'\n').enumerate().skip(1).take(1000).find_map(|(i, line)| {
+                let line = String::from_utf8_lossy(line);
+                let d = candidates.into_iter().find(|&d| {
+                    line.split(char::from(d)).any(|f| f.trim().trim_matches('"') == column)
+                })?;
+                Some((first_line + i as u64, d))
+            });
+        match later {
+            Some((n, d)) => {
+                let delimiter = if d == self.delimiter {
+                    String::new()
+                } else {
+                    format!(" and `delimiter = \"{}\"`", shown(d))
+                };
+                format!(
+                    " (line {n} has a `{column}` field: is it the header? set `header_line = \
+                     {n}`{delimiter} in the column map)"
+                )
+            }
+            None => self.delimiter_hint(names),
+        }
+    }
+
+    /// A hint for a header read as one field that another delimiter would split.
+    fn delimiter_hint(&self, names: &[String]) -> String {
+        let [only] = names else { return String::new() };
+        [b';', b'\t', b'|', b',']
+            .into_iter()
+            .filter(|&d| d != self.delimiter && only.as_bytes().contains(&d))
+            .map(|d| {
+                let shown = shown(d);
+                format!(" (one field: is it separated by `{shown}`? set `delimiter = \"{shown}\"` in the column map)")
+            })
+            .next()
+            .unwrap_or_default()
+    }
+
+    /// A mapped cell's text with the map's decimal mark made `.`; a cell with a `.` under a
+    /// decimal comma is an error (a `.` there is no decimal point, and no thousands separator
+    /// is read).
+    fn decimal_point<'c>(&self, text: &'c str) -> Result<Cow<'c, str>, String> {
+        if !self.decimal_comma {
+            return Ok(Cow::Borrowed(text));
+        }
+        if text.contains('.') {
+            return Err(format!(
+                "`{text}` has a `.`, but the map's decimal mark is `,` (decimal = \",\")"
+            ));
+        }
+        Ok(if text.contains(',') {
+            Cow::Owned(text.replace(',', "."))
+        } else {
+            Cow::Borrowed(text)
+        })
+    }
+
     fn map_place(&self, channel: &Channel) -> String {
         match channel.map_line {
             Some(line) => format!("{}:{line}", self.source_name),
             None => self.source_name.clone(),
         }
+    }
+}
+
+/// The body from line `n` on (the header's line), checked to be a line that is not blank
+/// or a `#` comment.
+fn body_from_line<'b>(
+    whole: &'b [u8],
+    n: u64,
+    source_name: &str,
+) -> Result<&'b [u8], RecordingError> {
+    let lines = || {
+        let newlines = newlines(whole);
+        newlines + u64::from(!whole.ends_with(b"\n") && !whole.is_empty())
+    };
+    let too_short = |total: u64| {
+        RecordingError::at(
+            source_name,
+            None,
+            None,
+            format!(
+                "header_line is {n}, but the log has {total} line{}",
+                if total == 1 { "" } else { "s" }
+            ),
+        )
+    };
+    let mut start = 0;
+    for _ in 1..n {
+        match whole[start..].iter().position(|&b| b == b'\n') {
+            Some(end) => start += end + 1,
+            None => return Err(too_short(lines())),
+        }
+    }
+    if start == whole.len() {
+        return Err(too_short(lines()));
+    }
+    let body = &whole[start..];
+    let line = body.split(|&b| b == b'\n').next().unwrap_or_default();
+    let line = line.strip_suffix(b"\r").unwrap_or(line);
+    if line.iter().all(u8::is_ascii_whitespace) || line.first() == Some(&b'#') {
+        let what = if line.first() == Some(&b'#') { "a `#` comment" } else { "blank" };
+        return Err(RecordingError::at(
+            source_name,
+            Some(n),
+            None,
+            format!("header_line is {n}, but the line is {what}, not the header"),
+        ));
+    }
+    Ok(body)
+}
+
+/// A delimiter as the map's TOML writes it.
+fn shown(d: u8) -> String {
+    if d == b'\t' { "\\t".to_owned() } else { char::from(d).to_string() }
+}
+
+/// The hint for a number that a decimal comma would make one (`0,5` under `decimal = "."`).
+fn decimal_comma_hint(text: &str, message: &str) -> &'static str {
+    let comma = text.contains(',') && !text.contains('.');
+    if comma && message.starts_with("not a") && parse_finite(&text.replace(',', ".")).is_ok() {
+        " (a decimal comma? set `decimal = \",\"` in the column map)"
+    } else {
+        ""
     }
 }
 
@@ -979,6 +1190,199 @@ mod tests {
         assert_eq!((rec.gyro.times(), rec.gyro.values()), (&[1.0][..], &[2.0][..]));
         assert_eq!(rec.profile, "bench 2");
         assert_eq!(rec.metadata["operator"], "A. N. Other");
+    }
+
+    /// A log gives the same recording, bit for bit, whatever its dialect: every delimiter with
+    /// each decimal mark it allows, a preamble of 0-3 free lines before a fixed header line
+    /// (blank, `#`, a line with the delimiter, a line that is not UTF-8), a row of units after
+    /// the header, LF or CRLF line ends, with or without a byte-order mark.
+    #[test]
+    fn every_dialect_of_a_log_reads_as_the_plain_one() {
+        let cols = "encoder = \"e\"\ngyro = \"g\"\ncentripetal = \"c\"\n[units]\ntime = \"ms\"\n\
+                    encoder = \"deg\"\ngyro = \"deg/h\"\ncentripetal = \"mg\"\n";
+        // rows: time ms, encoder deg, gyro deg/h, centripetal mg (empty: no sample)
+        let rows: Vec<[String; 4]> = (0..40)
+            .map(|i| {
+                let x = f64::from(i);
+                let c = if i % 3 == 0 { String::new() } else { format!("{:e}", -1.5e-3 * x) };
+                [
+                    format!("{}", 0.5 * x),
+                    format!("{}", 12.345_678 + 1e-4 * x),
+                    format!("{}", 3.25 * x - 7.0),
+                    c,
+                ]
+            })
+            .collect();
+        let write =
+            |d: char, decimal: char, preamble: &[&[u8]], units: bool, crlf: bool, bom: bool| {
+                let end: &[u8] = if crlf { b"\r\n" } else { b"\n" };
+                let mut out: Vec<u8> = Vec::new();
+                if bom {
+                    out.extend_from_slice("\u{feff}".as_bytes());
+                }
+                for line in preamble {
+                    out.extend_from_slice(line);
+                    out.extend_from_slice(end);
+                }
+                let line = |cells: &[&str]| cells.join(&d.to_string());
+                out.extend_from_slice(line(&["t", "e", "g", "c", "temp"]).as_bytes());
+                out.extend_from_slice(end);
+                if units {
+                    out.extend_from_slice(line(&["ms", "deg", "deg/h", "mg", "C"]).as_bytes());
+                    out.extend_from_slice(end);
+                }
+                for r in &rows {
+                    let cells: Vec<String> =
+                        r.iter().map(|c| c.replace('.', &decimal.to_string())).collect();
+                    let mut cells: Vec<&str> = cells.iter().map(String::as_str).collect();
+                    cells.push("21.5");
+                    let text = line(&cells);
+                    let text = if decimal == ',' { text.replace("21.5", "21,5") } else { text };
+                    out.extend_from_slice(text.as_bytes());
+                    out.extend_from_slice(end);
+                }
+                out
+            };
+        let plain = read(
+            &map(cols).unwrap(),
+            &String::from_utf8(write(',', '.', &[], false, false, false)).unwrap(),
+        )
+        .unwrap();
+        assert_eq!((plain.encoder.len(), plain.gyro.len(), plain.centripetal.len()), (40, 40, 26));
+        let preambles: [&[&[u8]]; 4] = [
+            &[],
+            &[b"DAQ export 2.1"],
+            &[b"stand T-45; operator: A, B", b""],
+            &[b"# comment", b"\xff\xfe not UTF-8", b"gain|3"],
+        ];
+        let mut cases = 0;
+        for d in [',', ';', '\t', '|'] {
+            for decimal in ['.', ','] {
+                if d == ',' && decimal == ',' {
+                    continue;
+                }
+                for (p, preamble) in preambles.iter().enumerate() {
+                    for units in [false, true] {
+                        for crlf in [false, true] {
+                            for bom in [false, true] {
+                                let mut keys = format!("delimiter = {:?}\n", d.to_string());
+                                if decimal == ',' {
+                                    keys += "decimal = \",\"\n";
+                                }
+                                if p > 0 {
+                                    keys.extend([
+                                        "header_line = ",
+                                        &(preamble.len() + 1).to_string(),
+                                        "\n",
+                                    ]);
+                                }
+                                if units {
+                                    keys += "skip_after_header = 1\n";
+                                }
+                                let m = ColumnMap::from_toml_str(
+                                    &format!("{keys}{MAP}{cols}"),
+                                    "m.toml",
+                                )
+                                .unwrap();
+                                let log = write(d, decimal, preamble, units, crlf, bom);
+                                let rec = m.from_csv_reader(log.as_slice(), "log.csv").unwrap_or_else(|e| {
+                                    panic!("{d:?} {decimal:?} preamble {p} units {units} crlf {crlf} bom {bom}: {e}")
+                                });
+                                assert!(
+                                    rec.same_bits(&plain),
+                                    "{d:?} {decimal:?} {p} {units} {crlf} {bom}"
+                                );
+                                cases += 1;
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        assert_eq!(cases, 7 * 4 * 8);
+    }
+
+    /// The dialect keys' errors, and the hints for a log read in the wrong dialect.
+    #[test]
+    fn dialect_errors_and_hints() {
+        for (extra, want) in [
+            ("decimal = \",\"\n", "map.toml:1: decimal: `,` is also the delimiter"),
+            (
+                "delimiter = \";\"\ndecimal = \"'\"\n",
+                "map.toml:2: decimal: must be `.` or `,`, got \"'\"",
+            ),
+            ("header_line = 0\n", "map.toml:1: header_line: lines count from 1, got 0"),
+            (
+                "skip_after_header = -1\n",
+                "map.toml:1: skip_after_header: invalid value: integer `-1`",
+            ),
+        ] {
+            let e = ColumnMap::from_toml_str(&format!("{extra}{MAP}"), "map.toml")
+                .unwrap_err()
+                .to_string();
+            assert!(e.starts_with(want), "{extra:?}: {e}");
+        }
+        let m = map("gyro = \"g\"\n").unwrap();
+        for (log, want) in [
+            (
+                "t;g\n0;1\n",
+                "log.csv:1: t: no such column in the header (named by columns.time of map.toml:4); the header has t;g (one field: is it separated by `;`? set `delimiter = \";\"` in the column map)",
+            ),
+            (
+                "t\tg\n0\t1\n",
+                "(one field: is it separated by `\\t`? set `delimiter = \"\\t\"` in the column map)",
+            ),
+            (
+                "t,g\n0,\"0,5\"\n",
+                "log.csv:2: g: not a number: `0,5` (a decimal comma? set `decimal = \",\"` in the column map)",
+            ),
+            ("t,g\n0,\"a,5\"\n", "log.csv:2: g: not a number: `a,5`"),
+            (
+                "export 2\nstand; T-45\nt;g;x\n0;1;2\n",
+                "log.csv:1: t: no such column in the header (named by columns.time of map.toml:4); \
+                 the header has export 2 (line 3 has a `t` field: is it the header? set \
+                 `header_line = 3` and `delimiter = \";\"` in the column map)",
+            ),
+            (
+                "export 2\n\nt,g\n0,1\n",
+                "the header has export 2 (line 3 has a `t` field: is it the header? set \
+                 `header_line = 3` in the column map)",
+            ),
+            (
+                "t,g\ns,deg/s\n0,1\n",
+                "log.csv:2: t: not a number: `s` (is this row the header's units, not data? set \
+                 `skip_after_header = 1` in the column map)",
+            ),
+        ] {
+            let e = read(&m, log).unwrap_err();
+            assert!(e.starts_with(want) || e.ends_with(want), "{log:?}: {e}");
+        }
+        // no hint where a decimal comma would not make a number, nor a units row past the first
+        assert!(!read(&m, "t,g\n0,\"a,5\"\n").unwrap_err().contains("decimal"));
+        assert!(!read(&m, "t,g\n0,1\n1,x\n").unwrap_err().contains("skip_after_header"));
+        let text =
+            format!("delimiter = \";\"\ndecimal = \",\"\nheader_line = 3\n{MAP}gyro = \"g\"\n");
+        let m = ColumnMap::from_toml_str(&text, "m.toml").unwrap();
+        for (log, want) in [
+            (
+                "a\nb\nt;g\n0;1.5\n",
+                "log.csv:4: g: `1.5` has a `.`, but the map's decimal mark is `,`",
+            ),
+            ("a\n\nt;g\n", ""),
+            ("a\nb\n", "log.csv: header_line is 3, but the log has 2 lines"),
+            ("a\nb", "log.csv: header_line is 3, but the log has 2 lines"),
+            ("a\nb\n\nt;g\n", "log.csv:3: header_line is 3, but the line is blank, not the header"),
+            (
+                "a\nb\n# t;g\n",
+                "log.csv:3: header_line is 3, but the line is a `#` comment, not the header",
+            ),
+            ("a\nb\nx;y\n", "log.csv:3: t: no such column in the header"),
+        ] {
+            match read(&m, log) {
+                Ok(rec) => assert!(want.is_empty() && rec.gyro.is_empty(), "{log:?}"),
+                Err(e) => assert!(!want.is_empty() && e.starts_with(want), "{log:?}: {e}"),
+            }
+        }
     }
 
     #[test]
