@@ -670,6 +670,71 @@ fn a_log_in_a_loggers_own_dialect_gives_the_same_table() {
     }
 }
 
+/// An encoder that rolls over (`encoder_wrap`): the example log's angle logged modulo
+/// 1.40625 deg (4096 counts: it rolls over 4 times in the log), read with the key, gives the
+/// table of the same path logged cumulatively, byte for byte; without it, the windows that
+/// hold a roll-over lose their encoder estimate.
+#[test]
+fn a_wrapped_encoder_gives_the_cumulative_logs_table() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("stands/wide");
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(root.join("log.csv")).unwrap();
+    let m = 1.40625_f64;
+    let (mut wrapped, mut cumulative) = (String::new(), String::new());
+    let mut first_turn = None;
+    for line in text.lines().filter(|l| !l.starts_with('#')) {
+        let mut cells: Vec<String> = line.split(',').map(str::to_owned).collect();
+        if let Ok(x) = cells[1].parse::<f64>() {
+            // both exact: x and the multiples of m within a factor 2 of it (Sterbenz)
+            let k = (x / m).floor();
+            let k0 = *first_turn.get_or_insert(k);
+            cells[1] = format!("{:?}", x - m * k);
+            wrapped.extend([cells.join(","), "\n".into()]);
+            cells[1] = format!("{:?}", x - m * k0);
+            cumulative.extend([cells.join(","), "\n".into()]);
+        } else {
+            wrapped.extend([line, "\n"]);
+            cumulative.extend([line, "\n"]);
+        }
+    }
+    let map_text = std::fs::read_to_string(root.join("columns.toml")).unwrap();
+    let run = |log: &str, map: &str, name: &str| {
+        let (l, mp, out) = (
+            dir.path().join(format!("{name}.csv")),
+            dir.path().join(format!("{name}.toml")),
+            dir.path().join(format!("{name}-out.csv")),
+        );
+        std::fs::write(&l, log).unwrap();
+        std::fs::write(&mp, map).unwrap();
+        let st = ratefuse()
+            .arg("estimate")
+            .arg(&l)
+            .arg("--columns")
+            .arg(&mp)
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert!(st.status.success(), "{}", String::from_utf8_lossy(&st.stderr));
+        std::fs::read_to_string(out).unwrap()
+    };
+    let want = run(&cumulative, &map_text, "cumulative");
+    let got = run(&wrapped, &format!("encoder_wrap = {m}\n{map_text}"), "wrapped");
+    assert_eq!(got, want);
+    let rates = column(&want, "encoder_ml_deg_s");
+    assert_eq!(rates.len(), 5);
+    for r in &rates {
+        assert!((r.parse::<f64>().unwrap() - 10.0).abs() < 1e-2, "{r}");
+    }
+    // without the key, the windows with a roll-over have an encoder rate far from 10 deg/s
+    let raw = run(&wrapped, &map_text, "raw");
+    let off = column(&raw, "encoder_ml_deg_s")
+        .iter()
+        .filter(|r| r.parse::<f64>().map_or(true, |r| (r - 10.0).abs() > 1.0))
+        .count();
+    assert!(off >= 1, "{raw}");
+}
+
 /// A wide log's errors name the file, the line and the column (or the map's key), and no
 /// table is written.
 #[test]

@@ -63,11 +63,12 @@ def recording_from_dataframe(
     column per sensor), through a column map.
 
     ``columns``, ``units``, ``steps`` and the keyword arguments (``counts_per_revolution``,
-    ``radius_m``, ``profile``, ``gravity_m_s2``, ``metadata``) are the column map's keys, as
-    for :func:`read_recording`; ``columns`` may also be the path of a map TOML file. Missing
-    values (NaN, ``pd.NA``) are rows without a sample of that sensor. Integer columns are read
-    exactly; an integer column with missing values goes through float64 (exact up to 2**53).
-    Errors name the column and the row's position: ``DataFrame: gyro_code[17]: ...``.
+    ``radius_m``, ``profile``, ``gravity_m_s2``, ``encoder_wrap``, ``metadata``) are the column
+    map's keys, as for :func:`read_recording`; ``columns`` may also be the path of a map TOML
+    file. Missing values (NaN, ``pd.NA``) are rows without a sample of that sensor. Integer
+    columns are read exactly; an integer column with missing values goes through float64
+    (exact up to 2**53). Errors name the column and the row's position: ``DataFrame:
+    gyro_code[17]: ...``.
 
     pandas itself is not imported: any object with ``columns`` and ``df[name]`` giving
     pandas-like columns works.

@@ -520,6 +520,7 @@ def read_recording(
     decimal: str | None = None,
     header_line: int | None = None,
     skip_after_header: int | None = None,
+    encoder_wrap: float | None = None,
     metadata: Mapping[str, str] | None = None,
 ) -> Recording: ...
 def recording_from_columns(
@@ -533,6 +534,7 @@ def recording_from_columns(
     profile: str | None = None,
     gravity_m_s2: float | None = None,
     delimiter: str | None = None,
+    encoder_wrap: float | None = None,
     metadata: Mapping[str, str] | None = None,
     name: str = "data",
 ) -> Recording: ...

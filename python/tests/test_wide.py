@@ -190,6 +190,44 @@ def test_bad_cells_name_the_file_the_line_and_the_column(tmp_path: Path) -> None
         rf.read_recording(log, columns=MAP)
 
 
+@pytest.mark.parametrize(
+    ("unit", "wrap", "per_count"),
+    [("counts", 2**32, 1.0), ("counts", 3600, 1.0), ("deg", 360.0, 0.1), ("rev", 1.0, 1 / 3600)],
+)
+def test_a_wrapped_encoder_reads_as_the_cumulative_path(
+    tmp_path: Path, unit: str, wrap: float, per_count: float
+) -> None:
+    rng = np.random.default_rng(11)
+    m = round(wrap / per_count)
+    path = m - 40 + np.cumsum(rng.integers(-min(m // 3, 9000), min(m // 3, 9000) + 1, 500))
+    wrapped = np.mod(path, m)
+    assert np.any(np.abs(np.diff(wrapped)) > m / 2)  # it rolls over
+    cols = {"time": "t", "encoder": "e"}
+    keys: dict[str, Any] = {
+        "units": {"encoder": unit},
+        "counts_per_revolution": 3600,
+        "radius_m": 1.0,
+    }
+
+    def values(counts: np.ndarray) -> np.ndarray:
+        return counts if unit == "counts" else counts * per_count
+
+    t = np.arange(500) * 1e-3
+    got = rf.recording_from_columns({"t": t, "e": values(wrapped)}, cols, encoder_wrap=wrap, **keys)
+    # unwrapping keeps the first logged value and the path's steps
+    want = path - (path[0] - wrapped[0])
+    np.testing.assert_array_equal(got.encoder_counts, want)
+    # the same from a CSV file
+    log = tmp_path / "log.csv"
+    log.write_text(
+        "t,e\n" + "".join(f"{a!r},{b!r}\n" for a, b in zip(t.tolist(), values(wrapped).tolist()))
+    )
+    from_csv = rf.read_recording(log, cols, encoder_wrap=wrap, **keys)
+    np.testing.assert_array_equal(from_csv.encoder_counts, want)
+    with pytest.raises(ValueError, match="encoder_wrap: must be positive and finite, got NaN"):
+        rf.read_recording(log, cols, encoder_wrap=math.nan, **keys)
+
+
 def test_a_dict_of_arrays() -> None:
     data = {
         "t": np.array([0, 1, 2]),

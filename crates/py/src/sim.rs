@@ -466,6 +466,7 @@ impl Recording {
     decimal = None,
     header_line = None,
     skip_after_header = None,
+    encoder_wrap = None,
     metadata = None,
 ))]
 pub(crate) fn read_recording(
@@ -482,6 +483,7 @@ pub(crate) fn read_recording(
     decimal: Option<String>,
     header_line: Option<&Bound<'_, PyAny>>,
     skip_after_header: Option<&Bound<'_, PyAny>>,
+    encoder_wrap: Option<f64>,
     metadata: Option<std::collections::BTreeMap<String, String>>,
 ) -> PyResult<Recording> {
     let header_line = header_line
@@ -503,6 +505,7 @@ pub(crate) fn read_recording(
         decimal,
         header_line,
         skip_after_header,
+        encoder_wrap,
         metadata,
     };
     if let Some(map) = crate::wide::column_map(columns, &keys)? {

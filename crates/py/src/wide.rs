@@ -32,6 +32,7 @@ pub(crate) struct MapKeys<'a, 'py> {
     pub(crate) decimal: Option<String>,
     pub(crate) header_line: Option<u64>,
     pub(crate) skip_after_header: Option<u64>,
+    pub(crate) encoder_wrap: Option<f64>,
     pub(crate) metadata: Option<BTreeMap<String, String>>,
 }
 
@@ -49,6 +50,7 @@ impl MapKeys<'_, '_> {
             ("decimal", self.decimal.is_some()),
             ("header_line", self.header_line.is_some()),
             ("skip_after_header", self.skip_after_header.is_some()),
+            ("encoder_wrap", self.encoder_wrap.is_some()),
             ("metadata", self.metadata.is_some()),
         ]
         .into_iter()
@@ -123,6 +125,7 @@ pub(crate) fn column_map(
         decimal: keys.decimal.clone(),
         header_line: keys.header_line,
         skip_after_header: keys.skip_after_header,
+        encoder_wrap: keys.encoder_wrap,
         metadata: keys.metadata.clone().unwrap_or_default(),
     };
     ColumnMap::from_spec(&spec, "the column map")
@@ -188,6 +191,7 @@ fn column_values(ob: &Bound<'_, PyAny>, name: &str) -> PyResult<Owned> {
     profile = None,
     gravity_m_s2 = None,
     delimiter = None,
+    encoder_wrap = None,
     metadata = None,
     name = "data",
 ))]
@@ -202,6 +206,7 @@ pub(crate) fn recording_from_columns(
     profile: Option<String>,
     gravity_m_s2: Option<f64>,
     delimiter: Option<String>,
+    encoder_wrap: Option<f64>,
     metadata: Option<BTreeMap<String, String>>,
     name: &str,
 ) -> PyResult<Recording> {
@@ -216,6 +221,7 @@ pub(crate) fn recording_from_columns(
         decimal: None,
         header_line: None,
         skip_after_header: None,
+        encoder_wrap,
         metadata,
     };
     let Some(map) = column_map(Some(columns), &keys)? else {

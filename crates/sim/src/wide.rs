@@ -39,6 +39,8 @@
 //! The map also says the logger's dialect: `delimiter`, `decimal` (`,` for `0,5`),
 //! `header_line` (a preamble before the header, not read) and `skip_after_header` (a row of
 //! units). A log read in the wrong dialect fails with a hint naming the key to set.
+//! An encoder logged as it rolls over (an angle in [0, 360), a 32-bit counter) is unwrapped
+//! with `encoder_wrap`.
 
 use std::borrow::Cow;
 use std::collections::BTreeMap;
@@ -101,6 +103,12 @@ pub struct Spec {
     /// Rows right after the header that are not data (a row of units), skipped (default 0).
     #[serde(default)]
     pub skip_after_header: Option<u64>,
+    /// Where the logged encoder rolls over, in its column's unit: `360` for an angle in deg
+    /// logged in [0, 360), `1` in rev, `4294967296` for a 32-bit counter in counts. The reader
+    /// unwraps it (the table turns less than half of it between two encoder samples). By
+    /// default the encoder is cumulative.
+    #[serde(default)]
+    pub encoder_wrap: Option<f64>,
     /// Free metadata of the recording (`[metadata]`: the date, the operator...).
     #[serde(default)]
     pub metadata: BTreeMap<String, String>,
@@ -284,6 +292,52 @@ struct Channel {
     map_line: Option<usize>,
 }
 
+/// Where the logged encoder rolls over, in its column's unit.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Wrap {
+    /// Integer counts: every `m`.
+    Counts(i64),
+    /// An angle: every `m` of its unit.
+    Angle(f64),
+}
+
+/// The unwrapping state of the encoder: the last logged value and the whole turns of the
+/// roll-over added to it.
+#[derive(Debug, Clone, Copy, Default)]
+struct Unwrap {
+    last: Option<f64>,
+    last_count: Option<i64>,
+    turns: i64,
+}
+
+impl Unwrap {
+    /// The cumulative count of logged count `c` of a counter that rolls over every `m`: the
+    /// whole turns of `m` that bring its step from the last count into [-m/2, m/2) added.
+    fn counts(&mut self, c: i64, m: i64) -> Result<i64, String> {
+        let (m, wide) = (i128::from(m), i128::from(c));
+        if let Some(last) = self.last_count {
+            let step = wide - i128::from(last);
+            let k = (step + m / 2).div_euclid(m);
+            self.turns =
+                i64::try_from(i128::from(self.turns) - k).map_err(|_| "turns".to_owned())?;
+        }
+        self.last_count = Some(c);
+        i64::try_from(wide + i128::from(self.turns) * m)
+            .map_err(|_| format!("the count {c} unwrapped is beyond the range of i64"))
+    }
+
+    /// The cumulative angle of logged angle `x` (in its unit) that rolls over every `m`.
+    fn angle(&mut self, x: f64, m: f64) -> f64 {
+        if let Some(last) = self.last {
+            let k = ((x - last) / m + 0.5).floor();
+            // k is a whole number of turns well inside i64 for any finite step of a log
+            self.turns -= k as i64;
+        }
+        self.last = Some(x);
+        x + self.turns as f64 * m
+    }
+}
+
 /// A checked column map: which column holds what, in which unit, and the recording's
 /// metadata. Reads wide CSV logs ([`ColumnMap::read_csv`]) and tables of arrays
 /// ([`ColumnMap::from_columns`]).
@@ -301,6 +355,8 @@ pub struct ColumnMap {
     header_line: Option<u64>,
     /// Rows after the header that are not data.
     skip_after_header: u64,
+    /// The encoder's roll-over, in its column's unit.
+    encoder_wrap: Option<Wrap>,
     /// An empty recording with the map's metadata.
     template: Recording,
 }
@@ -511,6 +567,38 @@ impl ColumnMap {
             return Err(FieldError::new("header_line", "lines count from 1, got 0"));
         }
         let skip_after_header = spec.skip_after_header.unwrap_or(0);
+        let encoder_wrap = match spec.encoder_wrap {
+            None => None,
+            Some(m) => {
+                if !(m.is_finite() && m > 0.0) {
+                    return Err(FieldError::new(
+                        "encoder_wrap",
+                        format!("must be positive and finite, got {m}"),
+                    ));
+                }
+                if spec.columns.encoder.is_none() {
+                    return Err(FieldError::new(
+                        "encoder_wrap",
+                        "given, but the map names no encoder column (columns.encoder)",
+                    ));
+                }
+                let counts =
+                    matches!(spec.units.encoder.as_deref(), None | Some("counts" | "count"));
+                if counts {
+                    if m.fract() != 0.0 || m > EXACT_INTEGERS {
+                        return Err(FieldError::new(
+                            "encoder_wrap",
+                            format!(
+                                "the encoder is in counts: a whole number of counts up to 2^53, got {m}"
+                            ),
+                        ));
+                    }
+                    Some(Wrap::Counts(m as i64))
+                } else {
+                    Some(Wrap::Angle(m))
+                }
+            }
+        };
 
         let c = &spec.columns;
         let u = &spec.units;
@@ -621,6 +709,7 @@ impl ColumnMap {
             decimal_comma,
             header_line: spec.header_line,
             skip_after_header,
+            encoder_wrap,
             template,
         })
     }
@@ -988,11 +1077,14 @@ struct Builder<'m> {
     last: [Option<(f64, u64)>; 4],
     /// `line` or `row`, for the messages.
     row_word: &'static str,
+    /// The encoder's unwrapping (with `encoder_wrap`).
+    unwrap: Unwrap,
 }
 
 impl<'m> Builder<'m> {
     fn new(map: &'m ColumnMap, row_word: &'static str) -> Self {
-        Self { map, recording: map.template.clone(), last: [None; 4], row_word }
+        let unwrap = Unwrap::default();
+        Self { map, recording: map.template.clone(), last: [None; 4], row_word, unwrap }
     }
 
     /// Adds one row; an error is the channel at fault (0: time, 1-4: the sensors) and why.
@@ -1036,10 +1128,19 @@ impl<'m> Builder<'m> {
             self.last[i] = Some((t, at));
             let r = &mut self.recording;
             if sensor == Sensor::Encoder {
+                let wrap = self.map.encoder_wrap;
+                let u = &mut self.unwrap;
                 let count = if channel.counts {
-                    cell.count()
+                    cell.count().and_then(|c| match wrap {
+                        Some(Wrap::Counts(m)) => u.counts(c, m),
+                        _ => Ok(c),
+                    })
                 } else {
                     cell.number().and_then(|x| {
+                        let x = match wrap {
+                            Some(Wrap::Angle(m)) => u.angle(x, m),
+                            _ => x,
+                        };
                         let c = (channel.scale.apply(x) * cpr).round();
                         if c.abs() < 9.2e18 {
                             Ok(c as i64)
@@ -1300,6 +1401,103 @@ mod tests {
             }
         }
         assert_eq!(cases, 7 * 4 * 8);
+    }
+
+    /// An encoder logged as it rolls over (`encoder_wrap`) reads as the same path logged
+    /// cumulatively: counters of 2^12, a single turn's counts and 2^32 counts, angles in deg,
+    /// rad and rev over one turn, each over many turns both ways (a seeded walk whose steps
+    /// reach 0.49 of the roll-over, or 3 turns), from starts at a roll-over and 50 counts below
+    /// one, after 1, 2 and 1001 turns.
+    #[test]
+    fn a_wrapped_encoder_reads_as_the_cumulative_one() {
+        use rand::{RngExt, SeedableRng};
+        let n_rev: i64 = 3600;
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(7);
+        let mut cases = 0;
+        for (unit, m_logged, per_count) in [
+            ("counts", 4096.0, 1.0),
+            ("counts", 3600.0, 1.0),
+            ("counts", 4_294_967_296.0, 1.0),
+            ("deg", 360.0, 360.0 / 3600.0),
+            ("rad", std::f64::consts::TAU, std::f64::consts::TAU / 3600.0),
+            ("rev", 1.0, 1.0 / 3600.0),
+        ] {
+            // the roll-over in counts (the walk's steps are whole counts)
+            let m_counts = (m_logged / per_count).round() as i64;
+            for start_turns in [0_i64, 1, 1000] {
+                for below in [0, 50] {
+                    let c0 = (start_turns + 1) * m_counts - below;
+                    let mut c = c0;
+                    let mut cumulative = vec![c];
+                    for _ in 0..400 {
+                        let reach = (0.49 * m_counts as f64).min(3.0 * n_rev as f64) as i64;
+                        c += rng.random_range(-reach..=reach);
+                        cumulative.push(c);
+                    }
+                    let cell = |x: i64| {
+                        if unit == "counts" {
+                            x.to_string()
+                        } else {
+                            format!("{:?}", x as f64 * per_count)
+                        }
+                    };
+                    let log = |values: &[i64]| {
+                        let mut out = String::from("t,e\n");
+                        for (i, &v) in values.iter().enumerate() {
+                            out.extend([i.to_string(), ",".into(), cell(v), "\n".into()]);
+                        }
+                        out
+                    };
+                    let wrapped: Vec<i64> =
+                        cumulative.iter().map(|&x| x.rem_euclid(m_counts)).collect();
+                    // what unwrapping gives: the first logged value, then the path's steps
+                    let shift = c0 - c0.rem_euclid(m_counts);
+                    let want: Vec<i64> = cumulative.iter().map(|&x| x - shift).collect();
+                    let units = format!("[units]\nencoder = \"{unit}\"\n");
+                    let plain = map(&format!("encoder = \"e\"\n{units}")).unwrap();
+                    let want = read(&plain, &log(&want)).unwrap();
+                    let text =
+                        format!("encoder_wrap = {m_logged:?}\n{MAP}encoder = \"e\"\n{units}");
+                    let m = ColumnMap::from_toml_str(&text, "m.toml").unwrap();
+                    let got = read(&m, &log(&wrapped)).unwrap();
+                    assert!(got.same_bits(&want), "{unit} {m_logged} {start_turns} {below}");
+                    // the log does roll over, both ways
+                    let jumps: Vec<i64> = wrapped.windows(2).map(|w| w[1] - w[0]).collect();
+                    assert!(jumps.iter().any(|&j| j > m_counts / 2), "{unit} {m_logged}");
+                    assert!(jumps.iter().any(|&j| j < -m_counts / 2), "{unit} {m_logged}");
+                    cases += 1;
+                }
+            }
+        }
+        assert_eq!(cases, 36);
+        // the walk crosses the roll-over: without the key the counts jump by it
+        let m = map("encoder = \"e\"\n").unwrap();
+        let rec = read(&m, "t,e\n0,4094\n1,4095\n2,0\n3,1\n").unwrap();
+        assert_eq!(rec.encoder.values(), [4094, 4095, 0, 1]);
+        let text = format!("encoder_wrap = 4096\n{MAP}encoder = \"e\"\n");
+        let m = ColumnMap::from_toml_str(&text, "m.toml").unwrap();
+        let rec = read(&m, "t,e\n0,4094\n1,4095\n2,0\n3,1\n4,4095\n").unwrap();
+        assert_eq!(rec.encoder.values(), [4094, 4095, 4096, 4097, 4095]);
+        for (text, want) in [
+            ("encoder_wrap = 0\n", "m.toml:1: encoder_wrap: must be positive and finite, got 0"),
+            (
+                "encoder_wrap = -360\n",
+                "m.toml:1: encoder_wrap: must be positive and finite, got -360",
+            ),
+            (
+                "encoder_wrap = 4096.5\n",
+                "m.toml:1: encoder_wrap: the encoder is in counts: a whole number",
+            ),
+            ("encoder_wrap = \"360\"\n", "m.toml:1: encoder_wrap: invalid type: string"),
+        ] {
+            let e = ColumnMap::from_toml_str(&format!("{text}{MAP}encoder = \"e\"\n"), "m.toml")
+                .unwrap_err()
+                .to_string();
+            assert!(e.starts_with(want), "{text:?}: {e}");
+        }
+        let e =
+            ColumnMap::from_toml_str(&format!("encoder_wrap = 360\n{MAP}"), "m.toml").unwrap_err();
+        assert!(e.to_string().contains("given, but the map names no encoder column"), "{e}");
     }
 
     /// The dialect keys' errors, and the hints for a log read in the wrong dialect.
