@@ -36,6 +36,7 @@
 //! (see `experiment::runup`).
 
 use std::f64::consts::TAU;
+use std::ops::Range;
 
 use nalgebra::Matrix2;
 use ratefuse_core::baselines::{ls_slope, mean, sample_mean_rate, two_point_rate};
@@ -308,6 +309,55 @@ fn fused(f: Result<Fusion<f64>, CoreError>) -> Option<(RateVar, PerSensor<f64>)>
 
 fn offer(r: Option<RateVar>) -> Option<Offer<f64>> {
     r.map(|r| Offer::new(r.rate, r.variance))
+}
+
+/// The consecutive windows of `window` seconds of a recording that
+/// [`Pipeline::run_windows`] estimates over: `(start, end, samples)` of each, `samples` the
+/// index ranges of the encoder's, the gyro's, the centripetal's and the tangential's samples
+/// in it. The first window starts at the first sample (gyro, encoder or centripetal); the
+/// last is the last full one (its last sample, one gyro sample period before its end, in the
+/// recording). Empty for a recording without those samples or a window that is not positive
+/// and finite.
+///
+/// Window `i` is [first + i window, first + (i + 1) window): its edges are computed from `i`,
+/// not summed window by window, and a sample within `tie` below an edge is taken as on it. A
+/// sample logged on an edge (every 100th of a 1 kHz log in 0.1 s windows) then opens the next
+/// window whatever the rounding of its time and of the edge, so every window of a regular log
+/// holds the same number of samples at any time origin (an epoch's 1.8e9 s, or 0) and from
+/// any time unit. `tie` (1e-9 of a window plus 4 ulp of the largest time) is far below any
+/// sample period the times can resolve.
+pub fn window_ranges(rec: &Recording, window: f64) -> Vec<(f64, f64, [Range<usize>; 4])> {
+    let mut out = Vec::new();
+    let streams = [rec.gyro.times(), rec.encoder.times(), rec.centripetal.times()];
+    let first = streams.iter().filter_map(|t| t.first().copied()).fold(f64::INFINITY, f64::min);
+    let last = streams.iter().filter_map(|t| t.last().copied()).fold(f64::NEG_INFINITY, f64::max);
+    if !(first.is_finite() && window.is_finite() && window > 0.0) {
+        return out;
+    }
+    let period =
+        rec.gyro.times().windows(2).map(|w| w[1] - w[0]).fold(f64::INFINITY, f64::min).min(window);
+    let slack = if period.is_finite() { period } else { 0.0 };
+    let tie = 1e-9 * window + 4.0 * f64::EPSILON * first.abs().max(last.abs());
+    // the first sample of `times` (non-decreasing) at or after `edge`
+    let from = |times: &[f64], edge: f64| times.partition_point(|&t| t < edge - tie);
+    let range = |times: &[f64], t0: f64, t1: f64| {
+        let lo = from(times, t0);
+        lo..from(times, t1).max(lo)
+    };
+    for i in 0_u64.. {
+        let (t0, t1) = (first + i as f64 * window, first + (i + 1) as f64 * window);
+        if !(t1 <= last + slack * 1.000001 + tie) {
+            break;
+        }
+        let samples = [
+            range(rec.encoder.times(), t0, t1),
+            range(rec.gyro.times(), t0, t1),
+            range(rec.centripetal.times(), t0, t1),
+            range(rec.tangential.times(), t0, t1),
+        ];
+        out.push((t0, t1, samples));
+    }
+    out
 }
 
 /// Whether `rec` has anything for [`Pipeline::run_windows`] to estimate from: `Err` with the
@@ -654,45 +704,30 @@ impl Pipeline {
     /// from its first sample (gyro, encoder or centripetal) to the last full window: the
     /// `(start, end, result)` of each. A window is full when its last sample, one sample
     /// period before its end, is in the recording. Used by `ratefuse estimate` and Python's
-    /// `ratefuse.estimate`.
+    /// `ratefuse.estimate`. The windows are those of [`window_ranges`].
     pub fn run_windows(&self, rec: &Recording, window: f64) -> Vec<(f64, f64, WindowResult)> {
-        let mut out = Vec::new();
-        let streams = [rec.gyro.times(), rec.encoder.times(), rec.centripetal.times()];
-        let first = streams.iter().filter_map(|t| t.first().copied()).fold(f64::INFINITY, f64::min);
-        let last =
-            streams.iter().filter_map(|t| t.last().copied()).fold(f64::NEG_INFINITY, f64::max);
-        if !(first.is_finite() && window.is_finite() && window > 0.0) {
-            return out;
-        }
-        let period = rec
-            .gyro
-            .times()
-            .windows(2)
-            .map(|w| w[1] - w[0])
-            .fold(f64::INFINITY, f64::min)
-            .min(window);
-        let slack = if period.is_finite() { period } else { 0.0 };
         let mut w = rec.clone();
-        let mut t0 = first;
-        while t0 + window <= last + slack * 1.000001 {
-            let t1 = t0 + window;
-            w.clear_samples();
-            for (t, v) in rec.encoder.iter().filter(|(t, _)| *t >= t0 && *t < t1) {
-                w.encoder.push(t, v);
-            }
-            for (src, dst) in [
-                (&rec.gyro, &mut w.gyro),
-                (&rec.centripetal, &mut w.centripetal),
-                (&rec.tangential, &mut w.tangential),
-            ] {
-                for (t, v) in src.iter().filter(|(t, _)| *t >= t0 && *t < t1) {
-                    dst.push(t, v);
+        window_ranges(rec, window)
+            .into_iter()
+            .map(|(t0, t1, [e, g, c, a])| {
+                w.clear_samples();
+                let (et, ev) = (rec.encoder.times(), rec.encoder.values());
+                for k in e {
+                    w.encoder.push(et[k], ev[k]);
                 }
-            }
-            out.push((t0, t1, self.run(&w, window)));
-            t0 = t1;
-        }
-        out
+                for (src, dst, range) in [
+                    (&rec.gyro, &mut w.gyro, g),
+                    (&rec.centripetal, &mut w.centripetal, c),
+                    (&rec.tangential, &mut w.tangential, a),
+                ] {
+                    let (t, v) = (src.times(), src.values());
+                    for k in range {
+                        dst.push(t[k], v[k]);
+                    }
+                }
+                (t0, t1, self.run(&w, window))
+            })
+            .collect()
     }
 
     /// The Kalman baseline alone (for cost measurements).

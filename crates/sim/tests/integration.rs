@@ -17,6 +17,7 @@ mod sweep;
 mod user_path_coverage;
 mod verdicts;
 mod wide;
+mod windows;
 
 /// With `autotests = false` a new file of `tests/` runs only if it is declared above: every
 /// `tests/*.rs` is.
