@@ -521,6 +521,7 @@ def read_recording(
     header_line: int | None = None,
     skip_after_header: int | None = None,
     encoder_wrap: float | None = None,
+    missing: Sequence[str] | None = None,
     metadata: Mapping[str, str] | None = None,
 ) -> Recording: ...
 def recording_from_columns(

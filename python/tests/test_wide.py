@@ -228,6 +228,22 @@ def test_a_wrapped_encoder_reads_as_the_cumulative_path(
         rf.read_recording(log, cols, encoder_wrap=math.nan, **keys)
 
 
+def test_missing_texts_are_no_sample_as_nan_is_in_arrays(tmp_path: Path) -> None:
+    log = tmp_path / "log.csv"
+    log.write_text("t,g,c\n0,0.5,NaN\n0.001,NaN,1.5\n0.002,0.25,-\n")
+    keys: dict[str, Any] = {"counts_per_revolution": 3600, "radius_m": 1.0}
+    cols = {"time": "t", "gyro": "g", "centripetal": "c"}
+    rec = rf.read_recording(log, cols, missing=["NaN", "-"], **keys)
+    arrays = {"t": np.array([0, 1e-3, 2e-3]), "g": np.array([0.5, np.nan, 0.25])}
+    arrays["c"] = np.array([np.nan, 1.5, np.nan])
+    assert rec == rf.recording_from_columns(arrays, cols, **keys)
+    assert rec.gyro_times.tolist() == [0.0, 0.002]
+    with pytest.raises(ValueError, match=r'set `missing = \["NaN"\]` in the column map'):
+        rf.read_recording(log, cols, **keys)
+    with pytest.raises(TypeError):
+        rf.read_recording(log, cols, missing="NaN", **keys)
+
+
 def test_a_dict_of_arrays() -> None:
     data = {
         "t": np.array([0, 1, 2]),

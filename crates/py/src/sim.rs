@@ -467,6 +467,7 @@ impl Recording {
     header_line = None,
     skip_after_header = None,
     encoder_wrap = None,
+    missing = None,
     metadata = None,
 ))]
 pub(crate) fn read_recording(
@@ -484,6 +485,7 @@ pub(crate) fn read_recording(
     header_line: Option<&Bound<'_, PyAny>>,
     skip_after_header: Option<&Bound<'_, PyAny>>,
     encoder_wrap: Option<f64>,
+    missing: Option<Vec<String>>,
     metadata: Option<std::collections::BTreeMap<String, String>>,
 ) -> PyResult<Recording> {
     let header_line = header_line
@@ -506,6 +508,7 @@ pub(crate) fn read_recording(
         header_line,
         skip_after_header,
         encoder_wrap,
+        missing,
         metadata,
     };
     if let Some(map) = crate::wide::column_map(columns, &keys)? {

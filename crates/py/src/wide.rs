@@ -33,6 +33,7 @@ pub(crate) struct MapKeys<'a, 'py> {
     pub(crate) header_line: Option<u64>,
     pub(crate) skip_after_header: Option<u64>,
     pub(crate) encoder_wrap: Option<f64>,
+    pub(crate) missing: Option<Vec<String>>,
     pub(crate) metadata: Option<BTreeMap<String, String>>,
 }
 
@@ -51,6 +52,7 @@ impl MapKeys<'_, '_> {
             ("header_line", self.header_line.is_some()),
             ("skip_after_header", self.skip_after_header.is_some()),
             ("encoder_wrap", self.encoder_wrap.is_some()),
+            ("missing", self.missing.is_some()),
             ("metadata", self.metadata.is_some()),
         ]
         .into_iter()
@@ -126,6 +128,7 @@ pub(crate) fn column_map(
         header_line: keys.header_line,
         skip_after_header: keys.skip_after_header,
         encoder_wrap: keys.encoder_wrap,
+        missing: keys.missing.clone().unwrap_or_default(),
         metadata: keys.metadata.clone().unwrap_or_default(),
     };
     ColumnMap::from_spec(&spec, "the column map")
@@ -222,6 +225,7 @@ pub(crate) fn recording_from_columns(
         header_line: None,
         skip_after_header: None,
         encoder_wrap,
+        missing: None,
         metadata,
     };
     let Some(map) = column_map(Some(columns), &keys)? else {

@@ -38,7 +38,8 @@
 //!
 //! The map also says the logger's dialect: `delimiter`, `decimal` (`,` for `0,5`),
 //! `header_line` (a preamble before the header, not read) and `skip_after_header` (a row of
-//! units). A log read in the wrong dialect fails with a hint naming the key to set.
+//! units), and `missing` (what it writes for no sample). A log read in the wrong dialect fails
+//! with a hint naming the key to set.
 //! An encoder logged as it rolls over (an angle in [0, 360), a 32-bit counter) is unwrapped
 //! with `encoder_wrap`.
 
@@ -109,6 +110,10 @@ pub struct Spec {
     /// default the encoder is cumulative.
     #[serde(default)]
     pub encoder_wrap: Option<f64>,
+    /// Cell texts that mean no sample, besides an empty cell (`["NaN", "NA"]`: a logger that
+    /// writes them for a sensor without a sample in that row).
+    #[serde(default)]
+    pub missing: Vec<String>,
     /// Free metadata of the recording (`[metadata]`: the date, the operator...).
     #[serde(default)]
     pub metadata: BTreeMap<String, String>,
@@ -357,6 +362,8 @@ pub struct ColumnMap {
     skip_after_header: u64,
     /// The encoder's roll-over, in its column's unit.
     encoder_wrap: Option<Wrap>,
+    /// Cell texts that mean no sample.
+    missing: Vec<String>,
     /// An empty recording with the map's metadata.
     template: Recording,
 }
@@ -567,6 +574,14 @@ impl ColumnMap {
             return Err(FieldError::new("header_line", "lines count from 1, got 0"));
         }
         let skip_after_header = spec.skip_after_header.unwrap_or(0);
+        let mut missing = Vec::with_capacity(spec.missing.len());
+        for m in &spec.missing {
+            let m = m.trim();
+            if m.is_empty() {
+                return Err(FieldError::new("missing", "an empty cell is already no sample"));
+            }
+            missing.push(m.to_owned());
+        }
         let encoder_wrap = match spec.encoder_wrap {
             None => None,
             Some(m) => {
@@ -710,6 +725,7 @@ impl ColumnMap {
             header_line: spec.header_line,
             skip_after_header,
             encoder_wrap,
+            missing,
             template,
         })
     }
@@ -816,7 +832,12 @@ impl ColumnMap {
                 }
             }
             let cell = |k: usize| {
-                if self.channel(k).is_some() { Cell::Text(&text[k]) } else { Cell::Empty }
+                let t = &text[k];
+                if self.channel(k).is_none() || self.missing.iter().any(|m| m == t) {
+                    Cell::Empty
+                } else {
+                    Cell::Text(t)
+                }
             };
             builder.row(line, cell(0), [cell(1), cell(2), cell(3), cell(4)]).map_err(
                 |(k, message)| {
@@ -826,6 +847,12 @@ impl ColumnMap {
                     } else {
                         decimal_comma_hint(&text[k], &message).to_owned()
                     };
+                    if hint.is_empty() && text[k].eq_ignore_ascii_case("nan") {
+                        hint = format!(
+                            " (no sample in this row? set `missing = [\"{}\"]` in the column map)",
+                            &text[k]
+                        );
+                    }
                     if hint.is_empty() && first_data && message.starts_with("not a") {
                         // the first row after the header, and not numbers: a row of units?
                         hint = format!(
@@ -1498,6 +1525,45 @@ mod tests {
         let e =
             ColumnMap::from_toml_str(&format!("encoder_wrap = 360\n{MAP}"), "m.toml").unwrap_err();
         assert!(e.to_string().contains("given, but the map names no encoder column"), "{e}");
+    }
+
+    /// `missing`: the texts a logger writes for no sample read as empty cells, and only those
+    /// (compared as text: a sentinel `-999` is not `-999.0`).
+    #[test]
+    fn missing_texts_are_no_sample() {
+        let text =
+            format!("missing = [\"NaN\", \"-\", \"-999\"]\n{MAP}encoder = \"e\"\ngyro = \"g\"\n");
+        let m = ColumnMap::from_toml_str(&text, "m.toml").unwrap();
+        let rec =
+            read(&m, "t,e,g\n0,1,0.5\n1,NaN,0.25\n2,3, - \n3,-,NaN\n4,-999,-999.0\n").unwrap();
+        assert_eq!((rec.encoder.times(), rec.encoder.values()), (&[0.0, 2.0][..], &[1, 3][..]));
+        assert_eq!(rec.gyro.times(), [0.0, 1.0, 4.0]);
+        assert_eq!(rec.gyro.values(), [0.5, 0.25, -999.0]);
+        // another spelling is not missing; a time that is missing with samples is an error
+        let e = read(&m, "t,e,g\n0,1,nan\n").unwrap_err();
+        assert!(e.starts_with("log.csv:2: g: must be finite, got NaN"), "{e}");
+        let e = read(&m, "t,e,g\nNaN,1,2\n").unwrap_err();
+        assert!(e.starts_with("log.csv:2: t: empty, but the row has a encoder sample"), "{e}");
+        // without the key: the error says what to set
+        let m = map("gyro = \"g\"\n").unwrap();
+        let e = read(&m, "t,g\n0,1\n1,NaN\n").unwrap_err();
+        assert_eq!(
+            e,
+            "log.csv:3: g: must be finite, got NaN (no sample in this row? set `missing = \
+             [\"NaN\"]` in the column map)"
+        );
+        let e = read(&m, "t,g\n0,1\n1,inf\n").unwrap_err();
+        assert_eq!(e, "log.csv:3: g: must be finite, got inf");
+        for (keys, want) in [
+            ("missing = [\"\"]\n", "m.toml:1: missing: an empty cell is already no sample"),
+            (
+                "missing = \"NaN\"\n",
+                "m.toml:1: missing: invalid type: string \"NaN\", expected a sequence",
+            ),
+        ] {
+            let e = ColumnMap::from_toml_str(&format!("{keys}{MAP}"), "m.toml").unwrap_err();
+            assert!(e.to_string().starts_with(want), "{keys:?}: {e}");
+        }
     }
 
     /// The dialect keys' errors, and the hints for a log read in the wrong dialect.
