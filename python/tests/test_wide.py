@@ -244,6 +244,20 @@ def test_missing_texts_are_no_sample_as_nan_is_in_arrays(tmp_path: Path) -> None
         rf.read_recording(log, cols, missing="NaN", **keys)
 
 
+def test_dates_and_times_read_as_seconds_since_the_first_row(tmp_path: Path) -> None:
+    log = tmp_path / "log.csv"
+    rows = [f"2026-12-31T23:59:59.{990 + k}+03:00,{k}" for k in range(10)]
+    rows += [f"2027-01-01T00:00:00.{k:03d}+03:00,{10 + k}" for k in range(5)]
+    log.write_text("when,rate\n" + "\n".join(rows) + "\n")
+    keys: dict[str, Any] = {"counts_per_revolution": 3600, "radius_m": 1.0}
+    cols = {"time": "when", "gyro": "rate"}
+    rec = rf.read_recording(log, cols, units={"time": "datetime"}, **keys)
+    assert rec.gyro_times.tolist() == [k / 1000 for k in range(15)]
+    assert rec.metadata["time_origin"] == "2026-12-31T20:59:59.990"
+    with pytest.raises(ValueError, match=r'set `units.time = "datetime"`'):
+        rf.read_recording(log, cols, **keys)
+
+
 def test_a_dict_of_arrays() -> None:
     data = {
         "t": np.array([0, 1, 2]),

@@ -25,7 +25,7 @@
 //!
 //! | quantity | units | to the recording |
 //! |---|---|---|
-//! | time | `s`, `ms`, `us`, `tick` | `x`, `x / 1000`, `x / 10^6`, `x * step` |
+//! | time | `s`, `ms`, `us`, `tick`, `datetime` | `x`, `x / 1000`, `x / 10^6`, `x * step`, seconds since the first row's date and time (kept as the metadata's `time_origin`) |
 //! | encoder | `counts`, `deg`, `rad`, `rev` | `x` (an integer), `round(x * N / 360)`, `round(x * N / 2 pi)`, `round(x * N)` (N counts per revolution) |
 //! | gyro | `rad/s`, `deg/s`, `deg/h`, `code` | `x`, `x pi / 180`, `x pi / 648000`, `x * step` |
 //! | accelerometers | `m/s^2`, `g`, `mg`, `code` | `x`, `x g0`, `x g0 / 1000`, `x * step` (g0 = `gravity_m_s2`, by default 9.80665) |
@@ -50,6 +50,7 @@ use std::fs::File;
 use std::io::{BufReader, Read};
 use std::path::Path;
 
+use chrono::{DateTime, NaiveDateTime};
 use serde::de::{self, Deserializer, Visitor};
 use serde::{Deserialize, Serialize};
 
@@ -216,12 +217,15 @@ enum Scale {
     Times(f64),
     /// `x / divisor` (exact for integers: `ms / 1000` gives the bits of `k / 1000.0`).
     Over(f64),
+    /// A date and time of day (text, [`parse_datetime`]), to seconds since the log's first.
+    DateTime,
 }
 
 impl Scale {
     fn apply(self, x: f64) -> f64 {
         match self {
-            Self::One => x,
+            // a datetime is not a number: the reader converts its text (`since_origin`)
+            Self::One | Self::DateTime => x,
             Self::Times(f) => x * f,
             Self::Over(d) => x / d,
         }
@@ -248,6 +252,7 @@ impl Quantity {
                 (&["ms"], Some(Scale::Over(1e3))),
                 (&["us", "µs"], Some(Scale::Over(1e6))),
                 (&["tick", "ticks"], None),
+                (&["datetime"], Some(Scale::DateTime)),
             ],
             // the encoder's scale is in revolutions (counts = round(scale(x) * N))
             Self::Angle => vec![
@@ -826,9 +831,14 @@ impl ColumnMap {
             let mut text: [Cow<'_, str>; 5] = Default::default();
             for (k, channel) in self.channels() {
                 if let Some(channel) = channel {
-                    text[k] = self
-                        .decimal_point(&record[index[k]])
-                        .map_err(|message| err(line, Some(&channel.column), message))?;
+                    let cell = &record[index[k]];
+                    // a date's dots and a time's decimal comma are the datetime parser's
+                    text[k] = if channel.scale == Scale::DateTime {
+                        Cow::Borrowed(cell)
+                    } else {
+                        self.decimal_point(cell)
+                            .map_err(|message| err(line, Some(&channel.column), message))?
+                    };
                 }
             }
             let cell = |k: usize| {
@@ -847,6 +857,10 @@ impl ColumnMap {
                     } else {
                         decimal_comma_hint(&text[k], &message).to_owned()
                     };
+                    if k == 0 && message.starts_with("not a") && parse_datetime(&text[k]).is_ok() {
+                        " (a date and time? set `units.time = \"datetime\"` in the column map)"
+                            .clone_into(&mut hint);
+                    }
                     if hint.is_empty() && text[k].eq_ignore_ascii_case("nan") {
                         hint = format!(
                             " (no sample in this row? set `missing = [\"{}\"]` in the column map)",
@@ -1066,6 +1080,34 @@ fn body_from_line<'b>(
     Ok(body)
 }
 
+/// A date and time of day as loggers write it: `2026-12-24 09:26:02.123` (or with a `T`, or
+/// `2026/12/24`, or day first with dots, `24.12.2026`), seconds with any fraction (`.` or `,`)
+/// or none, and an optional zone (`Z`, `+03:00`), taken to UTC. Without a zone the time is as
+/// written (the differences between rows are what the recording keeps).
+fn parse_datetime(text: &str) -> Result<NaiveDateTime, String> {
+    const DATES: [&str; 3] = ["%Y-%m-%d", "%Y/%m/%d", "%d.%m.%Y"];
+    let s = text.trim().replace(',', ".");
+    let (s, utc) = match s.strip_suffix(['Z', 'z']) {
+        Some(rest) => (rest.to_owned(), true),
+        None => (s, false),
+    };
+    for date in DATES {
+        for sep in ["T", " "] {
+            let naive = format!("{date}{sep}%H:%M:%S%.f");
+            if let Ok(t) = NaiveDateTime::parse_from_str(&s, &naive) {
+                return Ok(t);
+            }
+            if !utc && let Ok(t) = DateTime::parse_from_str(&s, &format!("{naive}%:z")) {
+                return Ok(t.naive_utc());
+            }
+        }
+    }
+    Err(format!(
+        "not a date and time: `{text}` (expected e.g. 2026-12-24 09:26:02.123, \
+         2026-12-24T09:26:02Z or 24.12.2026 09:26:02,5)"
+    ))
+}
+
 /// A delimiter as the map's TOML writes it.
 fn shown(d: u8) -> String {
     if d == b'\t' { "\\t".to_owned() } else { char::from(d).to_string() }
@@ -1106,12 +1148,21 @@ struct Builder<'m> {
     row_word: &'static str,
     /// The encoder's unwrapping (with `encoder_wrap`).
     unwrap: Unwrap,
+    /// The first row's date and time (with `units.time = "datetime"`).
+    origin: Option<NaiveDateTime>,
 }
 
 impl<'m> Builder<'m> {
     fn new(map: &'m ColumnMap, row_word: &'static str) -> Self {
         let unwrap = Unwrap::default();
-        Self { map, recording: map.template.clone(), last: [None; 4], row_word, unwrap }
+        Self {
+            map,
+            recording: map.template.clone(),
+            last: [None; 4],
+            row_word,
+            unwrap,
+            origin: None,
+        }
     }
 
     /// Adds one row; an error is the channel at fault (0: time, 1-4: the sensors) and why.
@@ -1129,7 +1180,11 @@ impl<'m> Builder<'m> {
                 }
             };
         }
-        let t = self.map.time.scale.apply(time.number().map_err(|m| (0, m))?);
+        let t = if self.map.time.scale == Scale::DateTime {
+            self.since_origin(time).map_err(|m| (0, m))?
+        } else {
+            self.map.time.scale.apply(time.number().map_err(|m| (0, m))?)
+        };
         if !t.is_finite() {
             return Err((0, format!("{t} s is not a finite time")));
         }
@@ -1190,6 +1245,26 @@ impl<'m> Builder<'m> {
             }
         }
         Ok(())
+    }
+
+    /// Seconds from the first row's date and time to this one's (exact to the nanosecond
+    /// before the one rounding to `f64`); the first is kept in the metadata as `time_origin`.
+    fn since_origin(&mut self, time: Cell<'_>) -> Result<f64, String> {
+        let Cell::Text(text) = time else {
+            return Err(
+                "units.time = \"datetime\" reads text cells (from arrays, give seconds)".to_owned()
+            );
+        };
+        let at = parse_datetime(text)?;
+        let origin = *self.origin.get_or_insert_with(|| {
+            let shown = at.format("%Y-%m-%dT%H:%M:%S%.f").to_string();
+            self.recording.metadata.insert("time_origin".to_owned(), shown);
+            at
+        });
+        let ns = (at - origin)
+            .num_nanoseconds()
+            .ok_or_else(|| format!("`{text}` is too far from the first row's time, {origin}"))?;
+        Ok(ns as f64 / 1e9)
     }
 
     fn finish(self) -> Recording {
@@ -1566,6 +1641,98 @@ mod tests {
         }
     }
 
+    /// `units.time = "datetime"`: a log's dates and times of day read as the seconds since its
+    /// first row, bit for bit those of the same log in ms, whatever the written form (a `T` or
+    /// a space, `-` or `/` dates, day first with dots, a decimal comma, a zone, none), across
+    /// a midnight, a month's end and a leap day, and with sub-millisecond steps.
+    #[test]
+    fn datetimes_read_as_seconds_since_the_first_row() {
+        use chrono::{NaiveDate, TimeDelta};
+        type Form = fn(NaiveDateTime) -> String;
+        let ms_map = map("gyro = \"g\"\n[units]\ntime = \"ms\"\n").unwrap();
+        let dt_map = map("gyro = \"g\"\n[units]\ntime = \"datetime\"\n").unwrap();
+        let forms: [(&str, Form); 7] = [
+            ("iso", |t| t.format("%Y-%m-%dT%H:%M:%S%.3f").to_string()),
+            ("space", |t| t.format("%Y-%m-%d %H:%M:%S%.3f").to_string()),
+            ("slash", |t| t.format("%Y/%m/%d %H:%M:%S%.3f").to_string()),
+            // quoted: the decimal comma in a comma-separated log
+            ("dotted, decimal comma", |t| {
+                let text = t.format("%d.%m.%Y %H:%M:%S,%3f").to_string();
+                format!("\"{text}\"")
+            }),
+            ("utc", |t| t.format("%Y-%m-%dT%H:%M:%S%.3fZ").to_string()),
+            ("+03:00", |t| {
+                (t + TimeDelta::hours(3)).format("%Y-%m-%dT%H:%M:%S%.3f+03:00").to_string()
+            }),
+            ("-05:30", |t| {
+                (t - TimeDelta::minutes(330)).format("%Y-%m-%d %H:%M:%S%.3f-05:30").to_string()
+            }),
+        ];
+        let starts = [
+            NaiveDate::from_ymd_opt(2026, 12, 24)
+                .unwrap()
+                .and_hms_milli_opt(9, 26, 2, 123)
+                .unwrap(),
+            NaiveDate::from_ymd_opt(2026, 12, 31)
+                .unwrap()
+                .and_hms_milli_opt(23, 59, 59, 900)
+                .unwrap(),
+            NaiveDate::from_ymd_opt(2028, 2, 28)
+                .unwrap()
+                .and_hms_milli_opt(23, 59, 59, 999)
+                .unwrap(),
+        ];
+        for start in starts {
+            for (name, form) in forms {
+                let (mut ms, mut dt) = (String::from("t,g\n"), String::from("t,g\n"));
+                for k in 0..400_i64 {
+                    let t = start + TimeDelta::milliseconds(k * 3);
+                    ms.extend([(k * 3).to_string(), ",1\n".into()]);
+                    dt.extend([form(t), ",1\n".into()]);
+                }
+                let want = read(&ms_map, &ms).unwrap();
+                let got = read(&dt_map, &dt).unwrap_or_else(|e| panic!("{name} {start}: {e}"));
+                assert_eq!(got.gyro.times(), want.gyro.times(), "{name} {start}");
+                let origin = start.format("%Y-%m-%dT%H:%M:%S%.f").to_string();
+                assert_eq!(got.metadata["time_origin"], origin, "{name}");
+            }
+        }
+        // microseconds and nanoseconds, and no fraction at all
+        let rec = read(
+            &dt_map,
+            "t,g\n2026-01-01 00:00:00,1\n2026-01-01 00:00:00.000001,2\n\
+                                 2026-01-01 00:00:00.000000250,3\n2026-01-01 00:00:01,4\n",
+        )
+        .unwrap_err();
+        assert!(rec.contains("time goes back"), "{rec}");
+        let rec = read(
+            &dt_map,
+            "t,g\n2026-01-01 00:00:00,1\n2026-01-01 00:00:00.000000250,2\n\
+                                 2026-01-01 00:00:00.000001,3\n2026-01-01 00:00:01,4\n",
+        )
+        .unwrap();
+        assert_eq!(rec.gyro.times(), [0.0, 2.5e-7, 1e-6, 1.0]);
+        for (cell, want) in [
+            ("12:00:00", "log.csv:2: t: not a date and time: `12:00:00` (expected e.g."),
+            ("2026-13-01 00:00:00", "log.csv:2: t: not a date and time: `2026-13-01 00:00:00`"),
+            ("01/02/2026 00:00:00", "log.csv:2: t: not a date and time"),
+            ("1766568362", "log.csv:2: t: not a date and time"),
+        ] {
+            let e = read(&dt_map, &format!("t,g\n{cell},1\n")).unwrap_err();
+            assert!(e.starts_with(want), "{cell}: {e}");
+        }
+        let e = read(&ms_map, "t,g\n2026-12-24 09:26:02.123,1\n").unwrap_err();
+        assert!(
+            e.ends_with("(a date and time? set `units.time = \"datetime\"` in the column map)"),
+            "{e}"
+        );
+        let e = dt_map
+            .from_columns(&[("t", Column::Floats(&[0.0])), ("g", Column::Floats(&[1.0]))], "data")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("reads text cells"), "{e}");
+    }
+
     /// The dialect keys' errors, and the hints for a log read in the wrong dialect.
     #[test]
     fn dialect_errors_and_hints() {
@@ -1660,7 +1827,7 @@ mod tests {
             ),
             (
                 "[units]\ntime = \"min\"\n",
-                "6: units.time: unknown unit `min` (expected s, ms, us, tick)",
+                "6: units.time: unknown unit `min` (expected s, ms, us, tick, datetime)",
             ),
             (
                 "encoder = \"e\"\n[units]\nencoder = \"grad\"\n",
