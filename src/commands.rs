@@ -8,7 +8,7 @@ use ratefuse_sim::calibrate::{Rotation, calibrate};
 use ratefuse_sim::calibration::Calibration;
 use ratefuse_sim::defaults::default_calibration;
 use ratefuse_sim::experiment::DEG;
-use ratefuse_sim::pipeline::{Pipeline, check_samples};
+use ratefuse_sim::pipeline::{Pipeline, check_samples, check_window};
 use ratefuse_sim::table::{ESTIMATE_COLUMNS, estimate_row};
 use ratefuse_sim::wide::ColumnMap;
 use ratefuse_sim::{Motion, Recording, Scenario, simulate};
@@ -144,6 +144,8 @@ pub fn run(o: &Other) -> Result<(), String> {
             let rec = read_recording(recording, columns.as_deref())?;
             check_samples(&rec)
                 .map_err(|why| format!("{}: the recording {why}", recording.display()))?;
+            check_window(&rec, *window)
+                .map_err(|why| format!("{}: the recording {why}", recording.display()))?;
             let cal = if let Some(p) = calibration {
                 Calibration::load(p).map_err(|e| e.to_string())?
             } else {
@@ -154,11 +156,9 @@ pub fn run(o: &Other) -> Result<(), String> {
             let pipe = Pipeline::new(&cal).map_err(|e| format!("calibration: {e}"))?;
             let table = estimate_table(&rec, &pipe, *window);
             write_atomic(out, &table)?;
-            println!(
-                "wrote {} ({} windows of {window} s)",
-                out.display(),
-                table.lines().count().saturating_sub(1)
-            );
+            let n = table.lines().count().saturating_sub(1);
+            let plural = if n == 1 { "" } else { "s" };
+            println!("wrote {} ({n} window{plural} of {window} s)", out.display());
             Ok(())
         }
         Other::Calibrate { rest, rotations, out, report, stand, columns } => {

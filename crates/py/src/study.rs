@@ -33,10 +33,6 @@ use crate::laws::GaussMixture;
 use crate::pickle::{self, bad_state, floats_of, intern_name};
 use crate::sim::{Recording, config_err, load_stand, non_negative_int, scenario_arg};
 
-/// Most windows one `estimate` call makes (a guard against a window far shorter than the
-/// recording's sample period).
-pub(crate) const MAX_WINDOWS: f64 = 1e7;
-
 /// A gyro's or accelerometer's calibration, in the sensor's output units (rad/s for the gyro,
 /// m/s^2 for the accelerometers).
 #[pyclass(frozen, module = "ratefuse._native")]
@@ -593,14 +589,6 @@ pub(crate) fn study_calibration(
     Ok(Calibration { inner, report: None })
 }
 
-/// The time span of the gyro, encoder and centripetal streams (None if all are empty).
-fn span(rec: &SimRecording) -> Option<(f64, f64)> {
-    let streams = [rec.gyro.times(), rec.encoder.times(), rec.centripetal.times()];
-    let first = streams.iter().filter_map(|t| t.first().copied()).fold(f64::INFINITY, f64::min);
-    let last = streams.iter().filter_map(|t| t.last().copied()).fold(f64::NEG_INFINITY, f64::max);
-    first.is_finite().then_some((first, last))
-}
-
 /// The per-window table of the CLI's `estimate_table` (src/commands.rs), as columns: both
 /// step the windows with `Pipeline::run_windows` and take the cells of
 /// `ratefuse_sim::table::estimate_row`.
@@ -635,8 +623,9 @@ fn estimate_columns(rec: &SimRecording, pipe: &Pipeline, window: f64) -> Vec<Vec
 /// (`recording.metadata["scenario"]`, `"random_only"` or `"with_systematic"`, as `simulate`
 /// records it), and `"with_systematic"` when it names none, the rule of the CLI's `ratefuse
 /// estimate` (which says on stderr which one it used; this function says nothing: pass
-/// `calibration=` to choose). A `recording` with no samples (or only tangential ones) is a
-/// `ValueError`.
+/// `calibration=` to choose). A `recording` with no samples (or only tangential ones), or one
+/// that `window` does not cut into at least one full window and at most 1e7, is a
+/// `ValueError` (`recording spans 0.299000 s, shorter than one window of 10 s ...`).
 #[pyfunction]
 #[pyo3(signature = (recording, window = 0.1, calibration = None, *, stand = None))]
 pub(crate) fn estimate<'py>(
@@ -650,16 +639,8 @@ pub(crate) fn estimate<'py>(
     let rec = &recording.get().inner;
     ratefuse_sim::pipeline::check_samples(rec)
         .map_err(|why| PyValueError::new_err(format!("recording {why}")))?;
-    if let Some((a, b)) = span(rec) {
-        let n = (b - a) / window;
-        if !(n <= MAX_WINDOWS) {
-            return Err(PyValueError::new_err(format!(
-                "window = {window} s would cut the recording's {:.3} s into {n:.3e} windows: at \
-                 most {MAX_WINDOWS:.0e}",
-                b - a
-            )));
-        }
-    }
+    ratefuse_sim::pipeline::check_window(rec, window)
+        .map_err(|why| PyValueError::new_err(format!("recording {why}")))?;
     let cal = resolve_calibration(py, calibration, stand, Some(rec))?;
     let pipe =
         Pipeline::new(&cal).map_err(|e| PyValueError::new_err(format!("calibration: {e}")))?;

@@ -360,6 +360,45 @@ pub fn window_ranges(rec: &Recording, window: f64) -> Vec<(f64, f64, [Range<usiz
     out
 }
 
+/// Most windows one estimate over a recording makes (a guard against a window far shorter
+/// than the recording's sample period).
+pub const MAX_WINDOWS: f64 = 1e7;
+
+/// Whether `window` seconds cut `rec` (which has samples: [`check_samples`]) into at least one
+/// full window and at most [`MAX_WINDOWS`]: `Err` with the reason, to follow the recording's
+/// name (`"spans 0.499 s, shorter than one window of 10 s"`). The rule of `ratefuse estimate`
+/// and Python's `ratefuse.estimate`, which then run [`Pipeline::run_windows`].
+///
+/// # Errors
+/// As above, or a window that is not positive and finite.
+pub fn check_window(rec: &Recording, window: f64) -> Result<(), String> {
+    if !(window.is_finite() && window > 0.0) {
+        return Err(format!("cannot be cut into windows of {window} s"));
+    }
+    let streams = [rec.gyro.times(), rec.encoder.times(), rec.centripetal.times()];
+    let first = streams.iter().filter_map(|t| t.first().copied()).fold(f64::INFINITY, f64::min);
+    let last = streams.iter().filter_map(|t| t.last().copied()).fold(f64::NEG_INFINITY, f64::max);
+    if !first.is_finite() {
+        return Err("has no gyro, encoder or centripetal samples".to_owned());
+    }
+    let n = (last - first) / window;
+    if !(n <= MAX_WINDOWS) {
+        return Err(format!(
+            "spans {:.3} s: windows of {window:e} s would cut it into {n:.3e}, more than \
+             {MAX_WINDOWS:.0e}",
+            last - first
+        ));
+    }
+    if window_ranges(rec, window).is_empty() {
+        return Err(format!(
+            "spans {:.6} s, shorter than one window of {window} s (a window is full when its \
+             last sample, one gyro sample period before its end, is in the recording)",
+            last - first
+        ));
+    }
+    Ok(())
+}
+
 /// Whether `rec` has anything for [`Pipeline::run_windows`] to estimate from: `Err` with the
 /// reason, to follow the recording's name (`"has no samples"`: a header and no rows; `"has no
 /// gyro, encoder or centripetal samples"`: only the tangential stream, which enters no

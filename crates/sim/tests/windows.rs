@@ -83,3 +83,32 @@ fn no_windows_without_samples_or_a_window() {
     assert_eq!(window_ranges(&rec, 0.1).len(), 1);
     assert!(window_ranges(&rec, 0.2).is_empty());
 }
+
+/// `check_window`, the rule of `estimate` (CLI and Python): accepted exactly where
+/// `window_ranges` gives a window, and at most `MAX_WINDOWS` of them.
+#[test]
+fn check_window_accepts_what_gives_windows() {
+    use ratefuse_sim::pipeline::{MAX_WINDOWS, check_window};
+    let mut rec = Recording::new(String::new(), 3600, 0.25);
+    assert!(check_window(&rec, 0.1).unwrap_err().contains("no gyro, encoder or centripetal"));
+    for k in 0..300 {
+        rec.gyro.push(5.0 + f64::from(k) * 1e-3, 0.0);
+    }
+    for w in [1e-3, 0.05, 0.1, 0.299, 0.3, 0.300_000_1, 0.301, 1.0, 1e3] {
+        let windows = window_ranges(&rec, w);
+        match check_window(&rec, w) {
+            Ok(()) => assert!(!windows.is_empty(), "{w}"),
+            Err(e) => {
+                assert!(windows.is_empty(), "{w}: {e}");
+                assert!(e.starts_with("spans 0.299000 s, shorter than one window"), "{e}");
+            }
+        }
+    }
+    assert!(check_window(&rec, 0.3).is_ok());
+    assert!(check_window(&rec, 0.301).is_err());
+    let tiny = 0.299 / MAX_WINDOWS / 2.0;
+    assert!(check_window(&rec, tiny).unwrap_err().contains("more than 1e7"));
+    for w in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+        assert!(check_window(&rec, w).is_err(), "{w}");
+    }
+}
