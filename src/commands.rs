@@ -8,7 +8,7 @@ use ratefuse_sim::calibrate::{Rotation, calibrate};
 use ratefuse_sim::calibration::Calibration;
 use ratefuse_sim::defaults::default_calibration;
 use ratefuse_sim::experiment::DEG;
-use ratefuse_sim::pipeline::{Pipeline, check_samples, check_window};
+use ratefuse_sim::pipeline::{Pipeline, check_samples, check_window, no_full_window};
 use ratefuse_sim::table::{ESTIMATE_COLUMNS, estimate_row};
 use ratefuse_sim::wide::ColumnMap;
 use ratefuse_sim::{Motion, Recording, Scenario, simulate};
@@ -146,6 +146,9 @@ pub fn run(o: &Other) -> Result<(), String> {
                 .map_err(|why| format!("{}: the recording {why}", recording.display()))?;
             check_window(&rec, *window)
                 .map_err(|why| format!("{}: the recording {why}", recording.display()))?;
+            if let Some(why) = no_full_window(&rec, *window) {
+                eprintln!("{}: no full window: {why}", recording.display());
+            }
             let cal = if let Some(p) = calibration {
                 Calibration::load(p).map_err(|e| e.to_string())?
             } else {

@@ -735,26 +735,37 @@ fn a_wrapped_encoder_gives_the_cumulative_logs_table() {
     assert!(off >= 1, "{raw}");
 }
 
-/// A window longer than the recording, or so short that it would cut it into more than 1e7
-/// windows, is an error naming the recording's span, and writes nothing (it wrote an empty
-/// table before).
+/// A window so short that it would cut the recording into more than 1e7 windows is an error
+/// naming the recording's span, and writes nothing (it ran them all before); a window longer
+/// than the recording gives the empty table, with a note on stderr saying why.
 #[test]
-fn a_window_the_recording_cannot_fill_is_an_error() {
+fn a_window_the_recording_cannot_fill() {
     let dir = tempfile::tempdir().unwrap();
     let rec = simulated(dir.path(), "rec.csv", &[]);
     let out = dir.path().join("est.csv");
-    for (window, message) in [
-        ("10", "rec.csv: the recording spans 0.299000 s, shorter than one window of 10 s"),
-        ("0.31", "rec.csv: the recording spans 0.299000 s, shorter than one window of 0.31 s"),
-        ("1e-9", "rec.csv: the recording spans 0.299 s: windows of 1e-9 s would cut it into"),
-    ] {
-        failed_with(&estimate(&rec, &out, &["--window", window]), &[message]);
-        assert!(!out.exists());
+    let st = estimate(&rec, &out, &["--window", "1e-9"]);
+    failed_with(
+        &st,
+        &["rec.csv: the recording spans 0.299 s: windows of 1e-9 s would cut it into"],
+    );
+    assert!(!out.exists());
+    for window in ["10", "0.31"] {
+        let st = estimate(&rec, &out, &["--window", window]);
+        assert!(st.status.success(), "{}", String::from_utf8_lossy(&st.stderr));
+        let note = format!(
+            "rec.csv: no full window: the recording spans 0.299000 s, shorter than one window \
+             of {window} s"
+        );
+        assert!(String::from_utf8_lossy(&st.stderr).contains(&note), "{st:?}");
+        let table = std::fs::read_to_string(&out).unwrap();
+        assert_eq!(table.lines().count(), 1, "the header alone");
+        std::fs::remove_file(&out).unwrap();
     }
-    // the longest window it fills: one, and the message's grammar
+    // the longest window it fills: one, no note, and the message's grammar
     let st = estimate(&rec, &out, &["--window", "0.3"]);
     assert!(st.status.success(), "{}", String::from_utf8_lossy(&st.stderr));
     assert!(String::from_utf8_lossy(&st.stdout).contains("(1 window of 0.3 s)"));
+    assert!(!String::from_utf8_lossy(&st.stderr).contains("no full window"));
 }
 
 /// A wide log's errors name the file, the line and the column (or the map's key), and no

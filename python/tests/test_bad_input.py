@@ -220,7 +220,7 @@ SIM_VALUE_ERRORS = [
     (lambda: rf.estimate(REC, window=0.0), "window"),
     (lambda: rf.estimate(REC, window=np.nan), "window"),
     (lambda: rf.estimate(REC, window=1e-12), "window"),
-    (lambda: rf.estimate(REC, window=10.0), "recording spans 0.299000 s, shorter than one window"),
+    (lambda: rf.estimate(REC, window=1e-9), "recording spans 0.299 s: windows of 1e-9 s would"),
     (lambda: rf.calibrate(REC, [(REC, 0.1)]), "rotations"),
     (lambda: rf.calibrate(REC, [(REC, np.nan)] * 3), "rotations[0]"),
     (lambda: rf.calibrate(rf.Recording(4096, 0.1), [(REC, 0.1), (REC, -0.1), (REC, 0.2)]), "rest"),

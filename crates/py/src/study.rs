@@ -624,8 +624,8 @@ fn estimate_columns(rec: &SimRecording, pipe: &Pipeline, window: f64) -> Vec<Vec
 /// records it), and `"with_systematic"` when it names none, the rule of the CLI's `ratefuse
 /// estimate` (which says on stderr which one it used; this function says nothing: pass
 /// `calibration=` to choose). A `recording` with no samples (or only tangential ones), or one
-/// that `window` does not cut into at least one full window and at most 1e7, is a
-/// `ValueError` (`recording spans 0.299000 s, shorter than one window of 10 s ...`).
+/// that `window` would cut into more than 1e7 windows, is a `ValueError`; one shorter than
+/// `window` has no full window (empty arrays).
 #[pyfunction]
 #[pyo3(signature = (recording, window = 0.1, calibration = None, *, stand = None))]
 pub(crate) fn estimate<'py>(
@@ -639,6 +639,7 @@ pub(crate) fn estimate<'py>(
     let rec = &recording.get().inner;
     ratefuse_sim::pipeline::check_samples(rec)
         .map_err(|why| PyValueError::new_err(format!("recording {why}")))?;
+    // a recording shorter than one window gives an empty table, as the CLI's
     ratefuse_sim::pipeline::check_window(rec, window)
         .map_err(|why| PyValueError::new_err(format!("recording {why}")))?;
     let cal = resolve_calibration(py, calibration, stand, Some(rec))?;

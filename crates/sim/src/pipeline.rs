@@ -364,23 +364,20 @@ pub fn window_ranges(rec: &Recording, window: f64) -> Vec<(f64, f64, [Range<usiz
 /// than the recording's sample period).
 pub const MAX_WINDOWS: f64 = 1e7;
 
-/// Whether `window` seconds cut `rec` (which has samples: [`check_samples`]) into at least one
-/// full window and at most [`MAX_WINDOWS`]: `Err` with the reason, to follow the recording's
-/// name (`"spans 0.499 s, shorter than one window of 10 s"`). The rule of `ratefuse estimate`
-/// and Python's `ratefuse.estimate`, which then run [`Pipeline::run_windows`].
+/// How many full windows of `window` seconds [`Pipeline::run_windows`] cuts `rec` into (0 when
+/// the recording is shorter than one: [`no_full_window`] says so), or `Err` with the reason, to
+/// follow the recording's name, when that would be more than [`MAX_WINDOWS`] (`"spans 0.299
+/// s: windows of 1e-9 s would cut it into 2.990e8, more than 1e7"`), the window is not
+/// positive and finite, or `rec` has no gyro, encoder or centripetal samples. The rule of
+/// `ratefuse estimate` and Python's `ratefuse.estimate`.
 ///
 /// # Errors
-/// As above, or a window that is not positive and finite.
-pub fn check_window(rec: &Recording, window: f64) -> Result<(), String> {
+/// As above.
+pub fn check_window(rec: &Recording, window: f64) -> Result<usize, String> {
     if !(window.is_finite() && window > 0.0) {
         return Err(format!("cannot be cut into windows of {window} s"));
     }
-    let streams = [rec.gyro.times(), rec.encoder.times(), rec.centripetal.times()];
-    let first = streams.iter().filter_map(|t| t.first().copied()).fold(f64::INFINITY, f64::min);
-    let last = streams.iter().filter_map(|t| t.last().copied()).fold(f64::NEG_INFINITY, f64::max);
-    if !first.is_finite() {
-        return Err("has no gyro, encoder or centripetal samples".to_owned());
-    }
+    let (first, last) = span(rec).ok_or("has no gyro, encoder or centripetal samples")?;
     let n = (last - first) / window;
     if !(n <= MAX_WINDOWS) {
         return Err(format!(
@@ -389,14 +386,30 @@ pub fn check_window(rec: &Recording, window: f64) -> Result<(), String> {
             last - first
         ));
     }
-    if window_ranges(rec, window).is_empty() {
-        return Err(format!(
-            "spans {:.6} s, shorter than one window of {window} s (a window is full when its \
-             last sample, one gyro sample period before its end, is in the recording)",
+    Ok(window_ranges(rec, window).len())
+}
+
+/// Why `rec` has no full window of `window` seconds (`"the recording spans 0.499000 s,
+/// shorter than one window of 10 s (...)"`), for a note beside an empty table; `None` if it
+/// has one, or no samples.
+pub fn no_full_window(rec: &Recording, window: f64) -> Option<String> {
+    let (first, last) = span(rec)?;
+    window_ranges(rec, window).is_empty().then(|| {
+        format!(
+            "the recording spans {:.6} s, shorter than one window of {window} s (a window is \
+             full when its last sample, one gyro sample period before its end, is in the \
+             recording)",
             last - first
-        ));
-    }
-    Ok(())
+        )
+    })
+}
+
+/// The first and the last time of the gyro, encoder and centripetal samples.
+fn span(rec: &Recording) -> Option<(f64, f64)> {
+    let streams = [rec.gyro.times(), rec.encoder.times(), rec.centripetal.times()];
+    let first = streams.iter().filter_map(|t| t.first().copied()).fold(f64::INFINITY, f64::min);
+    let last = streams.iter().filter_map(|t| t.last().copied()).fold(f64::NEG_INFINITY, f64::max);
+    first.is_finite().then_some((first, last))
 }
 
 /// Whether `rec` has anything for [`Pipeline::run_windows`] to estimate from: `Err` with the

@@ -84,28 +84,28 @@ fn no_windows_without_samples_or_a_window() {
     assert!(window_ranges(&rec, 0.2).is_empty());
 }
 
-/// `check_window`, the rule of `estimate` (CLI and Python): accepted exactly where
-/// `window_ranges` gives a window, and at most `MAX_WINDOWS` of them.
+/// `check_window`, the rule of `estimate` (CLI and Python): the number of windows
+/// `window_ranges` gives, up to `MAX_WINDOWS`; `no_full_window` says why there are none.
 #[test]
-fn check_window_accepts_what_gives_windows() {
-    use ratefuse_sim::pipeline::{MAX_WINDOWS, check_window};
+fn check_window_counts_the_windows() {
+    use ratefuse_sim::pipeline::{MAX_WINDOWS, check_window, no_full_window};
     let mut rec = Recording::new(String::new(), 3600, 0.25);
     assert!(check_window(&rec, 0.1).unwrap_err().contains("no gyro, encoder or centripetal"));
+    assert_eq!(no_full_window(&rec, 0.1), None);
     for k in 0..300 {
         rec.gyro.push(5.0 + f64::from(k) * 1e-3, 0.0);
     }
     for w in [1e-3, 0.05, 0.1, 0.299, 0.3, 0.300_000_1, 0.301, 1.0, 1e3] {
-        let windows = window_ranges(&rec, w);
-        match check_window(&rec, w) {
-            Ok(()) => assert!(!windows.is_empty(), "{w}"),
-            Err(e) => {
-                assert!(windows.is_empty(), "{w}: {e}");
-                assert!(e.starts_with("spans 0.299000 s, shorter than one window"), "{e}");
-            }
+        let n = window_ranges(&rec, w).len();
+        assert_eq!(check_window(&rec, w), Ok(n), "{w}");
+        let why = no_full_window(&rec, w);
+        assert_eq!(why.is_some(), n == 0, "{w}");
+        if let Some(why) = why {
+            assert!(why.starts_with("the recording spans 0.299000 s, shorter than one"), "{why}");
         }
     }
-    assert!(check_window(&rec, 0.3).is_ok());
-    assert!(check_window(&rec, 0.301).is_err());
+    assert_eq!(check_window(&rec, 0.3), Ok(1));
+    assert_eq!(check_window(&rec, 0.301), Ok(0));
     let tiny = 0.299 / MAX_WINDOWS / 2.0;
     assert!(check_window(&rec, tiny).unwrap_err().contains("more than 1e7"));
     for w in [0.0, -1.0, f64::NAN, f64::INFINITY] {
