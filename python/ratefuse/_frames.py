@@ -25,12 +25,16 @@ class _DataFrame(Protocol):
 
 def _as_array(series: Any) -> NDArray[Any]:
     """A column as int64 (an integer column with every row present) or float64 (NaN where a
-    row has no sample: pandas' missing values, of float or nullable integer columns)."""
+    row has no sample: pandas' missing values, of float or nullable integer columns); dates
+    and times as datetime64 (with a zone: in UTC), NaT where a row has no sample."""
     kind = getattr(series.dtype, "kind", "O")
     if kind in "iu" and not bool(series.isna().any()):
         return np.asarray(series.to_numpy(dtype=np.int64))
     if kind in "iuf":
         return np.asarray(series.to_numpy(dtype=np.float64, na_value=np.nan))
+    # dates and times with a zone: to UTC, as datetime64 (NaT where a row has no sample)
+    if getattr(series.dtype, "tz", None) is not None:
+        return np.asarray(series.dt.tz_convert("UTC").dt.tz_localize(None).to_numpy())
     # objects, strings, booleans: the native check names the column and its dtype
     return np.asarray(series.to_numpy())
 

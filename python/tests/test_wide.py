@@ -258,6 +258,30 @@ def test_dates_and_times_read_as_seconds_since_the_first_row(tmp_path: Path) -> 
         rf.read_recording(log, cols, **keys)
 
 
+def test_numpy_datetimes_read_as_the_same_seconds_as_their_text(tmp_path: Path) -> None:
+    start = np.datetime64("2026-12-31T23:59:59.990", "ms")
+    t = start + np.arange(15).astype("timedelta64[ms]")
+    keys: dict[str, Any] = {"counts_per_revolution": 3600, "radius_m": 1.0}
+    cols = {"time": "when", "gyro": "rate"}
+    units = {"time": "datetime"}
+    g = np.arange(15.0)
+    rec = rf.recording_from_columns({"when": t, "rate": g}, cols, units, **keys)
+    log = tmp_path / "log.csv"
+    log.write_text("when,rate\n" + "".join(f"{a},{b!r}\n" for a, b in zip(t, g.tolist())))
+    assert rec == rf.read_recording(log, cols, units, **keys)
+    assert rec.gyro_times.tolist() == [k / 1000 for k in range(15)]
+    assert rec.metadata["time_origin"] == "2026-12-31T23:59:59.990"
+    # NaT: no sample (a row with a gyro sample and no time is an error); in seconds, an error
+    t_nat, g_nat = t.copy(), g.copy()
+    t_nat[3], g_nat[3] = np.datetime64("NaT"), np.nan
+    rec = rf.recording_from_columns({"when": t_nat, "rate": g_nat}, cols, units, **keys)
+    assert len(rec.gyro) == 14
+    with pytest.raises(ValueError, match=r"when\[3\]: empty, but the row has a gyro sample"):
+        rf.recording_from_columns({"when": t_nat, "rate": g}, cols, units, **keys)
+    with pytest.raises(ValueError, match=r"a date and time, not a number"):
+        rf.recording_from_columns({"when": t, "rate": g}, cols, **keys)
+
+
 def test_a_dict_of_arrays() -> None:
     data = {
         "t": np.array([0, 1, 2]),
@@ -316,3 +340,22 @@ def test_a_pandas_dataframe_gives_the_csv_files_recording() -> None:
             counts_per_revolution=100,
             radius_m=1.0,
         )
+
+
+def test_a_dataframes_dates_and_times_with_or_without_a_zone() -> None:
+    pd = pytest.importorskip("pandas")
+    when = pd.date_range("2026-12-24 09:26:02.123", periods=6, freq="3ms")
+    keys: dict[str, Any] = {"counts_per_revolution": 3600, "radius_m": 1.0}
+    cols, units = {"time": "when", "gyro": "rate"}, {"time": "datetime"}
+    naive = pd.DataFrame({"when": when, "rate": np.arange(6.0)})
+    rec = rf.recording_from_dataframe(naive, cols, units, **keys)
+    assert rec.gyro_times.tolist() == [0.0, 0.003, 0.006, 0.009, 0.012, 0.015]
+    assert rec.metadata["time_origin"] == "2026-12-24T09:26:02.123"
+    # the same instants logged in Moscow's zone: the same seconds, the origin in UTC
+    zoned = naive.assign(when=when.tz_localize("UTC").tz_convert("Europe/Moscow"))
+    rec_z = rf.recording_from_dataframe(zoned, cols, units, **keys)
+    assert rec_z == rec
+    # a missing time (NaT) with no sample in its row: skipped
+    gap = naive.copy()
+    gap.loc[2, "when"], gap.loc[2, "rate"] = pd.NaT, np.nan
+    assert len(rf.recording_from_dataframe(gap, cols, units, **keys).gyro) == 5

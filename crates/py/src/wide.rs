@@ -140,6 +140,8 @@ pub(crate) fn column_map(
 enum Owned {
     Ints(Vec<i64>),
     Floats(Vec<f64>),
+    /// numpy's datetime64, as ns since the epoch (NaT: `i64::MIN`).
+    DateTimes(Vec<i64>),
 }
 
 fn column_values(ob: &Bound<'_, PyAny>, name: &str) -> PyResult<Owned> {
@@ -168,9 +170,16 @@ fn column_values(ob: &Bound<'_, PyAny>, name: &str) -> PyResult<Owned> {
             let v = v.cast::<numpy::PyArray1<f64>>()?.readonly();
             Ok(Owned::Floats(v.as_slice()?.to_vec()))
         }
+        b'M' => {
+            // any unit to ns, then its integers (NaT is i64::MIN in every unit)
+            let v =
+                a.call_method1("astype", ("datetime64[ns]",))?.call_method1("view", ("int64",))?;
+            let v = v.cast::<numpy::PyArray1<i64>>()?.readonly();
+            Ok(Owned::DateTimes(v.as_slice()?.to_vec()))
+        }
         _ => Err(PyTypeError::new_err(format!(
-            "column {name:?} must hold numbers (integers, or floats with NaN for no sample), got \
-             an array of dtype {}",
+            "column {name:?} must hold numbers (integers, or floats with NaN for no sample) or \
+             datetime64 (for units.time = \"datetime\"), got an array of dtype {}",
             a.dtype().str().map_or_else(|_| "?".to_owned(), |s| s.to_string())
         ))),
     }
@@ -260,6 +269,7 @@ pub(crate) fn recording_from_columns(
             let column = match v {
                 Some(Owned::Ints(v)) => Column::Ints(v),
                 Some(Owned::Floats(v)) => Column::Floats(v),
+                Some(Owned::DateTimes(v)) => Column::DateTimes(v),
                 None => Column::Floats(&[]),
             };
             (n.as_str(), column)

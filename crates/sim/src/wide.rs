@@ -384,6 +384,8 @@ pub enum Cell<'a> {
     Int(i64),
     /// A float (NaN: empty).
     Float(f64),
+    /// A date and time, ns since 1970-01-01 00:00 UTC.
+    DateTime(i64),
 }
 
 /// A column of a table of arrays ([`ColumnMap::from_columns`]).
@@ -393,13 +395,16 @@ pub enum Column<'a> {
     Floats(&'a [f64]),
     /// Integers (every row has a sample).
     Ints(&'a [i64]),
+    /// Dates and times as nanoseconds since 1970-01-01 00:00 UTC (numpy's `datetime64[ns]`);
+    /// `i64::MIN` (`NaT`) marks a row without a sample. For `units.time = "datetime"`.
+    DateTimes(&'a [i64]),
 }
 
 impl Column<'_> {
     fn len(&self) -> usize {
         match self {
             Self::Floats(v) => v.len(),
-            Self::Ints(v) => v.len(),
+            Self::Ints(v) | Self::DateTimes(v) => v.len(),
         }
     }
 
@@ -407,6 +412,8 @@ impl Column<'_> {
         match self {
             Self::Floats(v) => Cell::Float(v[i]),
             Self::Ints(v) => Cell::Int(v[i]),
+            Self::DateTimes(v) if v[i] == i64::MIN => Cell::Empty,
+            Self::DateTimes(v) => Cell::DateTime(v[i]),
         }
     }
 }
@@ -417,7 +424,7 @@ impl Cell<'_> {
             Self::Empty => true,
             Self::Text(s) => s.is_empty(),
             Self::Float(x) => x.is_nan(),
-            Self::Int(_) => false,
+            Self::Int(_) | Self::DateTime(_) => false,
         }
     }
 
@@ -428,6 +435,9 @@ impl Cell<'_> {
             Self::Int(i) => Ok(i as f64),
             Self::Float(x) if x.is_finite() => Ok(x),
             Self::Float(x) => Err(format!("must be finite, got {x}")),
+            Self::DateTime(_) => Err("a date and time, not a number (for the time column, \
+                                      set `units.time = \"datetime\"`)"
+                .to_owned()),
             Self::Empty => Err("empty".to_owned()),
         }
     }
@@ -444,7 +454,7 @@ impl Cell<'_> {
                     return Err(format!("not an integer count: `{s}`"));
                 }
             }
-            Self::Float(_) | Self::Empty => {}
+            Self::Float(_) | Self::Empty | Self::DateTime(_) => {}
         }
         let x = self.number()?;
         if x.fract() == 0.0 && x.abs() <= EXACT_INTEGERS {
@@ -1250,12 +1260,15 @@ impl<'m> Builder<'m> {
     /// Seconds from the first row's date and time to this one's (exact to the nanosecond
     /// before the one rounding to `f64`); the first is kept in the metadata as `time_origin`.
     fn since_origin(&mut self, time: Cell<'_>) -> Result<f64, String> {
-        let Cell::Text(text) = time else {
-            return Err(
-                "units.time = \"datetime\" reads text cells (from arrays, give seconds)".to_owned()
-            );
+        let at = match time {
+            Cell::Text(text) => parse_datetime(text)?,
+            Cell::DateTime(ns) => DateTime::from_timestamp_nanos(ns).naive_utc(),
+            _ => {
+                return Err("units.time = \"datetime\" reads dates and times: text, or numpy's \
+                            datetime64 (from numbers, give seconds)"
+                    .to_owned());
+            }
         };
-        let at = parse_datetime(text)?;
         let origin = *self.origin.get_or_insert_with(|| {
             let shown = at.format("%Y-%m-%dT%H:%M:%S%.f").to_string();
             self.recording.metadata.insert("time_origin".to_owned(), shown);
@@ -1263,7 +1276,7 @@ impl<'m> Builder<'m> {
         });
         let ns = (at - origin)
             .num_nanoseconds()
-            .ok_or_else(|| format!("`{text}` is too far from the first row's time, {origin}"))?;
+            .ok_or_else(|| format!("{at} is too far from the first row's time, {origin}"))?;
         Ok(ns as f64 / 1e9)
     }
 
@@ -1730,7 +1743,27 @@ mod tests {
             .from_columns(&[("t", Column::Floats(&[0.0])), ("g", Column::Floats(&[1.0]))], "data")
             .unwrap_err()
             .to_string();
-        assert!(e.contains("reads text cells"), "{e}");
+        assert!(e.contains("reads dates and times"), "{e}");
+        // numpy's datetime64: ns since the epoch, NaT no sample; the same seconds as the text
+        let ns: Vec<i64> = (0..5).map(|k| 1_766_568_362_123_000_000 + k * 3_000_000).collect();
+        let mut with_nat = ns.clone();
+        with_nat.push(i64::MIN);
+        let g = [1.0; 6];
+        let e = dt_map
+            .from_columns(&[("t", Column::DateTimes(&with_nat)), ("g", Column::Floats(&g))], "data")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("empty, but the row has a gyro sample"), "{e}");
+        let rec = dt_map
+            .from_columns(&[("t", Column::DateTimes(&ns)), ("g", Column::Floats(&g[..5]))], "data")
+            .unwrap();
+        assert_eq!(rec.gyro.times(), [0.0, 0.003, 0.006, 0.009, 0.012]);
+        assert_eq!(rec.metadata["time_origin"], "2025-12-24T09:26:02.123");
+        let e = ms_map
+            .from_columns(&[("t", Column::DateTimes(&ns)), ("g", Column::Floats(&g[..5]))], "data")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("a date and time, not a number (for the time column"), "{e}");
     }
 
     /// The dialect keys' errors, and the hints for a log read in the wrong dialect.
