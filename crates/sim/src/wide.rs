@@ -837,13 +837,16 @@ impl ColumnMap {
                     ),
                 ));
             }
-            // the mapped cells' text, with a decimal comma made a point
+            // the mapped cells' text: empty where the log says no sample (`missing`, as
+            // written), a decimal comma made a point
             let mut text: [Cow<'_, str>; 5] = Default::default();
             for (k, channel) in self.channels() {
                 if let Some(channel) = channel {
                     let cell = &record[index[k]];
-                    // a date's dots and a time's decimal comma are the datetime parser's
-                    text[k] = if channel.scale == Scale::DateTime {
+                    text[k] = if self.missing.iter().any(|m| m == cell) {
+                        Cow::Borrowed("")
+                    } else if channel.scale == Scale::DateTime {
+                        // a date's dots and a time's decimal comma are the datetime parser's
                         Cow::Borrowed(cell)
                     } else {
                         self.decimal_point(cell)
@@ -852,12 +855,7 @@ impl ColumnMap {
                 }
             }
             let cell = |k: usize| {
-                let t = &text[k];
-                if self.channel(k).is_none() || self.missing.iter().any(|m| m == t) {
-                    Cell::Empty
-                } else {
-                    Cell::Text(t)
-                }
+                if self.channel(k).is_some() { Cell::Text(&text[k]) } else { Cell::Empty }
             };
             builder.row(line, cell(0), [cell(1), cell(2), cell(3), cell(4)]).map_err(
                 |(k, message)| {
@@ -1627,6 +1625,13 @@ mod tests {
         assert_eq!((rec.encoder.times(), rec.encoder.values()), (&[0.0, 2.0][..], &[1, 3][..]));
         assert_eq!(rec.gyro.times(), [0.0, 1.0, 4.0]);
         assert_eq!(rec.gyro.values(), [0.5, 0.25, -999.0]);
+        // compared as written, before a decimal comma is read: `n.a.` under `decimal = ","`
+        let text = format!(
+            "delimiter = \";\"\ndecimal = \",\"\nmissing = [\"n.a.\"]\n{MAP}gyro = \"g\"\n"
+        );
+        let dm = ColumnMap::from_toml_str(&text, "m.toml").unwrap();
+        let rec = read(&dm, "t;g\n0;0,5\n1;n.a.\n2;1,5\n").unwrap();
+        assert_eq!(rec.gyro.values(), [0.5, 1.5]);
         // another spelling is not missing; a time that is missing with samples is an error
         let e = read(&m, "t,e,g\n0,1,nan\n").unwrap_err();
         assert!(e.starts_with("log.csv:2: g: must be finite, got NaN"), "{e}");
