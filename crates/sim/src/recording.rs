@@ -458,10 +458,19 @@ impl Recording {
             }
             let columns: Vec<&str> = line.split(',').map(str::trim).collect();
             if columns != HEADER.split(',').collect::<Vec<_>>() {
+                // a header without a `sensor` column is another format's: most likely a
+                // logger's wide table
+                let hint = if columns.contains(&"sensor") {
+                    ""
+                } else {
+                    " (a wide log, a column per sensor? it is read through a column map: \
+                     `--columns MAP.toml` on the command line, `columns=` in Python; \
+                     crates/sim/RECORDING.md, \"Wide logs\")"
+                };
                 return Err(err(
                     line_no,
                     None,
-                    format!("expected the header `{HEADER}`, got `{line}`"),
+                    format!("expected the header `{HEADER}`, got `{line}`{hint}"),
                 ));
             }
             break;

@@ -173,6 +173,15 @@ fn bad_header_and_metadata_are_errors() {
         error.to_string(),
         "log.csv:3: expected the header `time_s,sensor,value`, got `time,sensor,value`"
     );
+    // a header of another format: the hint that names the column map
+    let error =
+        read_str("# counts_per_revolution = 1000\n# radius_m = 0.25\nt_ms,enc,gyro\n").unwrap_err();
+    assert_eq!(
+        error.to_string(),
+        "log.csv:3: expected the header `time_s,sensor,value`, got `t_ms,enc,gyro` (a wide log, \
+         a column per sensor? it is read through a column map: `--columns MAP.toml` on the \
+         command line, `columns=` in Python; crates/sim/RECORDING.md, \"Wide logs\")"
+    );
     let error = read_str("# radius_m = 0.25\ntime_s,sensor,value\n").unwrap_err();
     assert_eq!(
         error.to_string(),
