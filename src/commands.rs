@@ -8,7 +8,7 @@ use ratefuse_sim::calibrate::{Rotation, calibrate};
 use ratefuse_sim::calibration::Calibration;
 use ratefuse_sim::defaults::default_calibration;
 use ratefuse_sim::experiment::DEG;
-use ratefuse_sim::pipeline::{Pipeline, check_samples, check_window, no_full_window};
+use ratefuse_sim::pipeline::{Pipeline, check_samples, check_window};
 use ratefuse_sim::table::{ESTIMATE_COLUMNS, estimate_row};
 use ratefuse_sim::wide::ColumnMap;
 use ratefuse_sim::{Motion, Recording, Scenario, simulate};
@@ -144,9 +144,9 @@ pub fn run(o: &Other) -> Result<(), String> {
             let rec = read_recording(recording, columns.as_deref())?;
             check_samples(&rec)
                 .map_err(|why| format!("{}: the recording {why}", recording.display()))?;
-            check_window(&rec, *window)
+            let note = check_window(&rec, *window)
                 .map_err(|why| format!("{}: the recording {why}", recording.display()))?;
-            if let Some(why) = no_full_window(&rec, *window) {
+            if let Some(why) = note {
                 eprintln!("{}: no full window: {why}", recording.display());
             }
             let cal = if let Some(p) = calibration {

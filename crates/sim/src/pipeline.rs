@@ -316,8 +316,8 @@ fn offer(r: Option<RateVar>) -> Option<Offer<f64>> {
 /// index ranges of the encoder's, the gyro's, the centripetal's and the tangential's samples
 /// in it. The first window starts at the first sample (gyro, encoder or centripetal); the
 /// last is the last full one (its last sample, one gyro sample period before its end, in the
-/// recording). Empty for a recording without those samples or a window that is not positive
-/// and finite.
+/// recording). None for a recording without those samples or a window that is not positive
+/// and finite. Lazy: a window's ranges are found (by bisection) when it is reached.
 ///
 /// Window `i` is [first + i window, first + (i + 1) window): its edges are computed from `i`,
 /// not summed window by window, and a sample within `tie` below an edge is taken as on it. A
@@ -326,54 +326,51 @@ fn offer(r: Option<RateVar>) -> Option<Offer<f64>> {
 /// holds the same number of samples at any time origin (an epoch's 1.8e9 s, or 0) and from
 /// any time unit. `tie` (1e-9 of a window plus 4 ulp of the largest time) is far below any
 /// sample period the times can resolve.
-pub fn window_ranges(rec: &Recording, window: f64) -> Vec<(f64, f64, [Range<usize>; 4])> {
-    let mut out = Vec::new();
-    let streams = [rec.gyro.times(), rec.encoder.times(), rec.centripetal.times()];
-    let first = streams.iter().filter_map(|t| t.first().copied()).fold(f64::INFINITY, f64::min);
-    let last = streams.iter().filter_map(|t| t.last().copied()).fold(f64::NEG_INFINITY, f64::max);
-    if !(first.is_finite() && window.is_finite() && window > 0.0) {
-        return out;
-    }
+pub fn window_ranges(
+    rec: &Recording,
+    window: f64,
+) -> impl Iterator<Item = (f64, f64, [Range<usize>; 4])> + '_ {
+    let span = span(rec).filter(|_| window.is_finite() && window > 0.0);
+    let (first, last) = span.unwrap_or((0.0, f64::NEG_INFINITY));
     let period =
         rec.gyro.times().windows(2).map(|w| w[1] - w[0]).fold(f64::INFINITY, f64::min).min(window);
     let slack = if period.is_finite() { period } else { 0.0 };
     let tie = 1e-9 * window + 4.0 * f64::EPSILON * first.abs().max(last.abs());
-    // the first sample of `times` (non-decreasing) at or after `edge`
-    let from = |times: &[f64], edge: f64| times.partition_point(|&t| t < edge - tie);
-    let range = |times: &[f64], t0: f64, t1: f64| {
-        let lo = from(times, t0);
-        lo..from(times, t1).max(lo)
+    // the samples of `times` (non-decreasing) from the edge `t0` to the edge `t1`
+    let range = move |times: &[f64], t0: f64, t1: f64| {
+        let from = |edge: f64| times.partition_point(|&t| t < edge - tie);
+        let lo = from(t0);
+        lo..from(t1).max(lo)
     };
-    for i in 0_u64.. {
-        let (t0, t1) = (first + i as f64 * window, first + (i + 1) as f64 * window);
-        if !(t1 <= last + slack * 1.000001 + tie) {
-            break;
-        }
-        let samples = [
-            range(rec.encoder.times(), t0, t1),
-            range(rec.gyro.times(), t0, t1),
-            range(rec.centripetal.times(), t0, t1),
-            range(rec.tangential.times(), t0, t1),
-        ];
-        out.push((t0, t1, samples));
-    }
-    out
+    (0_u64..)
+        .map(move |i| (first + i as f64 * window, first + (i + 1) as f64 * window))
+        .take_while(move |&(_, t1)| span.is_some() && t1 <= last + slack * 1.000001 + tie)
+        .map(move |(t0, t1)| {
+            let samples = [
+                range(rec.encoder.times(), t0, t1),
+                range(rec.gyro.times(), t0, t1),
+                range(rec.centripetal.times(), t0, t1),
+                range(rec.tangential.times(), t0, t1),
+            ];
+            (t0, t1, samples)
+        })
 }
 
 /// Most windows one estimate over a recording makes (a guard against a window far shorter
 /// than the recording's sample period).
 pub const MAX_WINDOWS: f64 = 1e7;
 
-/// How many full windows of `window` seconds [`Pipeline::run_windows`] cuts `rec` into (0 when
-/// the recording is shorter than one: [`no_full_window`] says so), or `Err` with the reason, to
-/// follow the recording's name, when that would be more than [`MAX_WINDOWS`] (`"spans 0.299
-/// s: windows of 1e-9 s would cut it into 2.990e8, more than 1e7"`), the window is not
-/// positive and finite, or `rec` has no gyro, encoder or centripetal samples. The rule of
-/// `ratefuse estimate` and Python's `ratefuse.estimate`.
+/// Whether [`Pipeline::run_windows`] may cut `rec` into windows of `window` seconds, the rule
+/// of `ratefuse estimate` and Python's `ratefuse.estimate`: `Err` with the reason, to follow
+/// the recording's name, for a window that is not positive and finite, a recording without
+/// gyro, encoder or centripetal samples, or more than [`MAX_WINDOWS`] windows (`"spans 0.299 s:
+/// windows of 1e-9 s would cut it into 2.990e8, more than 1e7"`). `Ok(Some(note))` when the
+/// recording is shorter than one full window: not an error (the table is empty), but the note
+/// says why (`"the recording spans 0.299000 s, shorter than one window of 10 s (...)"`).
 ///
 /// # Errors
 /// As above.
-pub fn check_window(rec: &Recording, window: f64) -> Result<usize, String> {
+pub fn check_window(rec: &Recording, window: f64) -> Result<Option<String>, String> {
     if !(window.is_finite() && window > 0.0) {
         return Err(format!("cannot be cut into windows of {window} s"));
     }
@@ -386,22 +383,14 @@ pub fn check_window(rec: &Recording, window: f64) -> Result<usize, String> {
             last - first
         ));
     }
-    Ok(window_ranges(rec, window).len())
-}
-
-/// Why `rec` has no full window of `window` seconds (`"the recording spans 0.499000 s,
-/// shorter than one window of 10 s (...)"`), for a note beside an empty table; `None` if it
-/// has one, or no samples.
-pub fn no_full_window(rec: &Recording, window: f64) -> Option<String> {
-    let (first, last) = span(rec)?;
-    window_ranges(rec, window).is_empty().then(|| {
+    Ok(window_ranges(rec, window).next().is_none().then(|| {
         format!(
             "the recording spans {:.6} s, shorter than one window of {window} s (a window is \
              full when its last sample, one gyro sample period before its end, is in the \
              recording)",
             last - first
         )
-    })
+    }))
 }
 
 /// The first and the last time of the gyro, encoder and centripetal samples.
@@ -760,7 +749,6 @@ impl Pipeline {
     pub fn run_windows(&self, rec: &Recording, window: f64) -> Vec<(f64, f64, WindowResult)> {
         let mut w = rec.clone();
         window_ranges(rec, window)
-            .into_iter()
             .map(|(t0, t1, [e, g, c, a])| {
                 w.clear_samples();
                 let (et, ev) = (rec.encoder.times(), rec.encoder.values());

@@ -328,8 +328,8 @@ impl Unwrap {
         if let Some(last) = self.last_count {
             let step = wide - i128::from(last);
             let k = (step + m / 2).div_euclid(m);
-            self.turns =
-                i64::try_from(i128::from(self.turns) - k).map_err(|_| "turns".to_owned())?;
+            self.turns = i64::try_from(i128::from(self.turns) - k)
+                .map_err(|_| format!("the count {c} unwrapped is beyond the range of i64"))?;
         }
         self.last_count = Some(c);
         i64::try_from(wide + i128::from(self.turns) * m)
@@ -597,38 +597,6 @@ impl ColumnMap {
             }
             missing.push(m.to_owned());
         }
-        let encoder_wrap = match spec.encoder_wrap {
-            None => None,
-            Some(m) => {
-                if !(m.is_finite() && m > 0.0) {
-                    return Err(FieldError::new(
-                        "encoder_wrap",
-                        format!("must be positive and finite, got {m}"),
-                    ));
-                }
-                if spec.columns.encoder.is_none() {
-                    return Err(FieldError::new(
-                        "encoder_wrap",
-                        "given, but the map names no encoder column (columns.encoder)",
-                    ));
-                }
-                let counts =
-                    matches!(spec.units.encoder.as_deref(), None | Some("counts" | "count"));
-                if counts {
-                    if m.fract() != 0.0 || m > EXACT_INTEGERS {
-                        return Err(FieldError::new(
-                            "encoder_wrap",
-                            format!(
-                                "the encoder is in counts: a whole number of counts up to 2^53, got {m}"
-                            ),
-                        ));
-                    }
-                    Some(Wrap::Counts(m as i64))
-                } else {
-                    Some(Wrap::Angle(m))
-                }
-            }
-        };
 
         let c = &spec.columns;
         let u = &spec.units;
@@ -718,6 +686,35 @@ impl ColumnMap {
             sensors[i] =
                 Some(channel(key, column, units[i].as_deref(), steps[i].as_ref(), quantities[i])?);
         }
+
+        // the roll-over in the encoder column's unit: whole counts for a counts column
+        let encoder_wrap = match (spec.encoder_wrap, &sensors[Sensor::Encoder.index()]) {
+            (None, _) => None,
+            (Some(m), _) if !(m.is_finite() && m > 0.0) => {
+                return Err(FieldError::new(
+                    "encoder_wrap",
+                    format!("must be positive and finite, got {m}"),
+                ));
+            }
+            (Some(_), None) => {
+                return Err(FieldError::new(
+                    "encoder_wrap",
+                    "given, but the map names no encoder column (columns.encoder)",
+                ));
+            }
+            (Some(m), Some(enc)) if enc.counts => {
+                if m.fract() != 0.0 || m > EXACT_INTEGERS {
+                    return Err(FieldError::new(
+                        "encoder_wrap",
+                        format!(
+                            "the encoder is in counts: a whole number of counts up to 2^53, got {m}"
+                        ),
+                    ));
+                }
+                Some(Wrap::Counts(m as i64))
+            }
+            (Some(m), Some(_)) => Some(Wrap::Angle(m)),
+        };
 
         let mut template =
             Recording::new(spec.profile.clone(), spec.counts_per_revolution, spec.radius_m);
@@ -975,11 +972,11 @@ impl ColumnMap {
     /// A hint for a header that lacks `column`: another delimiter, or a later line that has
     /// it (a preamble before the header: `header_line`).
     fn header_hint(&self, names: &[String], body: &[u8], first_line: u64, column: &str) -> String {
-        let candidates = [self.delimiter, b';', b'\t', b'|', b','];
+        let candidates = std::iter::once(self.delimiter).chain(OTHER_DELIMITERS);
         let later =
             body.split(|&b| b == b'\n').enumerate().skip(1).take(1000).find_map(|(i, line)| {
                 let line = String::from_utf8_lossy(line);
-                let d = candidates.into_iter().find(|&d| {
+                let d = candidates.clone().find(|&d| {
                     line.split(char::from(d)).any(|f| f.trim().trim_matches('"') == column)
                 })?;
                 Some((first_line + i as u64, d))
@@ -1003,7 +1000,7 @@ impl ColumnMap {
     /// A hint for a header read as one field that another delimiter would split.
     fn delimiter_hint(&self, names: &[String]) -> String {
         let [only] = names else { return String::new() };
-        [b';', b'\t', b'|', b',']
+        OTHER_DELIMITERS
             .into_iter()
             .filter(|&d| d != self.delimiter && only.as_bytes().contains(&d))
             .map(|d| {
@@ -1093,21 +1090,36 @@ fn body_from_line<'b>(
 /// or none, and an optional zone (`Z`, `+03:00`), taken to UTC. Without a zone the time is as
 /// written (the differences between rows are what the recording keeps).
 fn parse_datetime(text: &str) -> Result<NaiveDateTime, String> {
-    const DATES: [&str; 3] = ["%Y-%m-%d", "%Y/%m/%d", "%d.%m.%Y"];
-    let s = text.trim().replace(',', ".");
-    let (s, utc) = match s.strip_suffix(['Z', 'z']) {
-        Some(rest) => (rest.to_owned(), true),
-        None => (s, false),
+    // the dates, each with a `T` or a space before the time of day
+    const NAIVE: [&str; 6] = [
+        "%Y-%m-%dT%H:%M:%S%.f",
+        "%Y-%m-%d %H:%M:%S%.f",
+        "%Y/%m/%dT%H:%M:%S%.f",
+        "%Y/%m/%d %H:%M:%S%.f",
+        "%d.%m.%YT%H:%M:%S%.f",
+        "%d.%m.%Y %H:%M:%S%.f",
+    ];
+    const ZONED: [&str; 6] = [
+        "%Y-%m-%dT%H:%M:%S%.f%:z",
+        "%Y-%m-%d %H:%M:%S%.f%:z",
+        "%Y/%m/%dT%H:%M:%S%.f%:z",
+        "%Y/%m/%d %H:%M:%S%.f%:z",
+        "%d.%m.%YT%H:%M:%S%.f%:z",
+        "%d.%m.%Y %H:%M:%S%.f%:z",
+    ];
+    let trimmed = text.trim();
+    let s =
+        if trimmed.contains(',') { Cow::Owned(trimmed.replace(',', ".")) } else { trimmed.into() };
+    let (naive, zoned) = match s.strip_suffix(['Z', 'z']) {
+        Some(rest) => (rest, false),
+        None => (&*s, true),
     };
-    for date in DATES {
-        for sep in ["T", " "] {
-            let naive = format!("{date}{sep}%H:%M:%S%.f");
-            if let Ok(t) = NaiveDateTime::parse_from_str(&s, &naive) {
-                return Ok(t);
-            }
-            if !utc && let Ok(t) = DateTime::parse_from_str(&s, &format!("{naive}%:z")) {
-                return Ok(t.naive_utc());
-            }
+    for (plain, with_zone) in NAIVE.iter().zip(ZONED) {
+        if let Ok(t) = NaiveDateTime::parse_from_str(naive, plain) {
+            return Ok(t);
+        }
+        if zoned && let Ok(t) = DateTime::parse_from_str(naive, with_zone) {
+            return Ok(t.naive_utc());
         }
     }
     Err(format!(
@@ -1115,6 +1127,9 @@ fn parse_datetime(text: &str) -> Result<NaiveDateTime, String> {
          2026-12-24T09:26:02Z or 24.12.2026 09:26:02,5)"
     ))
 }
+
+/// The delimiters a hint may suggest, besides the map's own.
+const OTHER_DELIMITERS: [u8; 4] = [b';', b'\t', b'|', b','];
 
 /// A delimiter as the map's TOML writes it.
 fn shown(d: u8) -> String {
@@ -1715,14 +1730,14 @@ mod tests {
                 assert_eq!(got.metadata["time_origin"], origin, "{name}");
             }
         }
-        // microseconds and nanoseconds, and no fraction at all
-        let rec = read(
+        // microseconds and nanoseconds, and no fraction at all (times out of order: an error)
+        let e = read(
             &dt_map,
             "t,g\n2026-01-01 00:00:00,1\n2026-01-01 00:00:00.000001,2\n\
                                  2026-01-01 00:00:00.000000250,3\n2026-01-01 00:00:01,4\n",
         )
         .unwrap_err();
-        assert!(rec.contains("time goes back"), "{rec}");
+        assert!(e.contains("time goes back"), "{e}");
         let rec = read(
             &dt_map,
             "t,g\n2026-01-01 00:00:00,1\n2026-01-01 00:00:00.000000250,2\n\

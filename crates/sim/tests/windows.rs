@@ -30,7 +30,7 @@ fn a_regular_logs_windows_hold_the_same_number_of_samples() {
                             rec.encoder.push(t, k);
                             rec.centripetal.push(t, 1.0);
                         }
-                        let windows = window_ranges(&rec, m as f64 * p);
+                        let windows: Vec<_> = window_ranges(&rec, m as f64 * p).collect();
                         let full = (n as usize) / m;
                         let what = format!("p {p} m {m} origin {origin} ticks {ticks} n {n}");
                         assert_eq!(windows.len(), full, "{what}");
@@ -60,7 +60,7 @@ fn a_sensor_at_another_rate_and_phase_fills_the_same_windows() {
                 rec.centripetal.push(origin + (k as f64 + 0.5) * 1e-3, 1.0);
             }
         }
-        let windows = window_ranges(&rec, 0.1);
+        let windows: Vec<_> = window_ranges(&rec, 0.1).collect();
         assert_eq!(windows.len(), 10, "origin {origin}");
         for (i, (_, _, [_, g, c, _])) in windows.iter().enumerate() {
             assert_eq!((g.len(), c.len()), (100, 50), "origin {origin}, window {i}");
@@ -73,39 +73,44 @@ fn a_sensor_at_another_rate_and_phase_fills_the_same_windows() {
 #[test]
 fn no_windows_without_samples_or_a_window() {
     let mut rec = Recording::new(String::new(), 3600, 0.25);
-    assert!(window_ranges(&rec, 0.1).is_empty());
+    assert_eq!(window_ranges(&rec, 0.1).count(), 0);
     for k in 0..100 {
         rec.gyro.push(f64::from(k) * 1e-3, 0.0);
     }
     for w in [0.0, -0.1, f64::NAN, f64::INFINITY] {
-        assert!(window_ranges(&rec, w).is_empty(), "{w}");
+        assert_eq!(window_ranges(&rec, w).count(), 0, "{w}");
     }
-    assert_eq!(window_ranges(&rec, 0.1).len(), 1);
-    assert!(window_ranges(&rec, 0.2).is_empty());
+    assert_eq!(window_ranges(&rec, 0.1).count(), 1);
+    assert_eq!(window_ranges(&rec, 0.2).count(), 0);
 }
 
-/// `check_window`, the rule of `estimate` (CLI and Python): the number of windows
-/// `window_ranges` gives, up to `MAX_WINDOWS`; `no_full_window` says why there are none.
+/// `check_window`, the rule of `estimate` (CLI and Python): a note exactly where
+/// `window_ranges` gives no window, an error past `MAX_WINDOWS` windows.
 #[test]
-fn check_window_counts_the_windows() {
-    use ratefuse_sim::pipeline::{MAX_WINDOWS, check_window, no_full_window};
+fn check_window_notes_a_recording_without_a_full_window() {
+    use ratefuse_sim::pipeline::{MAX_WINDOWS, check_window};
     let mut rec = Recording::new(String::new(), 3600, 0.25);
     assert!(check_window(&rec, 0.1).unwrap_err().contains("no gyro, encoder or centripetal"));
-    assert_eq!(no_full_window(&rec, 0.1), None);
     for k in 0..300 {
         rec.gyro.push(5.0 + f64::from(k) * 1e-3, 0.0);
     }
+    let mut noted = 0;
     for w in [1e-3, 0.05, 0.1, 0.299, 0.3, 0.300_000_1, 0.301, 1.0, 1e3] {
-        let n = window_ranges(&rec, w).len();
-        assert_eq!(check_window(&rec, w), Ok(n), "{w}");
-        let why = no_full_window(&rec, w);
-        assert_eq!(why.is_some(), n == 0, "{w}");
-        if let Some(why) = why {
-            assert!(why.starts_with("the recording spans 0.299000 s, shorter than one"), "{why}");
+        let n = window_ranges(&rec, w).count();
+        match check_window(&rec, w).unwrap() {
+            None => assert!(n > 0, "{w}"),
+            Some(why) => {
+                assert_eq!(n, 0, "{w}");
+                assert!(
+                    why.starts_with("the recording spans 0.299000 s, shorter than one"),
+                    "{why}"
+                );
+                noted += 1;
+            }
         }
     }
-    assert_eq!(check_window(&rec, 0.3), Ok(1));
-    assert_eq!(check_window(&rec, 0.301), Ok(0));
+    assert_eq!(noted, 4, "0.300 000 1, 0.301, 1 and 1000 s");
+    assert_eq!(window_ranges(&rec, 0.3).count(), 1);
     let tiny = 0.299 / MAX_WINDOWS / 2.0;
     assert!(check_window(&rec, tiny).unwrap_err().contains("more than 1e7"));
     for w in [0.0, -1.0, f64::NAN, f64::INFINITY] {
