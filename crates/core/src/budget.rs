@@ -127,7 +127,8 @@ impl<T: Real> Systematic<T> {
 /// falls like `3 / x^2` for long ones, which average it out). Near 0 the difference cancels:
 /// there the series `1 - x^2/10 + x^4/280 - x^6/15120 + x^8/1330560` (its first omitted term
 /// below `4e-15` for `|x| < 0.25`, within an `f64` ulp of 1; for `f32` the same cut is far
-/// inside its precision). Even in `x`; 0 for a non-finite `x`.
+/// inside its precision). Even in `x`; 0 for a non-finite `x`. `sin` and `cos` from
+/// `crate::trig` (no `f64` argument reduction in `f32`).
 pub fn slope_response<T: Real>(x: T) -> T {
     let x = x.abs();
     if !x.finite() {
@@ -140,7 +141,8 @@ pub fn slope_response<T: Real>(x: T) -> T {
                 - x2 * (T::cst(1.0 / 280.0)
                     - x2 * (T::cst(1.0 / 15_120.0) - x2 * T::cst(1.0 / 1_330_560.0))));
     }
-    T::cst(3.0) * (x.sin() - x * x.cos()) / (x * x * x)
+    let (sin, cos) = crate::trig::sin_cos(x);
+    T::cst(3.0) * (sin - x * cos) / (x * x * x)
 }
 
 /// Most periodic terms an [`EncoderBudget`] holds.

@@ -24,24 +24,33 @@
 
 use crate::Real;
 use crate::error::{Error, Reason, finite};
+use crate::trig::sin_cos_turn;
 
-/// The phase `order theta_c` (rad, in `[0, 2 pi)`) of the scale angle that `count` reads on an
-/// encoder of `counts_per_revolution` counts whose count at zero angle is `count_offset`:
-/// `2 pi ((order (count - count_offset)) mod C) / C`, the product and the remainders in
-/// integers, so exact for any count and order. What the compensation subtracts at and what a
-/// harmonic calibration regresses on (`ratefuse_sim::harmonic_cal`). 0 for a non-positive `C`.
-pub fn phase<T: Real>(count: i64, order: u64, counts_per_revolution: i64, count_offset: i64) -> T {
-    let Some(m) = phase_count(count, order, counts_per_revolution, count_offset) else {
-        return T::zero();
-    };
-    T::two_pi() * (T::cst(m as f64) / T::cst(counts_per_revolution as f64))
+/// `sin` and `cos` of the phase `order theta_c` of the scale angle that `count` reads on an
+/// encoder of `counts_per_revolution` counts whose count at zero angle is `count_offset`: of
+/// `2 pi m / C` with `m = (order (count - count_offset)) mod C`, the product and the remainders
+/// in integers, so exact for any count and order, and the turn reduced exactly
+/// (`trig::sin_cos_turn`). What the compensation subtracts at and what a harmonic calibration
+/// regresses on (`ratefuse_sim::harmonic_cal`). `(0, 1)` for a non-positive `C`.
+pub fn sin_cos<T: Real>(
+    count: i64,
+    order: u64,
+    counts_per_revolution: i64,
+    count_offset: i64,
+) -> (T, T) {
+    match phase_count(count, order, counts_per_revolution, count_offset) {
+        Some(m) => sin_cos_turn(T::from_int(m) / T::from_int(counts_per_revolution)),
+        None => (T::zero(), T::one()),
+    }
 }
 
-/// `(order (count - count_offset)) mod C` (in `[0, |C|)`), `None` for `C = 0`. In 64-bit
-/// integers where nothing overflows (every count and order of a real encoder), in 128 bits
-/// otherwise: the same integer either way (test `phase_count_is_the_wide_one`). An MCU has no
-/// 128-bit division: on the firmware's run (Cortex-M4F, three harmonics) the 64-bit path took
-/// the encoder's solve from 6.67 M to 5.93 M instructions (crates/firmware/README.md).
+/// `(order (count - count_offset)) mod C` (in `[0, C)`), `None` for `C <= 0`. In 64-bit
+/// integers for any count, offset and order: both remainders are taken before the difference,
+/// the order is reduced modulo `C` first, and a product that would overflow is formed by
+/// doubling and adding modulo `C` (every operand below `C`, so every sum below `2 C`). The same
+/// integer as the 128-bit arithmetic (test `phase_count_is_the_wide_one`); an MCU has no
+/// 128-bit division, and its software one was 1.8 kB of the firmware's flash
+/// (crates/firmware/README.md).
 #[inline]
 fn phase_count(
     count: i64,
@@ -50,30 +59,37 @@ fn phase_count(
     count_offset: i64,
 ) -> Option<i64> {
     let c = counts_per_revolution;
-    if c > 0
-        && let Some(d) = count.checked_sub(count_offset)
-        && let Some(p) = d.checked_rem_euclid(c)
-        && let Some(prod) = order.checked_mul(p.unsigned_abs())
-    {
-        // p in [0, C), so prod mod C is the Euclidean remainder; below C, it fits an i64
-        return prod.checked_rem(c.unsigned_abs()).and_then(|m| i64::try_from(m).ok());
+    if c <= 0 {
+        return None;
     }
-    phase_count_wide(count, order, counts_per_revolution, count_offset)
+    // both in [0, C), so their difference is in (-C, C)
+    let mut p = count.checked_rem_euclid(c)? - count_offset.checked_rem_euclid(c)?;
+    if p < 0 {
+        p += c;
+    }
+    let cu = c.unsigned_abs();
+    let o = order.checked_rem(cu)?;
+    let pu = p.unsigned_abs();
+    let m = match o.checked_mul(pu) {
+        Some(prod) => prod.checked_rem(cu)?,
+        None => mul_mod(o, pu, cu),
+    };
+    i64::try_from(m).ok()
 }
 
-/// [`phase_count`] in 128-bit integers (any count, order and `C`; checked: no division-by-zero
-/// path for the MCU's no-panic link check).
-fn phase_count_wide(
-    count: i64,
-    order: u64,
-    counts_per_revolution: i64,
-    count_offset: i64,
-) -> Option<i64> {
-    let c = i128::from(counts_per_revolution);
-    let p = (i128::from(count) - i128::from(count_offset)).checked_rem_euclid(c)?;
-    let m = (i128::from(order) * p).checked_rem_euclid(c).unwrap_or(0);
-    // |m| < |C| <= 2^63
-    i64::try_from(m).ok()
+/// `a b mod c` for `a, b < c <= 2^63` by doubling and adding: no sum reaches `2^64`.
+fn mul_mod(a: u64, mut b: u64, c: u64) -> u64 {
+    let add = |x: u64, y: u64| if x >= c - y { x - (c - y) } else { x + y };
+    let mut acc = 0;
+    let mut a = a;
+    while b > 0 {
+        if b & 1 == 1 {
+            acc = add(acc, a);
+        }
+        a = add(a, a);
+        b >>= 1;
+    }
+    acc
 }
 
 /// Most harmonics a [`Compensation`] holds.
@@ -166,8 +182,9 @@ impl<T: Real> Compensation<T> {
     pub fn error_at(&self, count: i64) -> T {
         let mut h = T::zero();
         for t in self.terms() {
-            let ph: T = phase(count, t.order, self.counts_per_revolution, self.count_offset);
-            h += t.sin * ph.sin() + t.cos * ph.cos();
+            let (sin, cos): (T, T) =
+                sin_cos(count, t.order, self.counts_per_revolution, self.count_offset);
+            h += t.sin * sin + t.cos * cos;
         }
         h
     }
@@ -199,11 +216,21 @@ impl<T: Real> Compensation<T> {
 mod tests {
     use super::*;
 
+    /// The reference: the same remainder in 128-bit integers.
+    fn phase_count_wide(count: i64, order: u64, cpr: i64, offset: i64) -> Option<i64> {
+        let c = i128::from(cpr);
+        if c <= 0 {
+            return None;
+        }
+        let p = (i128::from(count) - i128::from(offset)).rem_euclid(c);
+        i64::try_from((i128::from(order) * p).rem_euclid(c)).ok()
+    }
+
     #[test]
     fn phase_count_is_the_wide_one() {
-        // the 64-bit path against the 128-bit one: counts, offsets and orders from small to
-        // the extremes of their types (where the 64-bit path overflows and hands over), and
-        // both signs of C
+        // the 64-bit path against 128-bit arithmetic: counts, offsets and orders from small to
+        // the extremes of their types (where a direct product would overflow), C up to the
+        // 2^62 that `Compensation::new` admits and beyond, and non-positive C (no phase)
         let mut x = 0x9E37_79B9_7F4A_7C15_u64;
         let mut next = move || {
             x ^= x << 13;
@@ -229,7 +256,8 @@ mod tests {
             );
         }
         assert_eq!(phase_count(5, 1, 0, 0), None);
-        assert_eq!(phase::<f64>(5, 1, 0, 0), 0.0);
+        assert_eq!(sin_cos::<f64>(5, 1, 0, 0), (0.0, 1.0));
+        assert_eq!(mul_mod(u64::MAX / 2, u64::MAX / 2 - 1, u64::MAX / 2 + 1), 2);
     }
 
     #[test]

@@ -31,6 +31,7 @@ pub mod fisher;
 pub mod mixture;
 pub mod scalar;
 pub mod special;
+mod trig;
 pub mod uniform_gauss;
 
 pub use error::{Error, Reason};

@@ -165,9 +165,9 @@ pub fn fit_harmonics(
         x[(i, 0)] = 1.0;
         x[(i, 1)] = (t - tbar) / half;
         for (j, &o) in orders.iter().enumerate() {
-            let ph: f64 = ratefuse_core::harmonics::phase(c, o, cpr, count_offset);
-            x[(i, 2 + 2 * j)] = ph.sin();
-            x[(i, 3 + 2 * j)] = ph.cos();
+            let (sin, cos) = ratefuse_core::harmonics::sin_cos::<f64>(c, o, cpr, count_offset);
+            x[(i, 2 + 2 * j)] = sin;
+            x[(i, 3 + 2 * j)] = cos;
         }
     }
     let xtx = x.transpose() * &x;
