@@ -3,15 +3,17 @@
 //!
 //! ```text
 //! cargo run -p ratefuse-sim --release --example plateau_windows -- \
-//!     STAND.toml RATE_DEG_S WINDOW_S SCENARIO TRIALS CAL_SEED
+//!     STAND.toml RATE_DEG_S WINDOW_S SCENARIO TRIALS CAL_SEED [SIGMA_COUNTS]
 //! ```
 //!
 //! `simulate` (seed = trial) + the study calibration of `STAND` in `SCENARIO` (`random_only` or
 //! `with_systematic`, mixture identification seeded by `CAL_SEED`, no harmonic compensation) +
 //! the pipeline's window, as a user's path runs them. Prints the calibrated mixture, then per
 //! class the windows, how many the encoder's and the fused 95 % intervals cover, the encoder's
-//! mean `z^2` (1 for a correct variance) and its median stated standard error. What
-//! docs/coverage.md ("A coarse encoder at sub-count motion") quotes.
+//! mean `z^2` (1 for a correct variance) and its median stated standard error. With
+//! `SIGMA_COUNTS` the identified mixture is replaced by one Gaussian of that standard deviation
+//! (counts) about 0: the stand's own noise law, to tell the calibration's part from the
+//! estimator's. What docs/coverage.md ("A coarse encoder at sub-count motion") quotes.
 
 use ratefuse_sim::pipeline::Pipeline;
 use ratefuse_sim::{Motion, Scenario, StandProfile};
@@ -27,8 +29,15 @@ struct Class {
 
 fn main() -> Result<(), String> {
     let a: Vec<String> = std::env::args().skip(1).collect();
-    let [stand, rate, window, scenario, trials, cal_seed] = a.as_slice() else {
-        return Err("usage: STAND.toml RATE_DEG_S WINDOW_S SCENARIO TRIALS CAL_SEED".to_owned());
+    let (args, sigma) = match a.as_slice() {
+        [rest @ .., s] if a.len() == 7 => (rest, Some(s.as_str())),
+        rest => (rest, None),
+    };
+    let [stand, rate, window, scenario, trials, cal_seed] = args else {
+        return Err(
+            "usage: STAND.toml RATE_DEG_S WINDOW_S SCENARIO TRIALS CAL_SEED [SIGMA_COUNTS]"
+                .to_owned(),
+        );
     };
     let num = |s: &str| s.parse::<f64>().map_err(|e| format!("{s}: {e}"));
     let text = std::fs::read_to_string(stand).map_err(|e| format!("{stand}: {e}"))?;
@@ -41,7 +50,12 @@ fn main() -> Result<(), String> {
     let (rate, window) = (num(rate)?.to_radians(), num(window)?);
     let trials: u64 = trials.parse().map_err(|e| format!("{trials}: {e}"))?;
     let cal_seed: u64 = cal_seed.parse().map_err(|e| format!("{cal_seed}: {e}"))?;
-    let cal = ratefuse_sim::experiment::study_calibration(&p, scenario, cal_seed)?;
+    let mut cal = ratefuse_sim::experiment::study_calibration(&p, scenario, cal_seed)?;
+    if let Some(sigma) = sigma {
+        cal.encoder.weights = vec![1.0];
+        cal.encoder.means = vec![0.0];
+        cal.encoder.sigmas = vec![num(sigma)?];
+    }
     println!(
         "encoder mixture: weights {:?}, means {:?} counts, sigmas {:?} counts",
         cal.encoder.weights, cal.encoder.means, cal.encoder.sigmas
