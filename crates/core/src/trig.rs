@@ -23,8 +23,7 @@ pub(crate) fn sin_cos<T: Real>(x: T) -> (T, T) {
 /// turn and then to its half nearer zero exactly (`4 x` less an integer, `1 - r` for `r` in
 /// `[1/2, 1]`: no rounding), so the series see `t = pi r / 2` with `r <= 1/2`, `t <= pi / 4`.
 /// The Taylor series to `t^15` and `t^16` leave below `5e-17` there, under half an ulp of
-/// `f64`, and the same code serves `f32`. No `libm` `sinf`/`cosf`: their argument reduction computes in
-/// `f64`, software on a Cortex-M4F, for every count pushed.
+/// `f64`, and the same code serves `f32`.
 pub(crate) fn sin_cos_turn<T: Real>(x: T) -> (T, T) {
     let y = x * T::cst(4.0);
     let q = if y >= T::cst(3.0) {

@@ -9,12 +9,14 @@
 //! `simulate` (seed = trial) + the study calibration of `STAND` in `SCENARIO` (`random_only` or
 //! `with_systematic`, mixture identification seeded by `CAL_SEED`, no harmonic compensation) +
 //! the pipeline's window, as a user's path runs them. Prints the calibrated mixture, then per
-//! class the windows, how many the encoder's and the fused 95 % intervals cover, the encoder's
+//! class the windows, how many the encoder's and the fused 95 % intervals cover (the study's
+//! rule, `experiment::Z95`), the encoder's
 //! mean `z^2` (1 for a correct variance) and its median stated standard error. With
 //! `SIGMA_COUNTS` the identified mixture is replaced by one Gaussian of that standard deviation
 //! (counts) about 0: the stand's own noise law, to tell the calibration's part from the
 //! estimator's. What docs/coverage.md ("A coarse encoder at sub-count motion") quotes.
 
+use ratefuse_sim::experiment::Z95;
 use ratefuse_sim::pipeline::Pipeline;
 use ratefuse_sim::{Motion, Scenario, StandProfile};
 
@@ -71,7 +73,7 @@ fn main() -> Result<(), String> {
         let class = if v.windows(2).all(|c| c[0] == c[1]) { &mut plateau } else { &mut moving };
         class.n += 1;
         let covers = |r: Option<ratefuse_sim::pipeline::RateVar>| {
-            r.is_some_and(|r| (r.rate - rate).abs() <= 1.96 * r.variance.sqrt())
+            r.is_some_and(|r| (r.rate - rate).abs() <= Z95 * r.variance.sqrt())
         };
         class.fused_covered += usize::from(covers(w.ml_fusion));
         if let Some(e) = w.ml_stated.encoder {
