@@ -1252,7 +1252,10 @@ impl<T: Real, const R: usize> Encoder<T, R> {
                 self.counting,
             )
             .ok()?;
-        if self.law_variance(own.counted).is_some_and(|law| !steady::is_steady(own.trend, law, n)) {
+        if self.law_variance(own.counted).is_some_and(|law| !steady::is_steady(own.trend, law, n))
+            || Self::flat(&own, &|| relative(ticks, counts, period, id.first, corr, self.inv_unit))
+                .is_some()
+        {
             return None;
         }
         let left = (left_ticks, left_counts, left_corr);
@@ -1551,6 +1554,22 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         })
     }
 
+    /// The first value of a window of whole counts under the count law when every value
+    /// equals it, bit for bit (a plateau, [`plateau`](Self::plateau)); `None` otherwise.
+    /// Equal values leave residuals of their mean's rounding alone (`n eps |c|` at most), so
+    /// only such a window is scanned, exactly: one pass, rarely taken.
+    fn flat<I, F>(fr: &Frame<T>, data: &F) -> Option<T>
+    where
+        I: Iterator<Item = (T, T)>,
+        F: Fn() -> I,
+    {
+        let (_, first) = data().next()?;
+        let rounding = T::cst(2.0) * T::count(fr.n) * T::EPS * first.abs();
+        let flat =
+            fr.counted && fr.resid_var <= rounding * rounding && data().all(|(_, c)| c == first);
+        flat.then_some(first)
+    }
+
     /// `WHOLE`: the counts are whole numbers (the least-squares fallback's variance is then
     /// floored at `1/12`, the variance of rounding to whole counts); false for real-valued
     /// angles ([`estimate_real`](Self::estimate_real)).
@@ -1582,6 +1601,10 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         F: Fn() -> I,
     {
         let fr = self.frame(data, n, WHOLE && self.counting)?;
+        // a count that never changed: the band of lines inside its cell (`plateau`), not a solve
+        if let Some(first) = Self::flat(&fr, data) {
+            return self.plateau(&fr, first, first_count).map(|e| (e, None));
+        }
         let problem = self.joint_line(data, fr);
         let k = self.counts_per_rad;
         // Warm start: the previous slope and scale; the angle from this window's LS pilot plus
@@ -1689,6 +1712,85 @@ impl<T: Real, const R: usize> Encoder<T, R> {
                 est.map(|e| (e, None))
             }
         }
+    }
+
+    /// A window of whole counts under the count law whose count never changed (a plateau):
+    /// the rate 0, with the variance of the band of lines its cell admits.
+    ///
+    /// Every line that stays inside the cell over the window explains the counts equally well
+    /// when the noise is far below a count: the likelihood is flat over the band, and where a
+    /// solve stops on it, and the curvature there, say nothing (the stated standard error of
+    /// such windows ranged over 1.5e-6 to 7.5e46 rad/s with the calibration's scale and with
+    /// rounding at 1e-16, docs/coverage.md). The band: with `u`, `v` the line at the first and
+    /// last sample (`tau = tau_0` and `tau_0 + 2`), the cell is `|u|, |v| <= h` (`h` half a
+    /// count) and the slope `b = (v - u) / 2` per half-window; taken uniform over it (a flat
+    /// prior, the count's phase in its cell being uniform), `Var b = h^2 / 6` whatever the
+    /// times, and the angle at the mean time `((1 - w)^2 + w^2) h^2 / 3` (`w = -tau_0 / 2`).
+    /// The noise blurs the cell's edges by the continuous scale `sigma` of the held law at
+    /// the line's two ends: `sigma^2 / sum tau^2` more (`sigma^2 / n` for the angle). Where the
+    /// noise is large enough that the likelihood is smooth, the observed information of the
+    /// law at the cell's centre (the line flat there, every sample at the law's mean) is the
+    /// right measure, and it is the smaller: the variance is the lesser of the two.
+    ///
+    /// Against the exact flat-prior variance of the slope (the likelihood integrated over the
+    /// angle and slope, `crates/core/tests/plateau.rs`), this standard error is within
+    /// 0.97-1.76x for one Gaussian of `sigma` 0.002-1 count over 3-1000 samples and for two
+    /// two-component laws: never more than 3 % below, up to 1.76x above (at `sigma` 0.1 count
+    /// over 1000 samples, where the noise has already kept the line further inside the cell
+    /// than the band says; 2.1x at 3000).
+    /// O(1) beyond the frame: the same on the MCU's stream, whose slides leave a plateau to
+    /// the cold path.
+    fn plateau(
+        &self,
+        fr: &Frame<T>,
+        first: T,
+        first_count: i64,
+    ) -> Result<EncoderEstimate<T>, Error> {
+        let nf = T::count(fr.n);
+        let h = T::cst(0.5) * self.inv_unit;
+        let h2 = h * h;
+        let w = T::cst(0.5) * fr.tbar * fr.inv_th;
+        let (band_b, band_a) =
+            (h2 / T::cst(6.0), ((T::one() - w) * (T::one() - w) + w * w) * h2 / T::cst(3.0));
+        let lambda = self.noise.value();
+        let l = lambda.unwrap_or(T::one());
+        // the held law's curvature at the cell's centre, every residual at its mean
+        let (blur, curvature, ln_f) = match (lambda, UniformGauss::new(h)) {
+            (Some(l), Ok(cell)) => {
+                let sd = l * self.mixture_sd;
+                let d = self.frame_mixture.count_derivs(l * self.mixture_mean, l, &cell);
+                (sd * sd, -d.d_ee, d.ln_f)
+            }
+            _ => (T::zero(), T::zero(), T::NAN),
+        };
+        let smooth = |count: T| {
+            let v = (curvature * count).recip();
+            if curvature > T::zero() && v.finite() { v } else { T::INF }
+        };
+        let var_b = (band_b + blur / fr.sum_tau2).min(smooth(fr.sum_tau2));
+        let var_a = (band_a + blur / nf).min(smooth(nf));
+        let k = self.counts_per_rad;
+        let flags =
+            Flags { not_identifiable: true, scale_fixed: lambda.is_some(), ..Flags::default() };
+        let rate = Estimate {
+            value: T::zero(),
+            variance: var_b / (fr.t_half * fr.t_half) / (k * k),
+            variance_source: VarianceSource::ClosedForm,
+            noise_scale: lambda.unwrap_or(T::zero()),
+            log_likelihood: nf * (ln_f - self.unit.ln()),
+            samples: fr.n,
+            report: Report::not_run(),
+            flags,
+        };
+        Self::checked(EncoderEstimate {
+            rate,
+            angle: (first - l * self.mixture_mean) / k,
+            angle_variance: var_a / (k * k),
+            time: fr.tbar,
+            first_count,
+            ls_rate: fr.b_ls * fr.inv_th / k,
+            ls_angle: fr.a_ls / k,
+        })
     }
 
     /// The joint problem in `(a', b', l')` over `data` in the frame `fr`.

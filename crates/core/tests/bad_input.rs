@@ -746,9 +746,15 @@ fn counts_on_a_line_give_the_lines_slope() {
                             let held = k == 0
                                 && matches!(noise, NoiseScale::Calibrated(_))
                                 && (counting || n < 32);
-                            if held {
-                                let f = e.rate.flags;
+                            let f = e.rate.flags;
+                            if held && !counting {
                                 assert!(f.not_identifiable && f.scale_collapsed, "{ctx}: {f:?}");
+                            }
+                            // under the count law a stuck count is a plateau, whatever the
+                            // scale's treatment: the band of lines in its cell (no solve)
+                            if counting && k == 0 {
+                                assert!(f.not_identifiable && !f.scale_collapsed, "{ctx}: {f:?}");
+                                assert_eq!(e.rate.variance_source, VarianceSource::ClosedForm);
                             }
                             checked += 1;
                         }

@@ -18,6 +18,7 @@ mod invariance;
 mod iterations;
 mod kernel_properties;
 mod kernel_vectors;
+mod plateau;
 mod precision;
 mod reference_packages;
 mod robustness;
