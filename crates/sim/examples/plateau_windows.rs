@@ -14,7 +14,10 @@
 //! mean `z^2` (1 for a correct variance) and its median stated standard error. With
 //! `SIGMA_COUNTS` the identified mixture is replaced by one Gaussian of that standard deviation
 //! (counts) about 0: the stand's own noise law, to tell the calibration's part from the
-//! estimator's. What docs/coverage.md ("A coarse encoder at sub-count motion") quotes.
+//! estimator's. Then, over every window, how many of the gyro's and the accelerometers' ML
+//! intervals cover and their mean `z^2`: at one fixed rate, one phase of their output grids (the
+//! study draws a phase a trial). What docs/coverage.md ("A coarse encoder at sub-count motion",
+//! "At a fixed rate, the output grid's phase") quotes.
 
 use ratefuse_sim::experiment::Z95;
 use ratefuse_sim::pipeline::Pipeline;
@@ -65,6 +68,8 @@ fn main() -> Result<(), String> {
     let pipe = Pipeline::new(&cal).map_err(|e| e.to_string())?;
     let motion = Motion::Constant { rate, duration: window };
     let (mut plateau, mut moving) = (Class::default(), Class::default());
+    let mut others =
+        [("gyro", 0usize, 0usize, 0.0f64), ("centripetal", 0, 0, 0.0), ("tangential", 0, 0, 0.0)];
     for seed in 0..trials {
         let rec = ratefuse_sim::simulate(&p, &motion, scenario, window, seed)
             .map_err(|e| e.to_string())?;
@@ -76,6 +81,14 @@ fn main() -> Result<(), String> {
             r.is_some_and(|r| (r.rate - rate).abs() <= Z95 * r.variance.sqrt())
         };
         class.fused_covered += usize::from(covers(w.ml_fusion));
+        let st = &w.ml_stated;
+        for (o, r) in others.iter_mut().zip([st.gyro, st.centripetal, st.tangential]) {
+            if let Some(r) = r {
+                o.1 += 1;
+                o.2 += usize::from(covers(Some(r)));
+                o.3 += (r.rate - rate).powi(2) / r.variance;
+            }
+        }
         if let Some(e) = w.ml_stated.encoder {
             class.enc_covered += usize::from(covers(Some(e)));
             class.z2 += (e.rate - rate).powi(2) / e.variance;
@@ -93,6 +106,12 @@ fn main() -> Result<(), String> {
             c.fused_covered,
             c.z2 / c.sds.len().max(1) as f64,
             median
+        );
+    }
+    for (name, n, covered, z2) in others {
+        println!(
+            "{name} (every window): {n} estimates, covers {covered}, mean z^2 {:.3e}",
+            z2 / n.max(1) as f64
         );
     }
     println!("(the rate: {rate:.6e} rad/s)");
