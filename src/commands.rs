@@ -8,7 +8,7 @@ use ratefuse_sim::calibrate::{Rotation, calibrate};
 use ratefuse_sim::calibration::Calibration;
 use ratefuse_sim::defaults::default_calibration;
 use ratefuse_sim::experiment::DEG;
-use ratefuse_sim::pipeline::{Pipeline, check_samples, check_window};
+use ratefuse_sim::pipeline::{Pipeline, check_samples, check_stand, check_window};
 use ratefuse_sim::table::{ESTIMATE_COLUMNS, estimate_row};
 use ratefuse_sim::wide::ColumnMap;
 use ratefuse_sim::{Motion, Recording, Scenario, simulate};
@@ -156,6 +156,8 @@ pub fn run(o: &Other) -> Result<(), String> {
                 eprintln!("no --calibration: using {}", d.describe());
                 d.calibration
             };
+            check_stand(&rec, &cal)
+                .map_err(|why| format!("{}: the recording {why}", recording.display()))?;
             let pipe = Pipeline::new(&cal).map_err(|e| format!("calibration: {e}"))?;
             let table = estimate_table(&rec, &pipe, *window);
             write_atomic(out, &table)?;

@@ -459,6 +459,70 @@ fn a_recording_with_no_samples_is_an_error() {
     assert!(!out.exists());
 }
 
+/// A recording of another stand than the calibration's (another encoder resolution, another
+/// radius) is refused, naming both values, rather than read at the wrong scale: its encoder's
+/// rate would be off by the ratio of the resolutions (here 2, fused against a gyro that says
+/// the truth: 1.27 deg/s for 1 deg/s before the check). The same recording with a stand profile
+/// of its resolution is estimated, and its encoder's rate is the truth's.
+#[test]
+fn a_recording_of_another_stand_is_refused_naming_both() {
+    let dir = tempfile::tempdir().unwrap();
+    let rec = simulated(dir.path(), "r.csv", &["--rate", "1", "--scenario", "random_only"]);
+    // the same motion on an encoder of twice the resolution: counts doubled
+    let header = first_line(&rec, "time_s,");
+    rewrite(&rec, |n, l| {
+        Some(if l.starts_with("# counts_per_revolution") {
+            "# counts_per_revolution = 2097152".to_owned()
+        } else if n > header && l.contains(",encoder,") {
+            let (head, c) = l.rsplit_once(',').unwrap();
+            format!("{head},{}", c.parse::<i64>().unwrap() * 2)
+        } else {
+            l.to_owned()
+        })
+    });
+    let out = dir.path().join("est.csv");
+    let st = estimate(&rec, &out, &[]);
+    failed_with(
+        &st,
+        &["r.csv: the recording has an encoder of 2097152 counts per revolution", "1048576"],
+    );
+    assert!(!out.exists());
+    // a stand profile of that encoder (64 counts a line) reads it at its scale
+    let stand = dir.path().join("fine.toml");
+    let default =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/stands/default.toml"));
+    let text = default.unwrap().replace("interpolation = 32", "interpolation = 64");
+    std::fs::write(&stand, text).unwrap();
+    let st = estimate(&rec, &out, &["--stand", stand.to_str().unwrap()]);
+    assert!(st.status.success(), "{}", String::from_utf8_lossy(&st.stderr));
+    let table = std::fs::read_to_string(&out).unwrap();
+    for cell in column(&table, "encoder_ml_deg_s") {
+        let r: f64 = cell.parse().unwrap();
+        // 0.1 s windows: the encoder's standard error is about 3e-4 deg/s
+        assert!((r - 1.0).abs() < 5e-3, "{r}");
+    }
+    // another radius in the metadata
+    rewrite(&rec, |_, l| {
+        Some(if l.starts_with("# radius_m") { "# radius_m = 0.3".to_owned() } else { l.to_owned() })
+    });
+    let st = estimate(&rec, &out, &["--stand", stand.to_str().unwrap()]);
+    failed_with(&st, &["the recording has its accelerometers at a radius of 0.3 m", "0.25 m"]);
+    // calibrating a stand profile from another stand's recordings: refused the same way
+    let plain = simulated(dir.path(), "p.csv", &["--rate", "0"]);
+    let mut cmd = ratefuse();
+    cmd.arg("calibrate").arg("--static").arg(&plain);
+    for r in ["-5", "5", "20"] {
+        cmd.arg("--rotation").arg(format!("{}={r}", plain.display()));
+    }
+    let cal = dir.path().join("cal.toml");
+    let st = cmd.args(["--stand", stand.to_str().unwrap()]).arg("--out").arg(&cal).output();
+    failed_with(
+        &st.unwrap(),
+        &["static recording has an encoder of 1048576 counts per revolution", "2097152"],
+    );
+    assert!(!cal.exists());
+}
+
 /// Two encoder rows with the same time are a valid recording (equal times are allowed), but the
 /// encoder's line needs increasing times: the screen drops the second, the window's
 /// `encoder_ml` cell holds the estimate from the rest, and `dropped_samples` counts it.

@@ -223,7 +223,10 @@ SIM_VALUE_ERRORS = [
     (lambda: rf.estimate(REC, window=1e-9), "recording spans 0.299 s: windows of 1e-9 s would"),
     (lambda: rf.calibrate(REC, [(REC, 0.1)]), "rotations"),
     (lambda: rf.calibrate(REC, [(REC, np.nan)] * 3), "rotations[0]"),
-    (lambda: rf.calibrate(rf.Recording(4096, 0.1), [(REC, 0.1), (REC, -0.1), (REC, 0.2)]), "rest"),
+    (
+        lambda: rf.calibrate(rf.Recording(2**20, 0.25), [(REC, 0.1), (REC, -0.1), (REC, 0.2)]),
+        "rest",
+    ),
     (lambda: rf.reproduce(trials=0), "trials"),
     (lambda: rf.reproduce(trials=-3), "trials"),
     (lambda: rf.reproduce(trials=1, seed=-1), "seed"),
@@ -677,3 +680,29 @@ def test_estimate_on_degenerate_recordings() -> None:
     # NaN samples cannot reach the pipeline from Python: the Recording refuses them
     with pytest.raises(ValueError, match=re.escape("gyro[1]")):
         _copy(REC, gyro=np.r_[REC.gyro[:1], np.nan, REC.gyro[2:]])
+
+
+def test_a_recording_of_another_stand_is_refused() -> None:
+    # the same motion on an encoder of twice the resolution, estimated with the default stand's
+    # calibration: refused (its encoder's rate would be twice the truth), naming both values
+    other = rf.Recording(
+        2 * REC.counts_per_revolution,
+        REC.radius,
+        encoder_times=REC.encoder_times,
+        encoder_counts=2 * REC.encoder_counts,
+        gyro_times=REC.gyro_times,
+        gyro=REC.gyro,
+    )
+    why = f"recording has an encoder of {2 * REC.counts_per_revolution} counts per revolution"
+    with pytest.raises(ValueError, match=re.escape(why)):
+        rf.estimate(other)
+    with pytest.raises(ValueError, match=re.escape(why)):
+        rf.Stream.replay(other, window=64)
+    wider = rf.Recording(
+        REC.counts_per_revolution, 2 * REC.radius, gyro_times=REC.gyro_times, gyro=REC.gyro
+    )
+    with pytest.raises(ValueError, match=re.escape("accelerometers at a radius of")):
+        rf.estimate(wider)
+    # calibrating the default stand from another stand's recordings
+    with pytest.raises(ValueError, match=re.escape("rest: static recording has an encoder of")):
+        rf.calibrate(other, [(REC, 0.1), (REC, -0.1), (REC, 0.2)])

@@ -371,6 +371,8 @@ impl Stream {
             }
         };
         let cal = resolve_calibration(py, calibration, stand, Some(rec))?;
+        ratefuse_sim::pipeline::check_stand(rec, &cal)
+            .map_err(|why| PyValueError::new_err(format!("recording {why}")))?;
         let mut s = DynStream::new(&cal, window, p, encoder_tick_period, tan_period)
             .map_err(PyValueError::new_err)?;
         if start_at_rest {

@@ -643,6 +643,8 @@ pub(crate) fn estimate<'py>(
     ratefuse_sim::pipeline::check_window(rec, window)
         .map_err(|why| PyValueError::new_err(format!("recording {why}")))?;
     let cal = resolve_calibration(py, calibration, stand, Some(rec))?;
+    ratefuse_sim::pipeline::check_stand(rec, &cal)
+        .map_err(|why| PyValueError::new_err(format!("recording {why}")))?;
     let pipe =
         Pipeline::new(&cal).map_err(|e| PyValueError::new_err(format!("calibration: {e}")))?;
     let cols = py.detach(|| estimate_columns(rec, &pipe, window));

@@ -93,6 +93,15 @@ pub fn calibrate(
             rotations.len()
         ));
     }
+    // every recording of the stand the profile describes (its encoder's resolution, its radius)
+    let (cpr, radius) = (profile.encoder.counts_per_revolution(), profile.radius);
+    let what = format!("the stand profile ({:?})", profile.name);
+    crate::pipeline::check_geometry(rest, cpr, radius, &what)
+        .map_err(|why| format!("static recording {why}"))?;
+    for r in rotations {
+        crate::pipeline::check_geometry(&r.recording, cpr, radius, &what)
+            .map_err(|why| format!("{}: the recording {why}", r.name))?;
+    }
     let mut md = String::from("# ratefuse calibration report\n\n");
     let unit = Calibration::from_profile(
         profile,

@@ -418,6 +418,56 @@ pub fn check_samples(rec: &Recording) -> Result<(), &'static str> {
     }
 }
 
+/// The largest relative difference of two radii taken as the same stand's: a radius written
+/// to fewer digits in a log's column map than in its calibration passes, a millimetre slip
+/// (mm for m, or another arm) does not.
+pub const RADIUS_RTOL: f64 = 1e-3;
+
+/// Whether `rec` is a recording of a stand whose encoder has `counts_per_revolution` counts per
+/// revolution and whose accelerometers sit at `radius` m: the encoder's rate is its counts
+/// times `2 pi / counts_per_revolution`, the accelerometers' scales with the radius, so a
+/// recording of another stand (a log whose column map says another resolution or radius than
+/// the calibration or stand profile it is estimated with) would be read at the wrong scale,
+/// silently: the encoder's rate off by the ratio of the resolutions, and fused against a gyro
+/// that disagrees. `what` names the other side in the message.
+///
+/// # Errors
+/// A message naming both values and what to do.
+pub fn check_geometry(
+    rec: &Recording,
+    counts_per_revolution: u64,
+    radius: f64,
+    what: &str,
+) -> Result<(), String> {
+    if rec.counts_per_revolution != counts_per_revolution {
+        return Err(format!(
+            "has an encoder of {} counts per revolution and {what} {counts_per_revolution}: its \
+             encoder's rate would be off by their ratio; estimate it with a calibration of this \
+             stand (`ratefuse calibrate`) or a stand profile whose encoder has {} counts per \
+             revolution (`encoder.lines` x `encoder.interpolation`)",
+            rec.counts_per_revolution, rec.counts_per_revolution
+        ));
+    }
+    if !((rec.radius - radius).abs() <= RADIUS_RTOL * radius) {
+        return Err(format!(
+            "has its accelerometers at a radius of {} m and {what} {radius} m: their rates \
+             would be off by the ratio; estimate it with a calibration or stand profile of \
+             this stand",
+            rec.radius
+        ));
+    }
+    Ok(())
+}
+
+/// [`check_geometry`] against the stand of `cal`.
+///
+/// # Errors
+/// As [`check_geometry`].
+pub fn check_stand(rec: &Recording, cal: &Calibration) -> Result<(), String> {
+    let what = format!("the calibration (stand {:?})", cal.stand);
+    check_geometry(rec, cal.encoder.counts_per_revolution, cal.radius, &what)
+}
+
 /// The estimators of a calibrated stand, built once and run on many windows.
 #[derive(Clone, Debug)]
 pub struct Pipeline {
