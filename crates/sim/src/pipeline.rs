@@ -418,10 +418,11 @@ pub fn check_samples(rec: &Recording) -> Result<(), &'static str> {
     }
 }
 
-/// The largest relative difference of two radii taken as the same stand's: a radius written
-/// to fewer digits in a log's column map than in its calibration passes, a millimetre slip
-/// (mm for m, or another arm) does not.
-pub const RADIUS_RTOL: f64 = 1e-3;
+/// The largest relative difference of two radii taken as the same stand's, 1 %: a radius
+/// written to fewer digits in a log's column map than in its calibration (0.25 for 0.2512)
+/// passes, a unit slip (mm for m) or another arm does not. (The centripetal rate goes as the
+/// square root of the radius: a radius 1 % off is its rate 0.5 % off.)
+pub const RADIUS_RTOL: f64 = 0.01;
 
 /// Whether `rec` is a recording of a stand whose encoder has `counts_per_revolution` counts per
 /// revolution and whose accelerometers sit at `radius` m: the encoder's rate is its counts
