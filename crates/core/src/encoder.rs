@@ -1244,17 +1244,12 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         }
         let period = id.period;
         // this window's own frame, where the estimate is reported; a window the steady-window
-        // gate refuses is the cold path's (its closed form), before any pass of the solve
-        let own = self
-            .frame(
-                &|| relative(ticks, counts, period, id.first, corr, self.inv_unit),
-                n,
-                self.counting,
-            )
-            .ok()?;
+        // gate refuses, or a plateau, is the cold path's (its closed form), before any pass of
+        // the solve
+        let own_data = || relative(ticks, counts, period, id.first, corr, self.inv_unit);
+        let own = self.frame(&own_data, n, self.counting).ok()?;
         if self.law_variance(own.counted).is_some_and(|law| !steady::is_steady(own.trend, law, n))
-            || Self::flat(&own, &|| relative(ticks, counts, period, id.first, corr, self.inv_unit))
-                .is_some()
+            || Self::flat(&own, &own_data).is_some()
         {
             return None;
         }
@@ -1563,10 +1558,12 @@ impl<T: Real, const R: usize> Encoder<T, R> {
         I: Iterator<Item = (T, T)>,
         F: Fn() -> I,
     {
+        if !fr.counted {
+            return None;
+        }
         let (_, first) = data().next()?;
         let rounding = T::cst(2.0) * T::count(fr.n) * T::EPS * first.abs();
-        let flat =
-            fr.counted && fr.resid_var <= rounding * rounding && data().all(|(_, c)| c == first);
+        let flat = fr.resid_var <= rounding * rounding && data().all(|(_, c)| c == first);
         flat.then_some(first)
     }
 
@@ -1761,7 +1758,9 @@ impl<T: Real, const R: usize> Encoder<T, R> {
                 let d = self.frame_mixture.count_derivs(l * self.mixture_mean, l, &cell);
                 (sd * sd, -d.d_ee, d.ln_f)
             }
-            _ => (T::zero(), T::zero(), T::NAN),
+            // no held law: nothing to blur the band, no likelihood to report (as the
+            // least-squares closed form's)
+            _ => (T::zero(), T::zero(), -T::INF),
         };
         let smooth = |count: T| {
             let v = (curvature * count).recip();

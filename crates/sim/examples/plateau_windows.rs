@@ -68,7 +68,6 @@ fn main() -> Result<(), String> {
     let pipe = Pipeline::new(&cal).map_err(|e| e.to_string())?;
     let motion = Motion::Constant { rate, duration: window };
     let (mut plateau, mut moving) = (Class::default(), Class::default());
-    let mut budget = (0usize, 0.0f64, 0.0f64);
     let mut others =
         [("gyro", 0usize, 0usize, 0.0f64), ("centripetal", 0, 0, 0.0), ("tangential", 0, 0, 0.0)];
     for seed in 0..trials {
@@ -90,11 +89,6 @@ fn main() -> Result<(), String> {
                 o.3 += (r.rate - rate).powi(2) / r.variance;
             }
         }
-        if let (Some(e), Some(m)) = (w.ml_stated.encoder, w.encoder_ml) {
-            budget.0 += 1;
-            budget.1 += e.variance / m.variance;
-            budget.2 += (m.rate - rate).powi(2) / m.variance;
-        }
         if let Some(e) = w.ml_stated.encoder {
             class.enc_covered += usize::from(covers(Some(e)));
             class.z2 += (e.rate - rate).powi(2) / e.variance;
@@ -114,12 +108,6 @@ fn main() -> Result<(), String> {
             median
         );
     }
-    println!(
-        "encoder: stated (with the systematic budget) / ML variance {:.4} on average, the ML \
-         variance's own mean z^2 {:.3e}",
-        budget.1 / budget.0.max(1) as f64,
-        budget.2 / budget.0.max(1) as f64
-    );
     for (name, n, covered, z2) in others {
         println!(
             "{name} (every window): {n} estimates, covers {covered}, mean z^2 {:.3e}",
