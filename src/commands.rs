@@ -195,13 +195,17 @@ pub fn run(o: &Other) -> Result<(), String> {
 
 /// A recording: the long format, or a wide log through the column map at `columns`.
 fn read_recording(path: &Path, columns: Option<&Path>) -> Result<Recording, String> {
-    match columns {
-        None => Recording::read_csv(path).map_err(|e| e.to_string()),
+    let rec = match columns {
+        None => Recording::read_csv(path).map_err(|e| e.to_string())?,
         Some(map) => {
             let map = ColumnMap::load(map).map_err(|e| e.to_string())?;
-            map.read_csv(path).map_err(|e| e.to_string())
+            map.read_csv(path).map_err(|e| e.to_string())?
         }
+    };
+    if let Some(warning) = ratefuse_sim::pipeline::log_grid_warning(&rec) {
+        eprintln!("warning: {}: {warning}", path.display());
     }
+    Ok(rec)
 }
 
 /// `x` as typed: plain, or in exponent form when that is much shorter (1e300).

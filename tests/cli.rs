@@ -661,6 +661,48 @@ fn the_readme_wide_log_command_gives_the_long_formats_estimates() {
     }
 }
 
+/// An encoder angle logged to fewer decimals than a count needs is read, with a warning that
+/// names its grid and the decimals that would do; the example log (full digits) has none.
+#[test]
+fn an_angle_logged_coarser_than_a_count_is_read_with_a_warning() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("stands/wide");
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(root.join("log.csv")).unwrap();
+    let mut lines = text.lines().filter(|l| !l.starts_with('#'));
+    let mut out = format!("{}\n", lines.next().unwrap());
+    for l in lines {
+        let mut cells: Vec<String> = l.split(',').map(str::to_owned).collect();
+        // the angle to 3 decimals of a degree (3.6", 2.913 counts of 2^20 a revolution)
+        cells[1] = format!("{:.3}", cells[1].parse::<f64>().unwrap());
+        out += &cells.join(",");
+        out.push('\n');
+    }
+    let log = dir.path().join("coarse.csv");
+    std::fs::write(&log, out).unwrap();
+    let map = root.join("columns.toml");
+    let run = |log: &Path, out: &Path| {
+        let mut cmd = ratefuse();
+        cmd.arg("estimate").arg(log).arg("--columns").arg(&map).arg("--out").arg(out);
+        cmd.output().unwrap()
+    };
+    let got = dir.path().join("got.csv");
+    let st = run(&log, &got);
+    let err = String::from_utf8_lossy(&st.stderr);
+    assert!(st.status.success(), "{err}");
+    for f in [
+        "warning: ",
+        "coarse.csv: the encoder's angle is logged to 3 decimals, a grid of 2.913 counts of its \
+         1048576 per revolution",
+        "or the angle to 4 or more decimals",
+    ] {
+        assert!(err.contains(f), "`{f}` not in: {err}");
+    }
+    assert!(got.exists());
+    let st = run(&root.join("log.csv"), &dir.path().join("full.csv"));
+    assert!(st.status.success());
+    assert!(!String::from_utf8_lossy(&st.stderr).contains("warning"));
+}
+
 /// The example log as another logger writes it (a preamble of free lines, `;` between fields,
 /// decimal commas, a row of units under the header, CRLF line ends), read through the same map
 /// with its dialect keys, gives the same table, byte for byte; read without them, it fails

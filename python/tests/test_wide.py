@@ -359,3 +359,25 @@ def test_a_dataframes_dates_and_times_with_or_without_a_zone() -> None:
     gap = naive.copy()
     gap.loc[2, "when"], gap.loc[2, "rate"] = pd.NaT, np.nan
     assert len(rf.recording_from_dataframe(gap, cols, units, **keys).gyro) == 5
+
+
+def test_an_angle_logged_coarser_than_a_count_warns_and_reads(tmp_path: Path) -> None:
+    """The example's angle to 3 decimals of a degree (2.913 counts of 2^20 a revolution): read,
+    with a `UserWarning` naming the grid and the decimals that would do; the counts are the
+    rounded angles. With full digits (the example) nothing is said."""
+    lines = LOG.read_text().splitlines()
+    out = []
+    for line in lines:
+        cells = line.split(",")
+        if not line.startswith("#") and cells[0] != "t_ms":
+            cells[1] = f"{float(cells[1]):.3f}"
+        out.append(",".join(cells))
+    log = tmp_path / "coarse.csv"
+    log.write_text("\n".join(out) + "\n")
+    with pytest.warns(UserWarning, match=r"logged to 3 decimals, a grid of 2\.913 counts"):
+        rec = rf.read_recording(log, columns=MAP)
+    assert rec.metadata["encoder_log_decimals"] == "3"
+    full = rf.read_recording(LOG, columns=MAP)
+    step = 2**20 / 360.0 * 1e-3
+    worst = np.max(np.abs(rec.encoder_counts - full.encoder_counts))
+    assert worst <= 0.5 * step + 1.0, worst

@@ -5,6 +5,13 @@
 //!
 //! `cargo run -p ratefuse-core --release --example small_window_coverage`
 //!
+//! `REPS` sets the windows a span (default 4000). `BOOT=B` adds, per window, a parametric
+//! bootstrap of `B` windows drawn from the fitted line under the held law and refitted: the
+//! coverage of its basic interval (`2 b - q97.5`, `2 b - q2.5`), of the symmetric interval of
+//! the same width about the estimate, and of the normal interval of the replicates' standard
+//! deviation (docs/coverage.md quotes `REPS=2000 BOOT=200`; the bootstrap's draws change the
+//! windows after the first, so its other columns differ from the default run's).
+//!
 //! Columns: span (counts over the window), coverage of the reported interval, mean z^2, the
 //! grid width's coverage about the estimate and about the grid's mean, the ratio of the grid's
 //! standard error to the reported one, the coverage of the grid's posterior standard deviation,
@@ -81,7 +88,8 @@ fn marginal(
 fn main() {
     let n = 10;
     let sigma = 0.16;
-    let reps = 4000;
+    let reps: usize = std::env::var("REPS").ok().and_then(|v| v.parse().ok()).unwrap_or(4000);
+    let boot: usize = std::env::var("BOOT").ok().and_then(|v| v.parse().ok()).unwrap_or(0);
     let enc = Encoder::new(GaussMixture::<f64, 1>::gaussian(sigma).unwrap(), 1.0)
         .unwrap()
         .with_noise(NoiseScale::Calibrated(1.0))
@@ -107,6 +115,7 @@ fn main() {
     ] {
         let slope = span / (n - 1) as f64;
         let times: Vec<f64> = (0..n).map(|i| i as f64).collect();
+        let (mut bb, mut bs, mut bv) = (0, 0, 0);
         let (mut inside, mut z2s, mut inm, mut inmm, mut ratio, mut inp, mut ine, mut z2e) =
             (0, 0.0, 0, 0, 0.0, 0, 0, 0.0);
         for _ in 0..reps {
@@ -157,6 +166,36 @@ fn main() {
                 ine += 1;
             }
             z2e += ze * ze;
+            if boot > 0 {
+                let mut d: Vec<f64> = (0..boot)
+                    .filter_map(|_| {
+                        let bc: Vec<i64> = times
+                            .iter()
+                            .map(|&t| {
+                                let z: f64 = rng.sample(StandardNormal);
+                                (counts[0] as f64 + a + e.rate.value * (t - 4.5) + sigma * z)
+                                    .round() as i64
+                            })
+                            .collect();
+                        enc.estimate(&times, &bc, None).ok().map(|x| x.rate.value - e.rate.value)
+                    })
+                    .collect();
+                d.sort_by(f64::total_cmp);
+                let q = |p: f64| d[((d.len() - 1) as f64 * p).round() as usize];
+                let (lo, hi) = (q(0.025), q(0.975));
+                // basic bootstrap interval and the symmetric one of its width
+                if e.rate.value - hi <= slope && slope <= e.rate.value - lo {
+                    bb += 1;
+                }
+                let sdb = (hi - lo) / (2.0 * 1.959964);
+                if ((e.rate.value - slope) / sdb).abs() < 1.959964 {
+                    bs += 1;
+                }
+                let var = d.iter().map(|x| x * x).sum::<f64>() / d.len() as f64;
+                if ((e.rate.value - slope) / var.sqrt()).abs() < 1.959964 {
+                    bv += 1;
+                }
+            }
         }
         let r = reps as f64;
         println!(
@@ -170,5 +209,13 @@ fn main() {
             ine as f64 / r,
             z2e / r
         );
+        if boot > 0 {
+            println!(
+                "    bootstrap: basic {:.4} symmetric {:.4} sd {:.4}",
+                bb as f64 / r,
+                bs as f64 / r,
+                bv as f64 / r
+            );
+        }
     }
 }

@@ -276,11 +276,23 @@ pub(crate) fn recording_from_columns(
         })
         .collect();
     let inner = py.detach(|| map.from_columns(&table, name)).map_err(|e| recording_err(&e))?;
+    warn_log_grid(py, &inner)?;
     Ok(Recording { inner })
 }
 
 /// `read_recording`'s wide path: the log at `path` through the map.
 pub(crate) fn read_wide(py: Python<'_>, map: &ColumnMap, path: PathBuf) -> PyResult<Recording> {
     let inner = py.detach(|| map.read_csv(&path)).map_err(|e| recording_err(&e))?;
+    warn_log_grid(py, &inner)?;
     Ok(Recording { inner })
+}
+
+/// A `UserWarning` where the log's encoder angle is coarser than a count
+/// ([`ratefuse_sim::pipeline::log_grid_warning`]), as the CLI prints it.
+pub(crate) fn warn_log_grid(py: Python<'_>, rec: &ratefuse_sim::Recording) -> PyResult<()> {
+    if let Some(message) = ratefuse_sim::pipeline::log_grid_warning(rec) {
+        let category = py.get_type::<pyo3::exceptions::PyUserWarning>();
+        py.import("warnings")?.call_method1("warn", (message, category, 3))?;
+    }
+    Ok(())
 }

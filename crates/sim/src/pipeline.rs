@@ -460,6 +460,31 @@ pub fn check_geometry(
     Ok(())
 }
 
+/// A warning for a recording whose encoder angle was logged to fewer decimals than one of its
+/// counts needs (the reader's [`LOG_GRID_KEY`](crate::wide::LOG_GRID_KEY)), `None` otherwise.
+///
+/// The angle is rounded to the recording's counts, but its values keep the log's coarser
+/// grid: the encoder's count law, whose cells are one count, then sees steps of several counts,
+/// and its intervals come out wider than the data warrant (a 1 deg/s run logged to 3 decimals
+/// of a degree, 2.9 counts of the default encoder: mean `z^2` 0.09, README "Wide logs"). Not
+/// an error: the rate is still right, its stated uncertainty conservative.
+pub fn log_grid_warning(rec: &Recording) -> Option<String> {
+    let grid: f64 = rec.metadata.get(crate::wide::LOG_GRID_KEY)?.parse().ok()?;
+    let decimals: u32 = rec.metadata.get(crate::wide::LOG_DECIMALS_KEY)?.parse().ok()?;
+    if !(grid > 1.0 && grid.is_finite()) {
+        return None;
+    }
+    // decimals that bring the grid to a count or finer
+    let needed = decimals + grid.log10().ceil().max(1.0) as u32;
+    Some(format!(
+        "the encoder's angle is logged to {decimals} decimals, a grid of {grid:.3} counts of \
+         its {} per revolution: the encoder's intervals will be wider than its counts would \
+         give (conservative; the rate is unaffected). Log counts, or the angle to {needed} or \
+         more decimals",
+        rec.counts_per_revolution
+    ))
+}
+
 /// [`check_geometry`] against the stand of `cal`.
 ///
 /// # Errors

@@ -1173,7 +1173,30 @@ struct Builder<'m> {
     unwrap: Unwrap,
     /// The first row's date and time (with `units.time = "datetime"`).
     origin: Option<NaiveDateTime>,
+    /// The most decimals of an encoder angle written as a plain decimal (`12.345`), and
+    /// whether every angle so far was one (not `1.2e3`, not a number from an array).
+    angle_decimals: (u32, bool),
 }
+
+/// The fractional digits of a plain decimal's text (`12.345`: 3, `12`: 0), or `None` for any
+/// other form (an exponent, `inf`).
+fn plain_decimals(text: &str) -> Option<u32> {
+    let t = text.trim().trim_start_matches(['+', '-']);
+    let (whole, frac) = t.split_once('.').unwrap_or((t, ""));
+    let digits = |s: &str| s.bytes().all(|b| b.is_ascii_digit());
+    if (whole.is_empty() && frac.is_empty()) || !digits(whole) || !digits(frac) {
+        return None;
+    }
+    u32::try_from(frac.len()).ok()
+}
+
+/// The metadata key of an encoder angle's log grid, in counts, where it is coarser than a
+/// count (see [`crate::pipeline::log_grid_warning`]).
+pub const LOG_GRID_KEY: &str = "encoder_log_grid_counts";
+
+/// The metadata key of the decimals the encoder angle was logged with, beside
+/// [`LOG_GRID_KEY`].
+pub const LOG_DECIMALS_KEY: &str = "encoder_log_decimals";
 
 impl<'m> Builder<'m> {
     fn new(map: &'m ColumnMap, row_word: &'static str) -> Self {
@@ -1185,6 +1208,7 @@ impl<'m> Builder<'m> {
             row_word,
             unwrap,
             origin: None,
+            angle_decimals: (0, true),
         }
     }
 
@@ -1241,6 +1265,14 @@ impl<'m> Builder<'m> {
                         _ => Ok(c),
                     })
                 } else {
+                    let (most, plain) = self.angle_decimals;
+                    self.angle_decimals = match cell {
+                        Cell::Text(text) => match plain_decimals(text) {
+                            Some(d) => (most.max(d), plain),
+                            None => (most, false),
+                        },
+                        _ => (most, false),
+                    };
                     cell.number().and_then(|x| {
                         let x = match wrap {
                             Some(Wrap::Angle(m)) => u.angle(x, m),
@@ -1293,7 +1325,23 @@ impl<'m> Builder<'m> {
         Ok(ns as f64 / 1e9)
     }
 
-    fn finish(self) -> Recording {
+    fn finish(mut self) -> Recording {
+        // an angle logged to fewer decimals than a count: its grid, for the warning
+        let angle = self.map.sensors[Sensor::Encoder.index()].as_ref().filter(|c| !c.counts);
+        let (decimals, plain) = self.angle_decimals;
+        if let Some(channel) = angle
+            && plain
+            && !self.recording.encoder.is_empty()
+        {
+            let cpr = self.recording.counts_per_revolution as f64;
+            let grid = channel.scale.apply(10f64.powi(-(decimals as i32))) * cpr;
+            // (a grid of exactly one count, to rounding, is the counts themselves)
+            if grid > 1.0 + 1e-9 {
+                let m = &mut self.recording.metadata;
+                m.insert(LOG_GRID_KEY.to_owned(), format!("{grid:.6}"));
+                m.insert(LOG_DECIMALS_KEY.to_owned(), decimals.to_string());
+            }
+        }
         self.recording
     }
 }
@@ -1311,6 +1359,46 @@ mod tests {
 
     fn read(map: &ColumnMap, csv: &str) -> Result<Recording, String> {
         map.from_csv_reader(csv.as_bytes(), "log.csv").map_err(|e| e.to_string())
+    }
+
+    /// An encoder angle logged to fewer decimals than a count (3600 counts per revolution:
+    /// 0.1 deg a count) is marked with its grid and decimals, whatever the decimal mark or
+    /// the unit; one to a count or finer, counts, and angles not all plain decimals are not.
+    #[test]
+    fn an_angle_coarser_than_a_count_is_marked_with_its_grid() {
+        let grid = |unit: &str, cells: &[&str], extra: &str| {
+            let text = format!("{extra}{MAP}encoder = \"e\"\n[units]\nencoder = \"{unit}\"\n");
+            let m = ColumnMap::from_toml_str(&text, "map.toml").unwrap();
+            let sep = if extra.contains("decimal") { ";" } else { "," };
+            let mut rows = String::new();
+            for (i, c) in cells.iter().enumerate() {
+                rows.extend([i.to_string().as_str(), sep, c, "\n"]);
+            }
+            let rec = read(&m, &format!("t{sep}e\n{rows}")).unwrap();
+            let g = rec.metadata.get(LOG_GRID_KEY).map(|g| g.parse::<f64>().unwrap());
+            let d = rec.metadata.get(LOG_DECIMALS_KEY).map(|d| d.parse::<u32>().unwrap());
+            assert_eq!(g.is_some(), d.is_some());
+            g.zip(d)
+        };
+        let near = |got: Option<(f64, u32)>, want: (f64, u32)| {
+            let (g, d) = got.unwrap();
+            assert!((g / want.0 - 1.0).abs() < 1e-6 && d == want.1, "{g} {d} vs {want:?}");
+        };
+        // whole degrees: 10 counts; trailing zeros dropped by the logger do not hide digits
+        near(grid("deg", &["36", "37", "38"], ""), (10.0, 0));
+        assert_eq!(grid("deg", &["36", "36.1", "36.2"], ""), None);
+        assert_eq!(grid("deg", &["36.15", "36.2", "36"], ""), None);
+        near(grid("rad", &["0.6", "0.7"], ""), (0.1 / std::f64::consts::TAU * 3600.0, 1));
+        assert_eq!(grid("rad", &["0.6283", "0.6284"], ""), None);
+        near(grid("rev", &["0.10", "0.11"], ""), (36.0, 2));
+        near(grid("deg", &["+36", "-37"], ""), (10.0, 0));
+        near(grid("deg", &["36", "37"], "decimal = \",\"\ndelimiter = \";\"\n"), (10.0, 0));
+        assert_eq!(grid("deg", &["36,15", "37"], "decimal = \",\"\ndelimiter = \";\"\n"), None);
+        // an exponent anywhere: the digits say nothing
+        assert_eq!(grid("deg", &["36", "3.7e1"], ""), None);
+        // counts are counts
+        let m = map("encoder = \"e\"\n").unwrap();
+        assert!(!read(&m, "t,e\n0,36\n1,37\n").unwrap().metadata.contains_key(LOG_GRID_KEY));
     }
 
     /// The one value a column-map-and-log pair gives for `sensor` (and its time).
