@@ -158,8 +158,12 @@ pub fn run(o: &Other) -> Result<(), String> {
             };
             check_stand(&rec, &cal)
                 .map_err(|why| format!("{}: the recording {why}", recording.display()))?;
-            let pipe = Pipeline::new(&cal).map_err(|e| format!("calibration: {e}"))?;
-            let table = estimate_table(&rec, &pipe, *window);
+            // an angle logged coarser than a count: the encoder on the log's own steps
+            let grid = ratefuse_sim::pipeline::on_log_grid(&rec, &cal)
+                .map_err(|why| format!("{}: {why}", recording.display()))?;
+            let (rec, cal) = grid.as_ref().map_or((&rec, &cal), |(r, c)| (r, c));
+            let pipe = Pipeline::new(cal).map_err(|e| format!("calibration: {e}"))?;
+            let table = estimate_table(rec, &pipe, *window);
             write_atomic(out, &table)?;
             let n = table.lines().count().saturating_sub(1);
             let plural = if n == 1 { "" } else { "s" };

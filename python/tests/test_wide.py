@@ -381,3 +381,10 @@ def test_an_angle_logged_coarser_than_a_count_warns_and_reads(tmp_path: Path) ->
     step = 2**20 / 360.0 * 1e-3
     worst = np.max(np.abs(rec.encoder_counts - full.encoder_counts))
     assert worst <= 0.5 * step + 1.0, worst
+    # estimated on the log's own 360 000 steps a revolution: the rate of every window within
+    # four of its stated standard errors of the run's 10 deg/s, as the full log's is
+    out = rf.estimate(rec, window=0.1)
+    enc, se = out["encoder_ml_deg_s"], out["encoder_ml_se"]
+    assert len(enc) == 5
+    assert np.all(np.abs(enc - 10.0) < 4.0 * se), (enc, se)
+    assert np.all(se > rf.estimate(full, window=0.1)["encoder_ml_se"])

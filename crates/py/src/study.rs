@@ -645,8 +645,12 @@ pub(crate) fn estimate<'py>(
     let cal = resolve_calibration(py, calibration, stand, Some(rec))?;
     ratefuse_sim::pipeline::check_stand(rec, &cal)
         .map_err(|why| PyValueError::new_err(format!("recording {why}")))?;
+    // an angle logged coarser than a count: the encoder on the log's own steps
+    let grid = ratefuse_sim::pipeline::on_log_grid(rec, &cal)
+        .map_err(|why| PyValueError::new_err(format!("recording: {why}")))?;
+    let (rec, cal) = grid.as_ref().map_or((rec, &cal), |(r, c)| (r, c));
     let pipe =
-        Pipeline::new(&cal).map_err(|e| PyValueError::new_err(format!("calibration: {e}")))?;
+        Pipeline::new(cal).map_err(|e| PyValueError::new_err(format!("calibration: {e}")))?;
     let cols = py.detach(|| estimate_columns(rec, &pipe, window));
     let out = PyDict::new(py);
     for (name, col) in ESTIMATE_COLUMNS.iter().zip(cols) {

@@ -199,6 +199,30 @@ impl Calibration {
         GaussMixture::new(&self.encoder.weights, &self.encoder.means, &self.encoder.sigmas)
     }
 
+    /// This calibration for the encoder read on a log's coarser grid of `steps` a revolution
+    /// (fewer than its counts; [`crate::pipeline::on_log_grid`]): its counts are then the
+    /// log's steps, and what lies under the log's rounding is the reading's continuous error
+    /// with the counter's own rounding, a step of `1 / g` of the grid (`g` counts a step): the
+    /// mixture's components in steps, each with that rounding's variance `1 / 12` of a count
+    /// added (exact in the variance; the shape matters little under a step of several counts),
+    /// under the count law of the log's steps. The noise and the harmonics are angles and stay;
+    /// the count at zero scale angle is taken to the nearest step.
+    pub fn on_log_grid(&self, steps: u64) -> Self {
+        let mut cal = self.clone();
+        let e = &mut cal.encoder;
+        let g = e.counts_per_revolution as f64 / steps as f64;
+        // a mixture of rounded residuals already holds the rounding
+        let rounding = if e.counting { 1.0 / 12.0 } else { 0.0 };
+        e.means = e.means.iter().map(|m| m / g).collect();
+        e.sigmas = e.sigmas.iter().map(|s| (s * s + rounding).sqrt() / g).collect();
+        let count_rad = TAU / e.counts_per_revolution as f64;
+        e.noise_rad = e.noise_rad.hypot(count_rad * rounding.sqrt());
+        e.count_offset = (e.count_offset as f64 / g).round() as i64;
+        e.counts_per_revolution = steps;
+        e.counting = true;
+        cal
+    }
+
     /// Counts per radian.
     pub fn counts_per_rad(&self) -> f64 {
         self.encoder.counts_per_revolution as f64 / TAU

@@ -464,10 +464,12 @@ pub fn check_geometry(
 /// counts needs (the reader's [`LOG_GRID_KEY`](crate::wide::LOG_GRID_KEY)), `None` otherwise.
 ///
 /// The angle is rounded to the recording's counts, but its values keep the log's coarser
-/// grid: the encoder's count law, whose cells are one count, then sees steps of several counts,
-/// and its intervals come out wider than the data warrant (a 1 deg/s run logged to 3 decimals
-/// of a degree, 2.9 counts of the default encoder: mean `z^2` 0.09, README "Wide logs"). Not
-/// an error: the rate is still right, its stated uncertainty conservative.
+/// grid. Where the log's steps are a whole number a revolution (deg, rev) the encoder is
+/// estimated on them ([`on_log_grid`]) and the warning says so; otherwise (rad) the count law,
+/// whose cells are one count, sees steps of several counts and its intervals are not right
+/// (measured on 4 decimals of a radian, 16.7 counts: too wide; on 3 decimals of a degree read
+/// as counts, before [`on_log_grid`], the fused interval covered 0.37-0.76, README "Wide
+/// logs"). Not an error: the log says what it holds.
 pub fn log_grid_warning(rec: &Recording) -> Option<String> {
     let grid: f64 = rec.metadata.get(crate::wide::LOG_GRID_KEY)?.parse().ok()?;
     let decimals: u32 = rec.metadata.get(crate::wide::LOG_DECIMALS_KEY)?.parse().ok()?;
@@ -476,13 +478,62 @@ pub fn log_grid_warning(rec: &Recording) -> Option<String> {
     }
     // decimals that bring the grid to a count or finer
     let needed = decimals + grid.log10().ceil().max(1.0) as u32;
+    let what = match rec.metadata.get(crate::wide::LOG_STEPS_KEY) {
+        Some(steps) => format!(
+            "the encoder is estimated on the log's own {steps} steps a revolution, a coarser \
+             grid than its counts (its rate less precise than the counts would give)"
+        ),
+        None => "its steps are no whole number a revolution, and the encoder's count law, \
+                 whose cells are a count, does not describe them: its intervals are not \
+                 right"
+            .to_owned(),
+    };
     Some(format!(
         "the encoder's angle is logged to {decimals} decimals, a grid of {grid:.3} counts of \
-         its {} per revolution: the encoder's intervals will be wider than its counts would \
-         give (conservative; the rate is unaffected). Log counts, or the angle to {needed} or \
-         more decimals",
+         its {} per revolution: {what}. Log counts, or the angle to {needed} or more decimals",
         rec.counts_per_revolution
     ))
+}
+
+/// The recording and calibration to estimate `rec` with, where its encoder angle was logged to
+/// fewer decimals than a count and the log's steps are a whole number a revolution (the
+/// reader's [`LOG_STEPS_KEY`](crate::wide::LOG_STEPS_KEY): an angle in deg or rev): the
+/// encoder's counts taken back to the log's steps (each count is its step rounded to a
+/// count, so the nearest step is exact) and the calibration on them
+/// ([`Calibration::on_log_grid`]), so that the count law's cells are the log's. `None` where
+/// the log is as fine as its counts, or its grid is not whole (rad: estimated as it is, with
+/// [`log_grid_warning`]). Call it after [`check_stand`].
+///
+/// # Errors
+/// A message for a malformed key or a recording of another resolution than `cal`'s.
+pub fn on_log_grid(
+    rec: &Recording,
+    cal: &Calibration,
+) -> Result<Option<(Recording, Calibration)>, String> {
+    let Some(text) = rec.metadata.get(crate::wide::LOG_STEPS_KEY) else {
+        return Ok(None);
+    };
+    let key = crate::wide::LOG_STEPS_KEY;
+    let steps: u64 = text.parse().map_err(|_| format!("{key} = {text:?}: not a whole number"))?;
+    let cpr = rec.counts_per_revolution;
+    if cpr != cal.encoder.counts_per_revolution {
+        return Err(format!("{cpr} counts per revolution, the calibration's differ"));
+    }
+    if steps == 0 || steps >= cpr {
+        return Err(format!("{key} = {steps}: must be between 1 and the {cpr} counts"));
+    }
+    // the nearest step of each count, in integers: round(c steps / cpr)
+    let (s, n) = (i128::from(steps), i128::from(cpr));
+    let mut encoder = crate::recording::Samples::with_capacity(rec.encoder.len());
+    for (t, c) in rec.encoder.iter() {
+        let k = (2 * i128::from(c) * s + n).div_euclid(2 * n);
+        let k = i64::try_from(k).map_err(|_| format!("the count {c} on the log's grid"))?;
+        encoder.push(t, k);
+    }
+    let mut out = rec.clone();
+    out.encoder = encoder;
+    out.counts_per_revolution = steps;
+    Ok(Some((out, cal.on_log_grid(steps))))
 }
 
 /// [`check_geometry`] against the stand of `cal`.

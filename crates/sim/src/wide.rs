@@ -1198,6 +1198,11 @@ pub const LOG_GRID_KEY: &str = "encoder_log_grid_counts";
 /// [`LOG_GRID_KEY`].
 pub const LOG_DECIMALS_KEY: &str = "encoder_log_decimals";
 
+/// The metadata key of the log's own steps a revolution (its decimals' grid), beside
+/// [`LOG_GRID_KEY`], where that is a whole number: an angle in deg or rev (see
+/// [`crate::pipeline::on_log_grid`]).
+pub const LOG_STEPS_KEY: &str = "encoder_log_steps_per_revolution";
+
 impl<'m> Builder<'m> {
     fn new(map: &'m ColumnMap, row_word: &'static str) -> Self {
         let unwrap = Unwrap::default();
@@ -1340,6 +1345,13 @@ impl<'m> Builder<'m> {
                 let m = &mut self.recording.metadata;
                 m.insert(LOG_GRID_KEY.to_owned(), format!("{grid:.6}"));
                 m.insert(LOG_DECIMALS_KEY.to_owned(), decimals.to_string());
+                // the log's own steps a revolution, where whole (deg: 360 x 10^d, rev: 10^d;
+                // not rad): the encoder can then be estimated on them
+                let steps = channel.scale.apply(10f64.powi(-(decimals as i32))).recip();
+                let whole = steps.round();
+                if (steps - whole).abs() <= 1e-9 * whole && whole >= 1.0 && whole < cpr {
+                    m.insert(LOG_STEPS_KEY.to_owned(), format!("{}", whole as u64));
+                }
             }
         }
         self.recording
@@ -1391,6 +1403,18 @@ mod tests {
         near(grid("rad", &["0.6", "0.7"], ""), (0.1 / std::f64::consts::TAU * 3600.0, 1));
         assert_eq!(grid("rad", &["0.6283", "0.6284"], ""), None);
         near(grid("rev", &["0.10", "0.11"], ""), (36.0, 2));
+        // the log's steps a revolution where whole: deg and rev, not rad
+        let steps = |unit: &str, cells: &[&str]| {
+            let text = format!("{MAP}encoder = \"e\"\n[units]\nencoder = \"{unit}\"\n");
+            let m = ColumnMap::from_toml_str(&text, "map.toml").unwrap();
+            let rows: Vec<String> =
+                cells.iter().enumerate().map(|(i, c)| format!("{i},{c}")).collect();
+            let rec = read(&m, &format!("t,e\n{}\n", rows.join("\n"))).unwrap();
+            rec.metadata.get(LOG_STEPS_KEY).cloned()
+        };
+        assert_eq!(steps("deg", &["36", "37"]).as_deref(), Some("360"));
+        assert_eq!(steps("rev", &["0.10", "0.11"]).as_deref(), Some("100"));
+        assert_eq!(steps("rad", &["0.6", "0.7"]), None);
         near(grid("deg", &["+36", "-37"], ""), (10.0, 0));
         near(grid("deg", &["36", "37"], "decimal = \",\"\ndelimiter = \";\"\n"), (10.0, 0));
         assert_eq!(grid("deg", &["36,15", "37"], "decimal = \",\"\ndelimiter = \";\"\n"), None);
