@@ -22,6 +22,7 @@
 use ratefuse_core::GaussMixture;
 use ratefuse_core::em::{EmOptions, fit_mixture_bic};
 use ratefuse_core::special::{ln_gauss_mass, ln_npdf};
+use rayon::prelude::*;
 
 /// The smallest component standard deviation, counts: below it a component is a point mass
 /// inside one cell, which the counts cannot tell from any other point of that cell.
@@ -140,21 +141,23 @@ pub fn fit_count_mixture(r: &[f64], max_components: usize) -> Result<CountFit, S
     if let Some(i) = r.iter().position(|x| !x.is_finite()) {
         return Err(format!("residual {i} is not finite"));
     }
-    let mut best: Option<CountFit> = None;
-    for k in 1..=max_components.clamp(1, 5) {
-        let Ok(start) = fit_mixture_bic::<f64, 5>(r, None, k, &EmOptions::default()) else {
-            continue;
-        };
+    // each size is fitted on its own (in parallel: the sizes' EMs are independent, so the fits
+    // and the choice, the first of the least BIC in size order, are those of a serial loop)
+    let fit = |k: usize| -> Option<CountFit> {
+        let start = fit_mixture_bic::<f64, 5>(r, None, k, &EmOptions::default()).ok()?;
         if start.mixture.len() != k && k > 1 {
-            continue;
+            return None;
         }
         let m = &start.mixture;
         let sig: Vec<f64> =
             m.sigmas().iter().map(|&x| (x * x - 1.0 / 12.0).max(0.1 * x * x).sqrt()).collect();
-        let Ok(start) = GaussMixture::new(m.weights(), m.means(), &sig) else { continue };
-        if let Some(fit) = em(r, &start)
-            && best.is_none_or(|b| fit.bic < b.bic)
-        {
+        em(r, &GaussMixture::new(m.weights(), m.means(), &sig).ok()?)
+    };
+    let fits: Vec<Option<CountFit>> =
+        (1..=max_components.clamp(1, 5)).into_par_iter().map(fit).collect();
+    let mut best: Option<CountFit> = None;
+    for fit in fits.into_iter().flatten() {
+        if best.is_none_or(|b| fit.bic < b.bic) {
             best = Some(fit);
         }
     }
