@@ -495,8 +495,10 @@ pub fn log_grid_warning(rec: &Recording) -> Option<String> {
     ))
 }
 
-/// The recording and calibration to estimate `rec` with, where its encoder angle was logged to
-/// fewer decimals than a count and the log's steps are a whole number a revolution (the
+/// The recording and calibration to estimate `rec` with, where it was logged to fewer decimals
+/// than its sensors resolve: the gyro as a rate (see `gyro_on_log_grid` below), or the encoder
+/// as an angle to fewer decimals than a count, where the log's steps are a whole number a
+/// revolution (the
 /// reader's [`LOG_STEPS_KEY`](crate::wide::LOG_STEPS_KEY): an angle in deg or rev): the
 /// encoder's counts taken back to the log's steps (each count is its step rounded to a
 /// count, so the nearest step is exact) and the calibration on them
@@ -507,6 +509,19 @@ pub fn log_grid_warning(rec: &Recording) -> Option<String> {
 /// # Errors
 /// A message for a malformed key or a recording of another resolution than `cal`'s.
 pub fn on_log_grid(
+    rec: &Recording,
+    cal: &Calibration,
+) -> Result<Option<(Recording, Calibration)>, String> {
+    let encoder = encoder_on_log_grid(rec, cal)?;
+    let (base, base_cal) = encoder.as_ref().map_or((rec, cal), |(r, c)| (r, c));
+    match gyro_on_log_grid(base, base_cal)? {
+        Some(both) => Ok(Some(both)),
+        None => Ok(encoder),
+    }
+}
+
+/// The encoder's part of [`on_log_grid`].
+fn encoder_on_log_grid(
     rec: &Recording,
     cal: &Calibration,
 ) -> Result<Option<(Recording, Calibration)>, String> {
@@ -534,6 +549,85 @@ pub fn on_log_grid(
     out.encoder = encoder;
     out.counts_per_revolution = steps;
     Ok(Some((out, cal.on_log_grid(steps))))
+}
+
+/// The step of the decimals a gyro was logged with, from its values (rad/s): the coarsest of
+/// one unit of the `d`-th decimal (`d` up to 9) of rad/s, deg/s or deg/h on which every value
+/// lies (to 1e-6 of the step, the unit conversion's rounding); `None` for values with more
+/// digits (a float written in full) or a single value throughout. The same from a text
+/// log and from the arrays of its numbers.
+pub fn gyro_log_step(values: &[f64]) -> Option<f64> {
+    // a constant says nothing of its grid
+    let first = *values.first()?;
+    if values.iter().all(|&v| v == first) {
+        return None;
+    }
+    let units = [1.0, core::f64::consts::PI / 180.0, core::f64::consts::PI / 648_000.0];
+    let mut best: Option<f64> = None;
+    for unit in units {
+        for d in 0..=9 {
+            let step = unit * 10f64.powi(-d);
+            let on_grid = values.iter().all(|&v| {
+                let k = v / step;
+                (k - k.round()).abs() <= 1e-6 * k.abs().max(1.0)
+            });
+            if on_grid {
+                best = Some(best.map_or(step, |b: f64| b.max(step)));
+                break;
+            }
+        }
+    }
+    best
+}
+
+/// The gyro's part of [`on_log_grid`]: a gyro logged as a rate to a few decimals
+/// ([`gyro_log_step`], `s` one unit of the last decimal) against its output step `q` (twice
+/// the calibration's half-width). Finer than the step (`s < q`), each value of a log of the
+/// gyro's codes `k q` (their grid anchored at 0) is within `s / 2 < q / 2` of its code, so the
+/// code is the nearest one and the values are set back on it, provided every value is that
+/// near a code (a gyro whose codes sit elsewhere, or logged less its bias, is left as it is):
+/// the uniform + Gaussian law then sees its own codes (read as logged, 3 decimals of a deg/s,
+/// a seventh of the default gyro's step, left each code off by up to 0.07 of a step, fixed
+/// per code: the gyro's interval covered 0.855-0.865 at 1 and 100 deg/s). Coarser (`s > q`),
+/// the log's step is the gyro's: its half-width `s / 2`, and the code's own rounding
+/// (`q^2 / 12`) added to the noise's variance (2 decimals at 1e-3 deg/s: 0.40 as logged).
+/// Equal to it (a gyro logged in its codes), nothing. `None` where nothing changes.
+fn gyro_on_log_grid(
+    rec: &Recording,
+    cal: &Calibration,
+) -> Result<Option<(Recording, Calibration)>, String> {
+    let Some(step) = gyro_log_step(rec.gyro.values()) else {
+        return Ok(None);
+    };
+    let q = 2.0 * cal.gyro.half_width;
+    if !(q > 0.0 && q.is_finite()) || (step / q - 1.0).abs() <= 1e-6 {
+        return Ok(None);
+    }
+    let mut out = rec.clone();
+    let mut cal = cal.clone();
+    if step < q {
+        let code = |v: f64| (v / q).round() * q;
+        let half = 0.5 * step * (1.0 + 1e-6);
+        let on_codes = rec
+            .gyro
+            .values()
+            .iter()
+            .all(|&v| (v - code(v)).abs() <= half + 4.0 * f64::EPSILON * v.abs());
+        if !on_codes {
+            return Ok(None);
+        }
+        let values: Vec<f64> = rec.gyro.values().iter().map(|&v| code(v)).collect();
+        if values == rec.gyro.values() {
+            return Ok(None);
+        }
+        out.gyro = crate::recording::Samples::from_parts(rec.gyro.times().to_vec(), values)
+            .ok_or("the gyro's times and values differ in length")?;
+    } else {
+        let g = &mut cal.gyro;
+        g.sigma = g.sigma.hypot(q / 12f64.sqrt());
+        g.half_width = 0.5 * step;
+    }
+    Ok(Some((out, cal)))
 }
 
 /// [`check_geometry`] against the stand of `cal`.

@@ -1178,6 +1178,18 @@ struct Builder<'m> {
     angle_decimals: (u32, bool),
 }
 
+/// `(most, plain)` after one more cell of a column: its decimals where it is a plain decimal's
+/// text, and `plain` false for any other cell.
+fn more_decimals((most, plain): (u32, bool), cell: &Cell<'_>) -> (u32, bool) {
+    match cell {
+        Cell::Text(text) => match plain_decimals(text) {
+            Some(d) => (most.max(d), plain),
+            None => (most, false),
+        },
+        _ => (most, false),
+    }
+}
+
 /// The fractional digits of a plain decimal's text (`12.345`: 3, `12`: 0), or `None` for any
 /// other form (an exponent, `inf`).
 fn plain_decimals(text: &str) -> Option<u32> {
@@ -1270,14 +1282,7 @@ impl<'m> Builder<'m> {
                         _ => Ok(c),
                     })
                 } else {
-                    let (most, plain) = self.angle_decimals;
-                    self.angle_decimals = match cell {
-                        Cell::Text(text) => match plain_decimals(text) {
-                            Some(d) => (most.max(d), plain),
-                            None => (most, false),
-                        },
-                        _ => (most, false),
-                    };
+                    self.angle_decimals = more_decimals(self.angle_decimals, &cell);
                     cell.number().and_then(|x| {
                         let x = match wrap {
                             Some(Wrap::Angle(m)) => u.angle(x, m),

@@ -54,9 +54,9 @@ const ANGLE_MAP: &str = "counts_per_revolution = 1048576\nradius_m = 0.25\n[colu
 /// the angle to `decimals` of a degree, estimated as `ratefuse estimate` does (the stand's
 /// check, then the encoder on the log's own steps where it is coarser than a count):
 /// `(encoder covered, fused covered, windows)`.
-fn coverage_of_angle_logs(rate_deg_s: f64, decimals: usize, runs: u64) -> (usize, usize, usize) {
-    use ratefuse_sim::experiment::{Z95, study_calibration};
-    use ratefuse_sim::pipeline::{Pipeline, check_stand, on_log_grid};
+fn coverage_of_angle_logs(rate_deg_s: f64, decimals: usize, runs: u64) -> (u32, u32, u32) {
+    use ratefuse_sim::experiment::study_calibration;
+    use ratefuse_sim::pipeline::{check_stand, on_log_grid};
     let p = StandProfile::default();
     let cal = study_calibration(&p, Scenario::RandomOnly, 1).unwrap();
     let map = ColumnMap::from_toml_str(ANGLE_MAP, "map.toml").unwrap();
@@ -70,19 +70,30 @@ fn coverage_of_angle_logs(rate_deg_s: f64, decimals: usize, runs: u64) -> (usize
         let grid = on_log_grid(&rec, &cal).unwrap();
         assert_eq!(grid.is_some(), decimals < 4, "{decimals} decimals");
         let (rec, cal) = grid.as_ref().map_or((&rec, &cal), |(r, c)| (r, c));
-        let pipe = Pipeline::new(cal).unwrap();
-        let truth = rate_deg_s / DEG;
-        for (_, _, w) in pipe.run_windows(rec, 0.1) {
-            let covers = |r: Option<ratefuse_sim::pipeline::RateVar>| {
-                let r = r.unwrap();
-                usize::from((r.rate - truth).abs() <= Z95 * r.variance.sqrt())
-            };
-            enc += covers(w.encoder_ml);
-            fused += covers(w.ml_fusion);
-            n += 1;
-        }
+        let [e, _, f, k] = covered(rec, cal, rate_deg_s / DEG);
+        (enc, fused, n) = (enc + e, fused + f, n + k);
     }
     (enc, fused, n)
+}
+
+/// Over the 0.1 s windows of `rec` estimated with `cal`: how many of the encoder's, the gyro's
+/// and the fused 95 % intervals cover `truth` (rad/s), and the windows.
+fn covered(
+    rec: &ratefuse_sim::Recording,
+    cal: &ratefuse_sim::calibration::Calibration,
+    truth: f64,
+) -> [u32; 4] {
+    use ratefuse_sim::experiment::Z95;
+    let pipe = ratefuse_sim::pipeline::Pipeline::new(cal).unwrap();
+    let mut out = [0; 4];
+    for (_, _, w) in pipe.run_windows(rec, 0.1) {
+        for (k, r) in [w.encoder_ml, w.gyro_ml, w.ml_fusion].into_iter().enumerate() {
+            let r = r.unwrap();
+            out[k] += u32::from((r.rate - truth).abs() <= Z95 * r.variance.sqrt());
+        }
+        out[3] += 1;
+    }
+    out
 }
 
 /// An encoder angle logged to 3 decimals of a degree (3.6", 2.9 counts of the default encoder)
@@ -98,11 +109,11 @@ fn an_angle_logged_coarser_than_a_count_is_estimated_on_its_own_steps() {
     for rate in [0.37, 1.0, 3.3, 10.7] {
         let (enc, fused, n) = coverage_of_angle_logs(rate, 3, 20);
         assert_eq!(n, 200);
-        let (e, f) = (enc as f64 / n as f64, fused as f64 / n as f64);
+        let (e, f) = (f64::from(enc) / f64::from(n), f64::from(fused) / f64::from(n));
         assert!((0.90..=0.99).contains(&f) && e >= 0.85, "{rate} deg/s: fused {f}, encoder {e}");
     }
     let (_, fused, n) = coverage_of_angle_logs(1.0, 6, 20);
-    assert!(fused as f64 / n as f64 >= 0.90, "6 decimals: {fused}/{n}");
+    assert!(f64::from(fused) / f64::from(n) >= 0.90, "6 decimals: {fused}/{n}");
 }
 
 /// Each count of a log's step is that step rounded to a count, so the step is recovered
@@ -147,4 +158,81 @@ fn the_log_steps_are_recovered_exactly_from_their_counts() {
         rec.metadata.insert(ratefuse_sim::wide::LOG_STEPS_KEY.to_owned(), bad.to_owned());
         assert!(on_log_grid(&rec, &base).is_err(), "{bad}");
     }
+}
+
+/// The simulated run's gyro as a logger writes it, in deg/s to `decimals` (the angle in counts).
+fn gyro_log(rec: &ratefuse_sim::Recording, decimals: usize, less: f64) -> String {
+    use std::fmt::Write;
+    let mut s = String::from("t,e,g\n");
+    for ((t, c), g) in rec.encoder.iter().zip(rec.gyro.values()) {
+        let _ = writeln!(s, "{t:?},{c},{:.decimals$}", (g - less).to_degrees());
+    }
+    s
+}
+
+const GYRO_MAP: &str = "counts_per_revolution = 1048576\nradius_m = 0.25\n[columns]\ntime = \
+                        \"t\"\nencoder = \"e\"\ngyro = \"g\"\n[units]\ngyro = \"deg/s\"\n";
+
+/// A gyro logged in deg/s to 3 decimals (1.7e-5 rad/s, a seventh of the default gyro's step of
+/// 1.2e-4 rad/s) is set back on its codes, exactly; to 2 decimals (1.7e-4 rad/s, coarser than
+/// its step) the log's step is its step. Read as logged, the gyro's interval covered 0.855
+/// (1 deg/s, 3 decimals) and 0.40 (1e-3 deg/s, 2 decimals), the fused 0.85 and 0.425; asserted
+/// here within [0.90, 0.99] over 200 windows each (measured after: gyro 0.965-1.0, fused
+/// 0.94-0.96, as with all the digits). A log of the gyro less a constant that is not a whole
+/// number of steps is not on the codes and is left as it is.
+#[test]
+fn a_gyro_logged_to_a_few_decimals_is_estimated_on_its_codes() {
+    use ratefuse_sim::experiment::study_calibration;
+    use ratefuse_sim::pipeline::on_log_grid;
+    let p = StandProfile::default();
+    let cal = study_calibration(&p, Scenario::RandomOnly, 1).unwrap();
+    let map = ColumnMap::from_toml_str(GYRO_MAP, "map.toml").unwrap();
+    for (rate_deg_s, decimals) in [(1.0, 3), (1e-3, 2), (1.0, 2), (1e-3, 3)] {
+        let motion = Motion::Constant { rate: rate_deg_s / DEG, duration: 1.005 };
+        let (mut gyro, mut fused, mut n) = (0_u32, 0_u32, 0_u32);
+        for seed in 0..20 {
+            let sim = simulate(&p, &motion, Scenario::RandomOnly, 1.005, seed).unwrap();
+            let text = gyro_log(&sim, decimals, 0.0);
+            let rec = map.from_csv_reader(text.as_bytes(), "log.csv").unwrap();
+            let grid = on_log_grid(&rec, &cal).unwrap();
+            // at 1 deg/s every code rounds to 1.00 deg/s: a constant, whose grid the values
+            // cannot say (estimated as read; the gyro's interval then covers every window)
+            let constant = rec.gyro.values().iter().all(|&v| v == rec.gyro.values()[0]);
+            assert_eq!(grid.is_some(), !constant, "{rate_deg_s} deg/s, {decimals}, {seed}");
+            let (rec, cal) = grid.as_ref().map_or((&rec, &cal), |(r, c)| (r, c));
+            if decimals == 3 {
+                assert_eq!(rec.gyro.values(), sim.gyro.values(), "the codes, exactly");
+                assert_eq!(cal.gyro, study_calibration(&p, Scenario::RandomOnly, 1).unwrap().gyro);
+            } else if !constant {
+                let step = 0.01_f64.to_radians();
+                assert!((cal.gyro.half_width - 0.5 * step).abs() < 1e-18);
+            }
+            let [_, g, f, k] = covered(rec, cal, rate_deg_s / DEG);
+            (gyro, fused, n) = (gyro + g, fused + f, n + k);
+        }
+        let share = |k: u32| f64::from(k) / f64::from(n);
+        let (g, f) = (share(gyro), share(fused));
+        assert_eq!(n, 200);
+        assert!(
+            (0.90..=0.99).contains(&f) && (0.90..=1.0).contains(&g),
+            "{rate_deg_s} deg/s, {decimals} decimals: gyro {g}, fused {f}"
+        );
+    }
+    // logged less a bias that is no whole number of steps: not the codes, left as it is
+    let motion = Motion::Constant { rate: 1.0 / DEG, duration: 0.2 };
+    let sim = simulate(&p, &motion, Scenario::RandomOnly, 0.2, 1).unwrap();
+    let text = gyro_log(&sim, 6, 0.37 * 1.2e-4);
+    let rec = map.from_csv_reader(text.as_bytes(), "log.csv").unwrap();
+    assert!(on_log_grid(&rec, &cal).unwrap().is_none());
+    // in codes: nothing to do
+    let codes = GYRO_MAP.replace("gyro = \"deg/s\"", "gyro = \"code\"\n[steps]\ngyro = 1.2e-4");
+    let map = ColumnMap::from_toml_str(&codes, "map.toml").unwrap();
+    let mut text = String::from("t,e,g\n");
+    for ((t, c), g) in sim.encoder.iter().zip(sim.gyro.values()) {
+        text.extend([format!("{t:?},{c},{}\n", (g / 1.2e-4).round())]);
+    }
+    let rec = map.from_csv_reader(text.as_bytes(), "log.csv").unwrap();
+    assert!(on_log_grid(&rec, &cal).unwrap().is_none());
+    // the simulated codes in full: nothing to do
+    assert!(on_log_grid(&sim, &cal).unwrap().is_none());
 }
