@@ -381,6 +381,18 @@ def test_an_angle_logged_coarser_than_a_count_warns_and_reads(tmp_path: Path) ->
     step = 2**20 / 360.0 * 1e-3
     worst = np.max(np.abs(rec.encoder_counts - full.encoder_counts))
     assert worst <= 0.5 * step + 1.0, worst
+    # the same numbers as arrays say what their text does (the recording, metadata and all)
+    rows = [line.split(",") for line in out if not line.startswith("#")]
+    arrays = {
+        name: np.array([float(r[k]) if r[k] else np.nan for r in rows[1:]])
+        for k, name in enumerate(rows[0])
+        if name in COLUMNS.values()
+    }
+    with pytest.warns(UserWarning, match=r"logged to 3 decimals"):
+        from_arrays = rf.recording_from_columns(arrays, COLUMNS, UNITS, **KEYS)
+    with pytest.warns(UserWarning, match=r"logged to 3 decimals"):
+        from_text = rf.read_recording(log, columns=COLUMNS, units=UNITS, **KEYS)
+    assert from_arrays == from_text
     # estimated on the log's own 360 000 steps a revolution: the rate of every window within
     # four of its stated standard errors of the run's 10 deg/s, as the full log's is
     out = rf.estimate(rec, window=0.1)

@@ -553,7 +553,7 @@ fn encoder_on_log_grid(
 
 /// The step of the decimals a gyro was logged with, from its values (rad/s): the coarsest of
 /// one unit of the `d`-th decimal (`d` up to 9) of rad/s, deg/s or deg/h on which every value
-/// lies (to 1e-6 of the step, the unit conversion's rounding); `None` for values with more
+/// lies (to 1e-6 of the step and the unit conversion's rounding); `None` for values with more
 /// digits (a float written in full) or a single value throughout. The same from a text
 /// log and from the arrays of its numbers.
 pub fn gyro_log_step(values: &[f64]) -> Option<f64> {
@@ -567,9 +567,12 @@ pub fn gyro_log_step(values: &[f64]) -> Option<f64> {
     for unit in units {
         for d in 0..=9 {
             let step = unit * 10f64.powi(-d);
+            // whole to 1e-6 of a step and the quotient's rounding (a few ulps of k), where
+            // that rounding can still tell (below 1e-4 of a step)
             let on_grid = values.iter().all(|&v| {
                 let k = v / step;
-                (k - k.round()).abs() <= 1e-6 * k.abs().max(1.0)
+                let slack = 4.0 * f64::EPSILON * k.abs();
+                slack < 1e-4 && (k - k.round()).abs() <= 1e-6 + slack
             });
             if on_grid {
                 best = Some(best.map_or(step, |b: f64| b.max(step)));

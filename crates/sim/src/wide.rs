@@ -1174,20 +1174,40 @@ struct Builder<'m> {
     /// The first row's date and time (with `units.time = "datetime"`).
     origin: Option<NaiveDateTime>,
     /// The most decimals of an encoder angle written as a plain decimal (`12.345`), and
-    /// whether every angle so far was one (not `1.2e3`, not a number from an array).
+    /// whether every angle so far was one (not `1.2e3`; a number from an array counts as the
+    /// decimals it was written with, [`float_decimals`]).
     angle_decimals: (u32, bool),
 }
 
 /// `(most, plain)` after one more cell of a column: its decimals where it is a plain decimal's
 /// text, and `plain` false for any other cell.
 fn more_decimals((most, plain): (u32, bool), cell: &Cell<'_>) -> (u32, bool) {
-    match cell {
-        Cell::Text(text) => match plain_decimals(text) {
-            Some(d) => (most.max(d), plain),
-            None => (most, false),
-        },
-        _ => (most, false),
+    let decimals = match cell {
+        Cell::Text(text) => plain_decimals(text),
+        Cell::Float(x) => float_decimals(*x),
+        Cell::Int(_) => Some(0),
+        Cell::Empty | Cell::DateTime(_) => None,
+    };
+    match decimals {
+        Some(d) => (most.max(d), plain),
+        None => (most, false),
     }
+}
+
+/// The decimals a number from an array was written with: the fewest `d <= 9` for which
+/// `x 10^d` is whole (to 1e-6 of a unit and the product's rounding), so that an array of the
+/// numbers of a text log says what the text does; `None` beyond (a float computed, not
+/// written), or where `x 10^d` is too large for its rounding to tell.
+fn float_decimals(x: f64) -> Option<u32> {
+    (0..=9).find_map(|d| {
+        let k = x * 10f64.powi(d as i32);
+        // the product's own rounding, a few ulps of k; past 1e-4 of a unit it cannot tell
+        let slack = 4.0 * f64::EPSILON * k.abs();
+        if !(k.is_finite() && slack < 1e-4) {
+            return Some(None);
+        }
+        ((k - k.round()).abs() <= 1e-6 + slack).then_some(Some(d))
+    })?
 }
 
 /// The fractional digits of a plain decimal's text (`12.345`: 3, `12`: 0), or `None` for any
@@ -1425,6 +1445,16 @@ mod tests {
         assert_eq!(grid("deg", &["36,15", "37"], "decimal = \",\"\ndelimiter = \";\"\n"), None);
         // an exponent anywhere: the digits say nothing
         assert_eq!(grid("deg", &["36", "3.7e1"], ""), None);
+        // the numbers of an array say what their text does: written to 0 decimals, or computed
+        let m = map("encoder = \"e\"\n[units]\nencoder = \"deg\"\n").unwrap();
+        let from = |e: Vec<f64>| {
+            let t: Vec<f64> = (0..e.len()).map(|i| i as f64).collect();
+            let table = [("t", Column::Floats(&t)), ("e", Column::Floats(&e))];
+            m.from_columns(&table, "data").unwrap().metadata.get(LOG_GRID_KEY).cloned()
+        };
+        assert_eq!(from(vec![36.0, 37.0, 38.0]).as_deref(), Some("10.000000"));
+        assert_eq!(from(vec![36.0, 36.1, 36.2]), None);
+        assert_eq!(from(vec![36.0, 37.0, 36.0 + 1.0 / 3.0]), None);
         // counts are counts
         let m = map("encoder = \"e\"\n").unwrap();
         assert!(!read(&m, "t,e\n0,36\n1,37\n").unwrap().metadata.contains_key(LOG_GRID_KEY));
