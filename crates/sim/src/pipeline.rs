@@ -504,10 +504,10 @@ pub fn log_grid_warning(rec: &Recording) -> Option<String> {
 /// count, so the nearest step is exact) and the calibration on them
 /// ([`Calibration::on_log_grid`]), so that the count law's cells are the log's. `None` where
 /// the log is as fine as its counts, or its grid is not whole (rad: estimated as it is, with
-/// [`log_grid_warning`]). Call it after [`check_stand`].
+/// [`log_grid_warning`]).
 ///
 /// # Errors
-/// A message for a malformed key or a recording of another resolution than `cal`'s.
+/// A message for a malformed key, or [`check_stand`]'s for a recording of another stand.
 pub fn on_log_grid(
     rec: &Recording,
     cal: &Calibration,
@@ -530,10 +530,8 @@ fn encoder_on_log_grid(
     };
     let key = crate::wide::LOG_STEPS_KEY;
     let steps: u64 = text.parse().map_err(|_| format!("{key} = {text:?}: not a whole number"))?;
+    check_stand(rec, cal)?;
     let cpr = rec.counts_per_revolution;
-    if cpr != cal.encoder.counts_per_revolution {
-        return Err(format!("{cpr} counts per revolution, the calibration's differ"));
-    }
     if steps == 0 || steps >= cpr {
         return Err(format!("{key} = {steps}: must be between 1 and the {cpr} counts"));
     }
@@ -553,7 +551,7 @@ fn encoder_on_log_grid(
 
 /// The step of the decimals a gyro was logged with, from its values (rad/s): the coarsest of
 /// one unit of the `d`-th decimal (`d` up to 9) of rad/s, deg/s or deg/h on which every value
-/// lies (to 1e-6 of the step and the unit conversion's rounding); `None` for values with more
+/// lies (`wide::float_decimals`: to 1e-6 of a step and the rounding); `None` for values with more
 /// digits (a float written in full) or a single value throughout. The same from a text
 /// log and from the arrays of its numbers.
 pub fn gyro_log_step(values: &[f64]) -> Option<f64> {
@@ -562,25 +560,18 @@ pub fn gyro_log_step(values: &[f64]) -> Option<f64> {
     if values.iter().all(|&v| v == first) {
         return None;
     }
+    // in each unit, the most decimals any value needs (the reader's rule for a number,
+    // `wide::float_decimals`); the coarsest of the units' steps
     let units = [1.0, core::f64::consts::PI / 180.0, core::f64::consts::PI / 648_000.0];
-    let mut best: Option<f64> = None;
-    for unit in units {
-        for d in 0..=9 {
-            let step = unit * 10f64.powi(-d);
-            // whole to 1e-6 of a step and the quotient's rounding (a few ulps of k), where
-            // that rounding can still tell (below 1e-4 of a step)
-            let on_grid = values.iter().all(|&v| {
-                let k = v / step;
-                let slack = 4.0 * f64::EPSILON * k.abs();
-                slack < 1e-4 && (k - k.round()).abs() <= 1e-6 + slack
-            });
-            if on_grid {
-                best = Some(best.map_or(step, |b: f64| b.max(step)));
-                break;
-            }
-        }
-    }
-    best
+    units
+        .iter()
+        .filter_map(|&unit| {
+            let most = values.iter().try_fold(0, |most, &v| {
+                crate::wide::float_decimals(v / unit).map(|d| most.max(d))
+            })?;
+            Some(unit * 10f64.powi(-(most as i32)))
+        })
+        .reduce(f64::max)
 }
 
 /// The gyro's part of [`on_log_grid`]: a gyro logged as a rate to a few decimals

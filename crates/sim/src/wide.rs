@@ -1198,7 +1198,7 @@ fn more_decimals((most, plain): (u32, bool), cell: &Cell<'_>) -> (u32, bool) {
 /// `x 10^d` is whole (to 1e-6 of a unit and the product's rounding), so that an array of the
 /// numbers of a text log says what the text does; `None` beyond (a float computed, not
 /// written), or where `x 10^d` is too large for its rounding to tell.
-fn float_decimals(x: f64) -> Option<u32> {
+pub(crate) fn float_decimals(x: f64) -> Option<u32> {
     (0..=9).find_map(|d| {
         let k = x * 10f64.powi(d as i32);
         // the product's own rounding, a few ulps of k; past 1e-4 of a unit it cannot tell
