@@ -400,3 +400,48 @@ def test_an_angle_logged_coarser_than_a_count_warns_and_reads(tmp_path: Path) ->
     assert len(enc) == 5
     assert np.all(np.abs(enc - 10.0) < 4.0 * se), (enc, se)
     assert np.all(se > rf.estimate(full, window=0.1)["encoder_ml_se"])
+
+
+def test_an_angle_logged_in_single_precision_warns_and_reads(tmp_path: Path) -> None:
+    """The example's angle from 36 000 deg (a hundred turns on), as a float32: from a numpy
+    float32 array and from its text in float32's shortest form alike, read with a
+    `UserWarning` naming the float32's grid there (2^-8 deg, 11.378 counts of 2^20 a
+    revolution), the same recording (the counts of the float32s, not of their text), and
+    estimated on the float32's 92 160 steps a revolution; in float64 nothing is said."""
+    rows = [line.split(",") for line in LOG.read_text().splitlines() if not line.startswith("#")]
+    arrays = {
+        name: np.array([float(r[k]) if r[k] else np.nan for r in rows[1:]])
+        for k, name in enumerate(rows[0])
+        if name in COLUMNS.values()
+    }
+    enc = arrays["enc_deg"]
+    turned = enc - enc[np.isfinite(enc)][0] + 36_000.0
+    single = dict(arrays, enc_deg=turned.astype(np.float32))
+    grid = r"single precision \(float32\), at its largest on a grid of 3\.90625e-3 of its unit"
+    with pytest.warns(UserWarning, match=grid):
+        rec = rf.recording_from_columns(single, COLUMNS, UNITS, **KEYS)
+    assert rec.metadata["encoder_log_single_precision_grid"] == "3.90625e-3"
+    assert rec.metadata["encoder_log_steps_per_revolution"] == "92160"
+    # the text a float32 column is written as (numpy's and pandas' shortest form)
+    header = ",".join(rows[0])
+    k = rows[0].index("enc_deg")
+    lines = [header]
+    for r, x in zip(rows[1:], single["enc_deg"], strict=True):
+        cells = list(r)
+        cells[k] = "" if math.isnan(x) else str(x)
+        lines.append(",".join(cells))
+    log = tmp_path / "single.csv"
+    log.write_text("\n".join(lines) + "\n")
+    with pytest.warns(UserWarning, match=grid):
+        from_text = rf.read_recording(log, columns=COLUMNS, units=UNITS, **KEYS)
+    assert from_text == rec
+    # estimated on those steps: the rate of every window within four of its stated standard
+    # errors of the run's 10 deg/s, less precise than the float64 log's
+    out = rf.estimate(rec, window=0.1)
+    enc, se = out["encoder_ml_deg_s"], out["encoder_ml_se"]
+    assert len(enc) == 5
+    assert np.all(np.abs(enc - 10.0) < 4.0 * se), (enc, se)
+    # the same angles in float64: no warning (pytest's filterwarnings = error)
+    plain = rf.recording_from_columns(dict(arrays, enc_deg=turned), COLUMNS, UNITS, **KEYS)
+    assert "encoder_log_single_precision_grid" not in plain.metadata
+    assert np.all(se > rf.estimate(plain, window=0.1)["encoder_ml_se"])

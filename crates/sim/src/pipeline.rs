@@ -460,8 +460,11 @@ pub fn check_geometry(
     Ok(())
 }
 
-/// A warning for a recording whose encoder angle was logged to fewer decimals than one of its
-/// counts needs (the reader's [`LOG_GRID_KEY`](crate::wide::LOG_GRID_KEY)), `None` otherwise.
+/// A warning for a recording whose encoder angle was logged on a grid coarser than a count
+/// (the reader's [`LOG_GRID_KEY`](crate::wide::LOG_GRID_KEY)): to fewer decimals than a count
+/// needs, or in single precision (float32, [`LOG_SINGLE_KEY`](crate::wide::LOG_SINGLE_KEY):
+/// one unit in the last place of the log's largest angle, on which its smaller angles, on
+/// finer grids, are taken). `None` otherwise.
 ///
 /// The angle is rounded to the recording's counts, but its values keep the log's coarser
 /// grid. Where the log's steps are a whole number a revolution (deg, rev) the encoder is
@@ -472,12 +475,9 @@ pub fn check_geometry(
 /// logs"). Not an error: the log says what it holds.
 pub fn log_grid_warning(rec: &Recording) -> Option<String> {
     let grid: f64 = rec.metadata.get(crate::wide::LOG_GRID_KEY)?.parse().ok()?;
-    let decimals: u32 = rec.metadata.get(crate::wide::LOG_DECIMALS_KEY)?.parse().ok()?;
     if !(grid > 1.0 && grid.is_finite()) {
         return None;
     }
-    // decimals that bring the grid to a count or finer
-    let needed = decimals + grid.log10().ceil().max(1.0) as u32;
     let what = match rec.metadata.get(crate::wide::LOG_STEPS_KEY) {
         Some(steps) => format!(
             "the encoder is estimated on the log's own {steps} steps a revolution, a coarser \
@@ -488,10 +488,22 @@ pub fn log_grid_warning(rec: &Recording) -> Option<String> {
                  right"
             .to_owned(),
     };
+    let cpr = rec.counts_per_revolution;
+    if let Some(step) = rec.metadata.get(crate::wide::LOG_SINGLE_KEY) {
+        // a float32 angle: its grid is its largest number's last bit (its smaller numbers,
+        // on finer grids, are taken on it)
+        return Some(format!(
+            "the encoder's angle is logged in single precision (float32), at its largest on a \
+             grid of {step} of its unit, {grid:.3} counts of its {cpr} per revolution: {what}. \
+             Log counts, or the angle in double precision (float64)"
+        ));
+    }
+    let decimals: u32 = rec.metadata.get(crate::wide::LOG_DECIMALS_KEY)?.parse().ok()?;
+    // decimals that bring the grid to a count or finer
+    let needed = decimals + grid.log10().ceil().max(1.0) as u32;
     Some(format!(
         "the encoder's angle is logged to {decimals} decimals, a grid of {grid:.3} counts of \
-         its {} per revolution: {what}. Log counts, or the angle to {needed} or more decimals",
-        rec.counts_per_revolution
+         its {cpr} per revolution: {what}. Log counts, or the angle to {needed} or more decimals"
     ))
 }
 
@@ -499,7 +511,8 @@ pub fn log_grid_warning(rec: &Recording) -> Option<String> {
 /// than its sensors resolve: the gyro as a rate (see `gyro_on_log_grid` below), or the encoder
 /// as an angle to fewer decimals than a count, where the log's steps are a whole number a
 /// revolution (the
-/// reader's [`LOG_STEPS_KEY`](crate::wide::LOG_STEPS_KEY): an angle in deg or rev): the
+/// reader's [`LOG_STEPS_KEY`](crate::wide::LOG_STEPS_KEY): an angle in deg or rev, to a few
+/// decimals or in single precision): the
 /// encoder's counts taken back to the log's steps (each count is its step rounded to a
 /// count, so the nearest step is exact) and the calibration on them
 /// ([`Calibration::on_log_grid`]), so that the count law's cells are the log's. `None` where

@@ -1177,6 +1177,71 @@ struct Builder<'m> {
     /// whether every angle so far was one (not `1.2e3`; a number from an array counts as the
     /// decimals it was written with, [`float_decimals`]).
     angle_decimals: (u32, bool),
+    /// Whether every encoder angle so far is a single-precision number, and the largest.
+    angle_single: Single,
+    /// The encoder's counts from the float32 of each angle cell, with their own unwrapping,
+    /// while every cell so far is one (see [`Single`]).
+    single_counts: Option<(Vec<i64>, Unwrap)>,
+}
+
+/// Whether every encoder angle of a column is a single-precision (`f32`) number, and the
+/// largest magnitude among them: a logger's `float` or numpy's `float32`, whose grid is one
+/// unit in the last of its 24 bits, 2^-23 of the number's binade (0.0039 deg at 36 000 deg).
+#[derive(Clone, Copy, Debug)]
+struct Single {
+    /// Every cell so far was one.
+    all: bool,
+    /// The cells so far.
+    cells: usize,
+    /// The largest magnitude.
+    largest: f32,
+}
+
+impl Single {
+    const NONE: Self = Self { all: true, cells: 0, largest: 0.0 };
+
+    /// After one more cell, and its `f32`: a number that is an `f32` exactly (an array's `float32`), or in its
+    /// shortest form (what a `float`'s printing gives: `36000.004`), or to the decimals it is
+    /// written with (`%.6f` of a `float`); an array's number as its text would be.
+    fn more(self, cell: &Cell<'_>) -> (Self, Option<f32>) {
+        let single = |x: f64, decimals: Option<u32>| {
+            let y = x as f32;
+            let shortest = || y.to_string().parse::<f64>().is_ok_and(|z| z == x);
+            let to_decimals = || {
+                decimals.is_some_and(|d| {
+                    let half = 0.5 * 10f64.powi(-(d as i32));
+                    // (a tie, `5313.5078125` to `5313.507812`, is half off, to the text's
+                    // rounding to f64)
+                    (x - f64::from(y)).abs() <= half * (1.0 + 1e-9) + 4.0 * f64::EPSILON * x.abs()
+                })
+            };
+            (y.is_finite() && (f64::from(y) == x || shortest() || to_decimals())).then_some(y)
+        };
+        let y = match *cell {
+            Cell::Float(x) => single(x, float_decimals(x)),
+            Cell::Int(i) => single(i as f64, Some(0)).filter(|&y| y as i64 == i),
+            Cell::Text(text) => {
+                parse_finite(text).ok().and_then(|x| single(x, plain_decimals(text)))
+            }
+            Cell::Empty | Cell::DateTime(_) => None,
+        };
+        let next = match y {
+            Some(y) => {
+                Self { all: self.all, cells: self.cells + 1, largest: self.largest.max(y.abs()) }
+            }
+            None => Self { all: false, ..self },
+        };
+        (next, y)
+    }
+
+    /// The grid of the largest number, one unit in its last place (in the column's unit).
+    fn grid(self) -> Option<f64> {
+        let m = self.largest;
+        (self.all && m.is_normal()).then(|| {
+            let binade = f64::from(f32::from_bits(m.to_bits() & 0x7f80_0000));
+            binade * f64::from(f32::EPSILON)
+        })
+    }
 }
 
 /// `(most, plain)` after one more cell of a column: its decimals where it is a plain decimal's
@@ -1230,6 +1295,16 @@ pub const LOG_GRID_KEY: &str = "encoder_log_grid_counts";
 /// [`LOG_GRID_KEY`].
 pub const LOG_DECIMALS_KEY: &str = "encoder_log_decimals";
 
+/// The metadata key of an encoder angle logged in single precision (`f32`) on a grid coarser
+/// than a count, beside [`LOG_GRID_KEY`]: one unit in the last place of its largest number, in
+/// the column's unit (`3.90625e-3`, deg, at 36 000 deg).
+pub const LOG_SINGLE_KEY: &str = "encoder_log_single_precision_grid";
+
+/// The angle cells below which a column is not judged single precision. A float64's number
+/// with more decimals than a float32's grid (`10^-d` finer than `2^k`) reads as one by chance,
+/// a cell with a probability of about `10^-d / 2^k`, under 0.52: for 16 cells, under 3e-5.
+const SINGLE_CELLS: usize = 16;
+
 /// The metadata key of the log's own steps a revolution (its decimals' grid), beside
 /// [`LOG_GRID_KEY`], where that is a whole number: an angle in deg or rev (see
 /// [`crate::pipeline::on_log_grid`]).
@@ -1246,6 +1321,8 @@ impl<'m> Builder<'m> {
             unwrap,
             origin: None,
             angle_decimals: (0, true),
+            angle_single: Single::NONE,
+            single_counts: Some((Vec::new(), Unwrap::default())),
         }
     }
 
@@ -1303,7 +1380,9 @@ impl<'m> Builder<'m> {
                     })
                 } else {
                     self.angle_decimals = more_decimals(self.angle_decimals, &cell);
-                    cell.number().and_then(|x| {
+                    let single;
+                    (self.angle_single, single) = self.angle_single.more(&cell);
+                    let to_count = |u: &mut Unwrap, x: f64| {
                         let x = match wrap {
                             Some(Wrap::Angle(m)) => u.angle(x, m),
                             _ => x,
@@ -1314,7 +1393,20 @@ impl<'m> Builder<'m> {
                         } else {
                             Err(format!("the angle {x} is {c:e} counts, beyond the range of i64"))
                         }
-                    })
+                    };
+                    // the counts of the float32 each cell writes, kept while every cell is
+                    // one: a float32's shortest text is off its number by up to half its last
+                    // bit, and the log holds the number (`finish`)
+                    self.single_counts = match (self.single_counts.take(), single) {
+                        (Some((mut v, mut su)), Some(y)) => {
+                            to_count(&mut su, f64::from(y)).ok().map(|c| {
+                                v.push(c);
+                                (v, su)
+                            })
+                        }
+                        _ => None,
+                    };
+                    cell.number().and_then(|x| to_count(u, x))
                 };
                 r.encoder.push(t, count.map_err(|m| (i + 1, m))?);
             } else {
@@ -1356,27 +1448,59 @@ impl<'m> Builder<'m> {
     }
 
     fn finish(mut self) -> Recording {
-        // an angle logged to fewer decimals than a count: its grid, for the warning
+        // an angle logged to fewer decimals than a count, or in single precision coarser than
+        // a count: its grid, for the warning and the estimate on the log's own steps
         let angle = self.map.sensors[Sensor::Encoder.index()].as_ref().filter(|c| !c.counts);
+        let Some(channel) = angle.filter(|_| !self.recording.encoder.is_empty()) else {
+            return self.recording;
+        };
+        let cpr = self.recording.counts_per_revolution as f64;
+        // each grid in the column's unit, with its size in counts
+        let in_counts = |step: f64| (step, channel.scale.apply(step) * cpr);
         let (decimals, plain) = self.angle_decimals;
-        if let Some(channel) = angle
-            && plain
-            && !self.recording.encoder.is_empty()
-        {
-            let cpr = self.recording.counts_per_revolution as f64;
-            let grid = channel.scale.apply(10f64.powi(-(decimals as i32))) * cpr;
-            // (a grid of exactly one count, to rounding, is the counts themselves)
-            if grid > 1.0 + 1e-9 {
-                let m = &mut self.recording.metadata;
-                m.insert(LOG_GRID_KEY.to_owned(), format!("{grid:.6}"));
-                m.insert(LOG_DECIMALS_KEY.to_owned(), decimals.to_string());
-                // the log's own steps a revolution, where whole (deg: 360 x 10^d, rev: 10^d;
-                // not rad): the encoder can then be estimated on them
-                let steps = channel.scale.apply(10f64.powi(-(decimals as i32))).recip();
-                let whole = steps.round();
-                if (steps - whole).abs() <= 1e-9 * whole && whole >= 1.0 && whole < cpr {
-                    m.insert(LOG_STEPS_KEY.to_owned(), format!("{}", whole as u64));
+        let decimal = plain.then(|| in_counts(10f64.powi(-(decimals as i32))));
+        let single = self
+            .angle_single
+            .grid()
+            .filter(|_| self.angle_single.cells >= SINGLE_CELLS)
+            .map(in_counts);
+        // the coarser grid is the one the numbers are on (a float written to fewer decimals
+        // than it has is on the decimals' grid; written in its shortest form, on its own)
+        let (step, grid, is_single) = match (decimal, single) {
+            (Some(d), Some(s)) if s.1 > d.1 => (s.0, s.1, true),
+            (Some(d), _) => (d.0, d.1, false),
+            (None, Some(s)) => (s.0, s.1, true),
+            (None, None) => return self.recording,
+        };
+        // (a grid of exactly one count, to rounding, is the counts themselves)
+        if grid > 1.0 + 1e-9 {
+            // a float32 log: the counts of its numbers (its shortest text's, off by up to half
+            // a last bit, are not the log's; an array's are the same)
+            if let Some((counts, _)) = self.single_counts.take().filter(|_| is_single) {
+                let enc = &self.recording.encoder;
+                if counts.len() == enc.len() {
+                    let mut snapped = crate::recording::Samples::with_capacity(counts.len());
+                    for ((t, _), c) in enc.iter().zip(counts) {
+                        snapped.push(t, c);
+                    }
+                    self.recording.encoder = snapped;
                 }
+            }
+            let m = &mut self.recording.metadata;
+            m.insert(LOG_GRID_KEY.to_owned(), format!("{grid:.6}"));
+            if is_single {
+                m.insert(LOG_SINGLE_KEY.to_owned(), format!("{step:e}"));
+            } else {
+                m.insert(LOG_DECIMALS_KEY.to_owned(), decimals.to_string());
+            }
+            // the log's own steps a revolution, where whole (deg: 360 x 10^d or 360 / 2^-k,
+            // rev: 10^d or 2^k; not rad): the encoder can then be estimated on them
+            let steps = channel.scale.apply(step).recip();
+            let whole = steps.round();
+            // (to the rounding of `steps`, 1e-16 of it: a relative 1e-9 took 2 pi 10^8 rad for
+            // whole)
+            if (steps - whole).abs() <= 1e-9 + 1e-12 * whole && whole >= 1.0 && whole < cpr {
+                m.insert(LOG_STEPS_KEY.to_owned(), format!("{}", whole as u64));
             }
         }
         self.recording
@@ -1396,6 +1520,100 @@ mod tests {
 
     fn read(map: &ColumnMap, csv: &str) -> Result<Recording, String> {
         map.from_csv_reader(csv.as_bytes(), "log.csv").map_err(|e| e.to_string())
+    }
+
+    /// A single-precision angle (arrays of `f32`s, and their shortest text) is marked with one
+    /// unit in the last place of its largest number, in counts, wherever that is coarser than a
+    /// count: over units (deg, rev, rad), resolutions (3 600 to 2^31 counts a revolution),
+    /// binades from 2^-10 to 2^30 of the unit, signs and the position in the binade; with its
+    /// steps a revolution where they are whole (deg, rev), and a float64's values are not
+    /// marked. (Where the last bit is one unit, the numbers are whole, and the decimals' grid
+    /// is the same one.)
+    #[test]
+    fn a_single_precision_angle_is_marked_with_its_last_bit() {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(20261224);
+        let units = [("deg", 1.0 / 360.0), ("rev", 1.0), ("rad", 1.0 / core::f64::consts::TAU)];
+        for &(unit, rev_per_unit) in &units {
+            for cpr in [3_600_u64, 1 << 20, 5_000_000, 1 << 31] {
+                let text = format!(
+                    "counts_per_revolution = {cpr}\nradius_m = 0.25\n[columns]\ntime = \"t\"\n\
+                     encoder = \"e\"\n[units]\nencoder = \"{unit}\"\n"
+                );
+                let m = ColumnMap::from_toml_str(&text, "map.toml").unwrap();
+                for e in -10..=30 {
+                    let binade = 2f64.powi(e);
+                    let sign = if rng.random::<bool>() { 1.0 } else { -1.0 };
+                    // 1 000 consecutive f32s from somewhere in the binade: a dense log, whose text
+                    // needs all the digits its last bit does (where a decimal is just coarser
+                    // than the last bit, 10^-3 against 2^-10, a float's shortest text needs the
+                    // next decimal once in 42: 1 000 of them all without it, 3e-11)
+                    let ulp = binade * f64::from(f32::EPSILON);
+                    let first = binade * (1.0 + rng.random::<f64>() * 0.9);
+                    let x: Vec<f32> = (0..1000)
+                        .map(|k| (sign * (first + f64::from(k) * 3.0 * ulp)) as f32)
+                        .collect();
+                    let top = x.iter().map(|v| v.abs()).fold(0.0, f32::max);
+                    let ulp = 2f64.powi(f64::from(top).log2().floor() as i32 - 23);
+                    let counts = ulp * rev_per_unit * cpr as f64;
+                    // past i64's counts the reader refuses the angle: not this test's case
+                    if f64::from(top) * rev_per_unit * cpr as f64 > 9e18 {
+                        continue;
+                    }
+                    let t: Vec<f64> = (0..1000).map(f64::from).collect();
+                    let exact: Vec<f64> = x.iter().map(|&v| f64::from(v)).collect();
+                    let csv: String = std::iter::once("t,e\n".to_owned())
+                        .chain(x.iter().enumerate().map(|(k, v)| format!("{k},{v}\n")))
+                        .collect();
+                    let from_text = read(&m, &csv).unwrap();
+                    let from_array = m.from_columns(
+                        &[("t", Column::Floats(&t)), ("e", Column::Floats(&exact))],
+                        "d",
+                    );
+                    let from_array = from_array.unwrap();
+                    let what = format!("{unit}, {cpr}, 2^{e}: {counts} counts");
+                    for rec in [&from_text, &from_array] {
+                        let md = &rec.metadata;
+                        if ulp == 1.0 {
+                            // whole numbers of the unit, the decimals' grid: theirs to mark
+                            assert!(counts <= 1.0 + 1e-9 || md[LOG_DECIMALS_KEY] == "0", "{what}");
+                            continue;
+                        }
+                        if counts > 1.0 + 1e-9 {
+                            assert_eq!(md[LOG_SINGLE_KEY].parse::<f64>().unwrap(), ulp, "{what}");
+                            // whole steps a revolution in deg (ulp <= 8) and rev (ulp <= 1);
+                            // never in rad
+                            let steps = 1.0 / (ulp * rev_per_unit);
+                            let whole = unit != "rad"
+                                && steps.fract() == 0.0
+                                && steps >= 1.0
+                                && steps < cpr as f64;
+                            let want = whole.then(|| format!("{}", steps as u64));
+                            assert_eq!(md.get(LOG_STEPS_KEY), want.as_ref(), "{what}");
+                            let g: f64 = md[LOG_GRID_KEY].parse().unwrap();
+                            assert!((g - counts).abs() <= 5e-7 + 1e-9 * counts, "{what}: {g}");
+                        } else {
+                            assert!(!md.contains_key(LOG_SINGLE_KEY), "{what}: {md:?}");
+                        }
+                    }
+                    // the same angles in float64, off the f32 grid: not single precision
+                    let off: Vec<f64> = exact.iter().map(|v| v + 0.37 * ulp).collect();
+                    let rec = m.from_columns(
+                        &[("t", Column::Floats(&t)), ("e", Column::Floats(&off))],
+                        "d",
+                    );
+                    assert!(!rec.unwrap().metadata.contains_key(LOG_SINGLE_KEY), "{what}");
+                }
+            }
+        }
+        // a radian's decimals are no whole steps, however many (2 pi 10^8 at 8 decimals, which
+        // a relative tolerance of 1e-9 once took for whole)
+        let text = "counts_per_revolution = 2147483648\nradius_m = 0.25\n[columns]\ntime = \"t\"\n\
+                    encoder = \"e\"\n[units]\nencoder = \"rad\"\n";
+        let m = ColumnMap::from_toml_str(text, "map.toml").unwrap();
+        let rec = read(&m, "t,e\n0,1.23456789\n1,1.23456792\n2,1.23456801\n").unwrap();
+        assert_eq!(rec.metadata[LOG_DECIMALS_KEY], "8");
+        assert!(!rec.metadata.contains_key(LOG_STEPS_KEY), "{:?}", rec.metadata);
     }
 
     /// An encoder angle logged to fewer decimals than a count (3600 counts per revolution:

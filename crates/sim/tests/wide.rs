@@ -116,6 +116,139 @@ fn an_angle_logged_coarser_than_a_count_is_estimated_on_its_own_steps() {
     assert!(f64::from(fused) / f64::from(n) >= 0.90, "6 decimals: {fused}/{n}");
 }
 
+/// The simulated run as a single-precision logger writes it: the angle in degrees from
+/// `start` (a table that has turned for a while) rounded to an `f32`, printed in its shortest
+/// form (numpy's, pandas', Rust's `{}`) or, `fixed`, to 6 decimals (C's `%.6f` of a `float`).
+fn single_angle_log(rec: &ratefuse_sim::Recording, start: f64, fixed: bool) -> String {
+    use std::fmt::Write;
+    let mut s = String::from("t,e,g\n");
+    let offset = StandProfile::default().encoder.count_offset;
+    let deg_per_count = 360.0 / rec.counts_per_revolution as f64;
+    for ((t, c), g) in rec.encoder.iter().zip(rec.gyro.values()) {
+        let x = (start + (c - offset) as f64 * deg_per_count) as f32;
+        let _ = if fixed {
+            writeln!(s, "{t:?},{:.6},{g:?}", f64::from(x))
+        } else {
+            writeln!(s, "{t:?},{x},{g:?}")
+        };
+    }
+    s
+}
+
+/// An angle logged in single precision is marked with the grid of its largest number (one
+/// unit in its last place, 2^-23 of its binade) and its steps a revolution (360 / 2^-k), in its
+/// shortest form, to 6 decimals and from arrays of `f32`s alike, whatever the distance turned,
+/// and read as the counts of its float32s (the same from text and arrays); `on_log_grid` takes
+/// it to those steps, with the warning. The same run logged in double precision to 6
+/// decimals, or in single precision where its grid is finer than a count, is not marked.
+#[test]
+fn an_angle_logged_in_single_precision_is_marked_and_warned() {
+    use ratefuse_sim::experiment::study_calibration;
+    use ratefuse_sim::pipeline::{log_grid_warning, on_log_grid};
+    use ratefuse_sim::wide::{Column, LOG_GRID_KEY, LOG_SINGLE_KEY, LOG_STEPS_KEY};
+    let p = StandProfile::default();
+    let cal = study_calibration(&p, Scenario::RandomOnly, 1).unwrap();
+    let map = ColumnMap::from_toml_str(ANGLE_MAP, "map.toml").unwrap();
+    let motion = Motion::Constant { rate: 3.0 / DEG, duration: 0.5 };
+    let sim = simulate(&p, &motion, Scenario::RandomOnly, 0.5, 7).unwrap();
+    for start in [5e3, 1e4, 4e4, 3e5, 5e6, -4e4] {
+        for fixed in [false, true] {
+            let text = single_angle_log(&sim, start, fixed);
+            let rec = map.from_csv_reader(text.as_bytes(), "log.csv").unwrap();
+            // the largest angle's binade and its last bit, in degrees and in counts
+            // (the reader's counts are the logged angle's)
+            let largest =
+                rec.encoder.values().iter().map(|&c| (c as f64 * 360.0 / 1_048_576.0).abs());
+            let largest = largest.fold(0.0, f64::max);
+            let ulp = 2f64.powi(largest.log2().floor() as i32 - 23);
+            let what = format!("start {start}, fixed {fixed}");
+            assert_eq!(rec.metadata[LOG_SINGLE_KEY].parse::<f64>().unwrap(), ulp, "{what}");
+            let grid: f64 = rec.metadata[LOG_GRID_KEY].parse().unwrap();
+            assert!((grid - ulp / 360.0 * 1_048_576.0).abs() < 1e-6, "{what}: {grid}");
+            assert_eq!(rec.metadata[LOG_STEPS_KEY], format!("{}", (360.0 / ulp) as u64), "{what}");
+            let (on, _) = on_log_grid(&rec, &cal).unwrap().unwrap();
+            assert_eq!(on.counts_per_revolution as f64, 360.0 / ulp, "{what}");
+            let w = log_grid_warning(&rec).unwrap();
+            let said = format!("estimated on the log's own {} steps", (360.0 / ulp) as u64);
+            assert!(w.contains("single precision (float32)") && w.contains(&said), "{w}");
+            // the numbers of an array of f32s (what numpy's float32 gives as float64) and of
+            // its text, read back as float64 by pandas: the same marks
+            if !fixed {
+                let (mut t, mut g) = (Vec::new(), Vec::new());
+                let (mut exact, mut shortest) = (Vec::new(), Vec::new());
+                for line in text.lines().skip(1) {
+                    let mut cells = line.split(',');
+                    t.push(cells.next().unwrap().parse::<f64>().unwrap());
+                    let e: f32 = cells.next().unwrap().parse().unwrap();
+                    exact.push(f64::from(e));
+                    shortest.push(e.to_string().parse::<f64>().unwrap());
+                    g.push(cells.next().unwrap().parse::<f64>().unwrap());
+                }
+                for e in [&exact, &shortest] {
+                    let cols = [
+                        ("t", Column::Floats(&t)),
+                        ("e", Column::Floats(e)),
+                        ("g", Column::Floats(&g)),
+                    ];
+                    let from = map.from_columns(&cols, "data").unwrap();
+                    assert_eq!(from.metadata.get(LOG_SINGLE_KEY), rec.metadata.get(LOG_SINGLE_KEY));
+                    assert_eq!(from.metadata.get(LOG_GRID_KEY), rec.metadata.get(LOG_GRID_KEY));
+                    // the counts of the float32s, not of their shortest text
+                    assert_eq!(from.encoder.values(), rec.encoder.values(), "{what}");
+                }
+            }
+        }
+    }
+    // double precision to 6 decimals; single precision finer than a count (1 000 deg)
+    let rec = map.from_csv_reader(angle_log(&sim, 6).as_bytes(), "log.csv").unwrap();
+    assert!(rec.metadata.is_empty(), "{:?}", rec.metadata);
+    let rec = map.from_csv_reader(single_angle_log(&sim, 1e3, false).as_bytes(), "log").unwrap();
+    assert!(rec.metadata.is_empty(), "{:?}", rec.metadata);
+}
+
+/// The encoder's and the fused 95 % intervals on 0.1 s windows of runs logged with the angle
+/// in single precision from `start` deg, as `ratefuse estimate` runs them (on the float32's
+/// steps): `(encoder, fused, windows)` covered.
+fn coverage_of_single_logs(rate_deg_s: f64, start: f64) -> (u32, u32, u32) {
+    use ratefuse_sim::experiment::study_calibration;
+    use ratefuse_sim::pipeline::{check_stand, on_log_grid};
+    let p = StandProfile::default();
+    let cal = study_calibration(&p, Scenario::RandomOnly, 1).unwrap();
+    let map = ColumnMap::from_toml_str(ANGLE_MAP, "map.toml").unwrap();
+    let motion = Motion::Constant { rate: rate_deg_s / DEG, duration: 1.005 };
+    let (mut enc, mut fused, mut n) = (0, 0, 0);
+    for seed in 0..20 {
+        let sim = simulate(&p, &motion, Scenario::RandomOnly, 1.005, seed).unwrap();
+        let text = single_angle_log(&sim, start, false);
+        let rec = map.from_csv_reader(text.as_bytes(), "log.csv").unwrap();
+        check_stand(&rec, &cal).unwrap();
+        let (rec, cal) = on_log_grid(&rec, &cal).unwrap().unwrap();
+        let [e, _, f, k] = covered(&rec, &cal, rate_deg_s / DEG);
+        (enc, fused, n) = (enc + e, fused + f, n + k);
+    }
+    (enc, fused, n)
+}
+
+/// A float32 angle from 5 000 to 300 000 deg (a grid of 1.4 to 91 counts of the default
+/// encoder) is estimated on the float32's steps. Read as the counts of its shortest text (off
+/// the float32 by up to half its last bit) and as counts, the fused interval covered 0.54-0.97
+/// and the encoder's 0.195-1.0 (`examples/single_precision_logs.rs` before the reader took a
+/// float32's numbers and its steps). Asserted at every point of the table (20 runs of ten
+/// 0.1 s windows, random errors only): fused within [0.90, 0.99], the encoder's at least 0.75
+/// (measured: fused 0.94-0.975, encoder 0.80-1.0). A binomial of 200 at 0.95 has a standard
+/// error of 0.015.
+#[test]
+fn an_angle_logged_in_single_precision_is_estimated_on_its_grid() {
+    for start in [5e3, 1e4, 4e4, 1.5e5, 3e5] {
+        for rate in [0.37, 1.0, 10.7] {
+            let (enc, fused, n) = coverage_of_single_logs(rate, start);
+            assert_eq!(n, 200);
+            let (e, f) = (f64::from(enc) / f64::from(n), f64::from(fused) / f64::from(n));
+            assert!((0.90..=0.99).contains(&f) && e >= 0.75, "{start} deg, {rate} deg/s: {f}, {e}");
+        }
+    }
+}
+
 /// Each count of a log's step is that step rounded to a count, so the step is recovered
 /// exactly, whatever the resolution, the decimals and the count (the preset offset of 2^31
 /// and beyond); the calibration follows the grid.
