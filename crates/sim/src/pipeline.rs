@@ -508,7 +508,8 @@ pub fn log_grid_warning(rec: &Recording) -> Option<String> {
 }
 
 /// The recording and calibration to estimate `rec` with, where it was logged to fewer decimals
-/// than its sensors resolve: the gyro as a rate (see `gyro_on_log_grid` below), or the encoder
+/// than its sensors resolve: the gyro as a rate or the accelerometers as accelerations (see
+/// `ug_on_log_grid` below), or the encoder
 /// as an angle to fewer decimals than a count, where the log's steps are a whole number a
 /// revolution (the
 /// reader's [`LOG_STEPS_KEY`](crate::wide::LOG_STEPS_KEY): an angle in deg or rev, to a few
@@ -525,12 +526,14 @@ pub fn on_log_grid(
     rec: &Recording,
     cal: &Calibration,
 ) -> Result<Option<(Recording, Calibration)>, String> {
-    let encoder = encoder_on_log_grid(rec, cal)?;
-    let (base, base_cal) = encoder.as_ref().map_or((rec, cal), |(r, c)| (r, c));
-    match gyro_on_log_grid(base, base_cal)? {
-        Some(both) => Ok(Some(both)),
-        None => Ok(encoder),
+    let mut out = encoder_on_log_grid(rec, cal)?;
+    for sensor in [UgChannel::Gyro, UgChannel::Centripetal, UgChannel::Tangential] {
+        let (base, base_cal) = out.as_ref().map_or((rec, cal), |(r, c)| (r, c));
+        if let Some(next) = ug_on_log_grid(base, base_cal, sensor)? {
+            out = Some(next);
+        }
     }
+    Ok(out)
 }
 
 /// The encoder's part of [`on_log_grid`].
@@ -568,6 +571,23 @@ fn encoder_on_log_grid(
 /// digits (a float written in full) or a single value throughout. The same from a text
 /// log and from the arrays of its numbers.
 pub fn gyro_log_step(values: &[f64]) -> Option<f64> {
+    let units = [1.0, core::f64::consts::PI / 180.0, core::f64::consts::PI / 648_000.0];
+    log_step(values, &units)
+}
+
+/// As [`gyro_log_step`], for an accelerometer's values (m/s^2) logged in m/s^2, g or mg, with
+/// the standard gravity (`wide::STANDARD_GRAVITY`) or the recording's own (`gravity_m_s2` in
+/// its metadata, where its map set one).
+pub fn accel_log_step(values: &[f64], gravity: Option<f64>) -> Option<f64> {
+    let mut units = vec![1.0];
+    for g in [Some(crate::wide::STANDARD_GRAVITY), gravity].into_iter().flatten() {
+        units.extend([g, g / 1e3]);
+    }
+    log_step(values, &units)
+}
+
+/// The coarsest of one unit of the last decimal, over `units`, on which every value lies.
+fn log_step(values: &[f64], units: &[f64]) -> Option<f64> {
     // a constant says nothing of its grid
     let first = *values.first()?;
     if values.iter().all(|&v| v == first) {
@@ -575,7 +595,6 @@ pub fn gyro_log_step(values: &[f64]) -> Option<f64> {
     }
     // in each unit, the most decimals any value needs (the reader's rule for a number,
     // `wide::float_decimals`); the coarsest of the units' steps
-    let units = [1.0, core::f64::consts::PI / 180.0, core::f64::consts::PI / 648_000.0];
     units
         .iter()
         .filter_map(|&unit| {
@@ -587,8 +606,9 @@ pub fn gyro_log_step(values: &[f64]) -> Option<f64> {
         .reduce(f64::max)
 }
 
-/// The gyro's part of [`on_log_grid`]: a gyro logged as a rate to a few decimals
-/// ([`gyro_log_step`], `s` one unit of the last decimal) against its output step `q` (twice
+/// A uniform + Gaussian sensor's part of [`on_log_grid`]: a gyro logged as a rate, or an
+/// accelerometer as an acceleration, to a few decimals ([`gyro_log_step`],
+/// [`accel_log_step`]: `s` one unit of the last decimal) against its output step `q` (twice
 /// the calibration's half-width). Finer than the step (`s < q`), each value of a log of the
 /// gyro's codes `k q` (their grid anchored at 0) is within `s / 2 < q / 2` of its code, so the
 /// code is the nearest one and the values are set back on it, provided every value is that
@@ -599,14 +619,27 @@ pub fn gyro_log_step(values: &[f64]) -> Option<f64> {
 /// the log's step is the gyro's: its half-width `s / 2`, and the code's own rounding
 /// (`q^2 / 12`) added to the noise's variance (2 decimals at 1e-3 deg/s: 0.40 as logged).
 /// Equal to it (a gyro logged in its codes), nothing. `None` where nothing changes.
-fn gyro_on_log_grid(
+fn ug_on_log_grid(
     rec: &Recording,
     cal: &Calibration,
+    sensor: UgChannel,
 ) -> Result<Option<(Recording, Calibration)>, String> {
-    let Some(step) = gyro_log_step(rec.gyro.values()) else {
+    let (samples, law) = match sensor {
+        UgChannel::Gyro => (&rec.gyro, &cal.gyro),
+        UgChannel::Centripetal => (&rec.centripetal, &cal.centripetal),
+        UgChannel::Tangential => (&rec.tangential, &cal.tangential),
+    };
+    let step = match sensor {
+        UgChannel::Gyro => gyro_log_step(samples.values()),
+        UgChannel::Centripetal | UgChannel::Tangential => {
+            let gravity = rec.metadata.get(crate::wide::GRAVITY_KEY).and_then(|g| g.parse().ok());
+            accel_log_step(samples.values(), gravity)
+        }
+    };
+    let Some(step) = step else {
         return Ok(None);
     };
-    let q = 2.0 * cal.gyro.half_width;
+    let q = 2.0 * law.half_width;
     if !(q > 0.0 && q.is_finite()) || (step / q - 1.0).abs() <= 1e-6 {
         return Ok(None);
     }
@@ -615,26 +648,42 @@ fn gyro_on_log_grid(
     if step < q {
         let code = |v: f64| (v / q).round() * q;
         let half = 0.5 * step * (1.0 + 1e-6);
-        let on_codes = rec
-            .gyro
+        let on_codes = samples
             .values()
             .iter()
             .all(|&v| (v - code(v)).abs() <= half + 4.0 * f64::EPSILON * v.abs());
         if !on_codes {
             return Ok(None);
         }
-        let values: Vec<f64> = rec.gyro.values().iter().map(|&v| code(v)).collect();
-        if values == rec.gyro.values() {
+        let values: Vec<f64> = samples.values().iter().map(|&v| code(v)).collect();
+        if values == samples.values() {
             return Ok(None);
         }
-        out.gyro = crate::recording::Samples::from_parts(rec.gyro.times().to_vec(), values)
-            .ok_or("the gyro's times and values differ in length")?;
+        let snapped = crate::recording::Samples::from_parts(samples.times().to_vec(), values)
+            .ok_or("a sensor's times and values differ in length")?;
+        match sensor {
+            UgChannel::Gyro => out.gyro = snapped,
+            UgChannel::Centripetal => out.centripetal = snapped,
+            UgChannel::Tangential => out.tangential = snapped,
+        }
     } else {
-        let g = &mut cal.gyro;
-        g.sigma = g.sigma.hypot(q / 12f64.sqrt());
-        g.half_width = 0.5 * step;
+        let law = match sensor {
+            UgChannel::Gyro => &mut cal.gyro,
+            UgChannel::Centripetal => &mut cal.centripetal,
+            UgChannel::Tangential => &mut cal.tangential,
+        };
+        law.sigma = law.sigma.hypot(q / 12f64.sqrt());
+        law.half_width = 0.5 * step;
     }
     Ok(Some((out, cal)))
+}
+
+/// The uniform + Gaussian sensors of [`on_log_grid`].
+#[derive(Clone, Copy, Debug)]
+enum UgChannel {
+    Gyro,
+    Centripetal,
+    Tangential,
 }
 
 /// [`check_geometry`] against the stand of `cal`.

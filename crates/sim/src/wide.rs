@@ -59,6 +59,9 @@ use crate::recording::{
     Recording, RecordingError, Sensor, csv_reader, csv_rows, newlines, parse_finite,
 };
 
+/// The metadata key of the map's `gravity_m_s2`, where it is not [`STANDARD_GRAVITY`].
+pub const GRAVITY_KEY: &str = "gravity_m_s2";
+
 /// Standard gravity, m/s^2: the `g` of the accelerometer units unless the map's
 /// `gravity_m_s2` says otherwise.
 pub const STANDARD_GRAVITY: f64 = 9.80665;
@@ -719,6 +722,10 @@ impl ColumnMap {
         let mut template =
             Recording::new(spec.profile.clone(), spec.counts_per_revolution, spec.radius_m);
         template.metadata.clone_from(&spec.metadata);
+        // a gravity of the map's own, for the accelerometers' log step (`pipeline::on_log_grid`)
+        if let Some(g) = spec.gravity_m_s2.filter(|&g| g != STANDARD_GRAVITY) {
+            template.metadata.insert(GRAVITY_KEY.to_owned(), format!("{g:?}"));
+        }
         template.check(source_name).map_err(|e| {
             let field = e.field.unwrap_or_default();
             let field = if spec.metadata.contains_key(&field) {

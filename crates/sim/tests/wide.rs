@@ -369,3 +369,93 @@ fn a_gyro_logged_to_a_few_decimals_is_estimated_on_its_codes() {
     // the simulated codes in full: nothing to do
     assert!(on_log_grid(&sim, &cal).unwrap().is_none());
 }
+
+/// The simulated run with its centripetal accelerometer logged in `unit` (`g0` m/s^2 each) to
+/// `decimals` (the encoder in counts, the gyro in rad/s with all their digits).
+fn accel_log(rec: &ratefuse_sim::Recording, g0: f64, decimals: usize) -> String {
+    use std::fmt::Write;
+    let mut s = String::from("t,e,g,a\n");
+    let (at, av) = (rec.centripetal.times(), rec.centripetal.values());
+    let mut j = 0;
+    for ((t, c), g) in rec.encoder.iter().zip(rec.gyro.values()) {
+        let _ = write!(s, "{t:?},{c},{g:?},");
+        if at.get(j).is_some_and(|&a| (a - t).abs() < 1e-9) {
+            let _ = write!(s, "{:.decimals$}", av[j] / g0);
+            j += 1;
+        }
+        s.push('\n');
+    }
+    s
+}
+
+/// A centripetal accelerometer logged in g to 5 decimals (9.8e-5 m/s^2, just finer than the
+/// default accelerometer's step of 1e-4) is set back on its codes, exactly; to 4 decimals (ten
+/// steps), or in mg to 1, the log's step is its step. Read as logged, its interval covered
+/// 0.725-0.83 (5 decimals) and 0.135, 0.91, 0.46 (4 decimals) at 30, 100 and 300 deg/s, the
+/// fused 0.88 at 300 deg/s (`on_log_grid` then had the gyro's rule only). Asserted over 200
+/// windows each: fused within [0.90, 0.99]; the accelerometer's as with all its digits at 5
+/// decimals (the same codes), at least 0.80 at 4 (measured 0.945, 0.85, 0.93: the
+/// accelerometer's own coverage at one fixed rate, one phase of its grid, is 0.91-0.945 with
+/// all the digits, docs/coverage.md). A map's own gravity is used for the step the same way.
+#[test]
+fn an_accelerometer_logged_to_a_few_decimals_is_estimated_on_its_codes() {
+    use ratefuse_sim::experiment::{Z95, study_calibration};
+    use ratefuse_sim::pipeline::{Pipeline, on_log_grid};
+    let p = StandProfile::default();
+    let cal = study_calibration(&p, Scenario::RandomOnly, 1).unwrap();
+    let head = "counts_per_revolution = 1048576\nradius_m = 0.25\n[columns]\ntime = \"t\"\nencoder \
+                = \"e\"\ngyro = \"g\"\ncentripetal = \"a\"\n";
+    let g0 = ratefuse_sim::wide::STANDARD_GRAVITY;
+    for (unit, scale, decimals) in [("g", g0, 5), ("g", g0, 4), ("mg", g0 / 1e3, 1)] {
+        let map = format!("{head}[units]\ncentripetal = \"{unit}\"\n");
+        let map = ColumnMap::from_toml_str(&map, "map.toml").unwrap();
+        for rate_deg_s in [30.0, 100.0, 300.0] {
+            let motion = Motion::Constant { rate: rate_deg_s / DEG, duration: 1.005 };
+            let (mut full, mut acc, mut fused, mut n) = (0_u32, 0_u32, 0_u32, 0_u32);
+            for seed in 0..20 {
+                let sim = simulate(&p, &motion, Scenario::RandomOnly, 1.005, seed).unwrap();
+                let rec = map.from_csv_reader(accel_log(&sim, scale, decimals).as_bytes(), "log");
+                let rec = rec.unwrap();
+                let (rec, c) = on_log_grid(&rec, &cal).unwrap().unwrap();
+                if decimals == 5 {
+                    assert_eq!(rec.centripetal.values(), sim.centripetal.values(), "the codes");
+                    assert_eq!(c.centripetal, cal.centripetal);
+                } else {
+                    let step = scale * 10f64.powi(-(decimals as i32));
+                    assert!((c.centripetal.half_width - 0.5 * step).abs() < 1e-15 * step);
+                }
+                let truth = rate_deg_s / DEG;
+                let within = |r: Option<ratefuse_sim::pipeline::RateVar>| {
+                    let r = r.unwrap();
+                    u32::from((r.rate - truth).abs() <= Z95 * r.variance.sqrt())
+                };
+                for (_, _, w) in Pipeline::new(&c).unwrap().run_windows(&rec, 0.1) {
+                    (acc, fused, n) =
+                        (acc + within(w.centripetal_ml), fused + within(w.ml_fusion), n + 1);
+                }
+                for (_, _, w) in Pipeline::new(&cal).unwrap().run_windows(&sim, 0.1) {
+                    full += within(w.centripetal_ml);
+                }
+            }
+            let share = |k: u32| f64::from(k) / f64::from(n);
+            let what = format!("{unit} to {decimals}, {rate_deg_s} deg/s");
+            assert_eq!(n, 200);
+            assert!((0.90..=0.99).contains(&share(fused)), "{what}: fused {}", share(fused));
+            if decimals == 5 {
+                assert_eq!(acc, full, "{what}");
+            } else {
+                assert!(share(acc) >= 0.80, "{what}: accelerometer {}", share(acc));
+            }
+        }
+    }
+    // the map's own gravity: 4 decimals of its g are the step
+    let map = format!("gravity_m_s2 = 9.81\n{head}[units]\ncentripetal = \"g\"\n");
+    let map = ColumnMap::from_toml_str(&map, "map.toml").unwrap();
+    let motion = Motion::Constant { rate: 100.0 / DEG, duration: 0.2 };
+    let sim = simulate(&p, &motion, Scenario::RandomOnly, 0.2, 3).unwrap();
+    let rec = map.from_csv_reader(accel_log(&sim, 9.81, 4).as_bytes(), "log").unwrap();
+    let (_, c) = on_log_grid(&rec, &cal).unwrap().unwrap();
+    assert!((c.centripetal.half_width - 0.5 * 9.81e-4).abs() < 1e-15);
+    // the simulated codes in full: nothing to do
+    assert!(on_log_grid(&sim, &cal).unwrap().is_none());
+}
