@@ -662,7 +662,9 @@ fn the_readme_wide_log_command_gives_the_long_formats_estimates() {
 }
 
 /// An encoder angle logged to fewer decimals than a count needs is read, with a warning that
-/// names its grid and the decimals that would do; the example log (full digits) has none.
+/// names its grid and the decimals that would do; the example log (full digits) has none; an
+/// angle logged as a float32, with one that names its last bit's grid and the steps it is
+/// estimated on.
 #[test]
 fn an_angle_logged_coarser_than_a_count_is_read_with_a_warning() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("stands/wide");
@@ -701,6 +703,32 @@ fn an_angle_logged_coarser_than_a_count_is_read_with_a_warning() {
     let st = run(&root.join("log.csv"), &dir.path().join("full.csv"));
     assert!(st.status.success());
     assert!(!String::from_utf8_lossy(&st.stderr).contains("warning"));
+    // the angle from 36 000 deg as a float32 in its shortest text: its last bit's grid named
+    let mut lines = text.lines().filter(|l| !l.starts_with('#'));
+    let mut out = format!("{}\n", lines.next().unwrap());
+    let mut first = None;
+    for l in lines {
+        let mut cells: Vec<String> = l.split(',').map(str::to_owned).collect();
+        if let Ok(x) = cells[1].parse::<f64>() {
+            let x0 = *first.get_or_insert(x);
+            cells[1] = format!("{}", (x - x0 + 36_000.0) as f32);
+        }
+        out += &cells.join(",");
+        out.push('\n');
+    }
+    let log = dir.path().join("single.csv");
+    std::fs::write(&log, out).unwrap();
+    let st = run(&log, &dir.path().join("single_out.csv"));
+    let err = String::from_utf8_lossy(&st.stderr);
+    assert!(st.status.success(), "{err}");
+    for f in [
+        "single.csv: the encoder's angle is logged in single precision (float32), at its largest \
+         on a grid of 3.90625e-3 of its unit, 11.378 counts",
+        "the encoder is estimated on the log's own 92160 steps a revolution",
+        "or the angle in double precision (float64)",
+    ] {
+        assert!(err.contains(f), "`{f}` not in: {err}");
+    }
 }
 
 /// The example log as another logger writes it (a preamble of free lines, `;` between fields,
