@@ -396,7 +396,8 @@ fn accel_log(rec: &ratefuse_sim::Recording, g0: f64, decimals: usize) -> String 
 /// windows each: fused within [0.90, 0.99]; the accelerometer's as with all its digits at 5
 /// decimals (the same codes), at least 0.80 at 4 (measured 0.945, 0.85, 0.93: the
 /// accelerometer's own coverage at one fixed rate, one phase of its grid, is 0.91-0.945 with
-/// all the digits, docs/coverage.md). A map's own gravity is used for the step the same way.
+/// all the digits, docs/coverage.md; `examples/accel_log_decimals.rs` prints the table). A
+/// map's own gravity is used for the step the same way.
 #[test]
 fn an_accelerometer_logged_to_a_few_decimals_is_estimated_on_its_codes() {
     use ratefuse_sim::experiment::{Z95, study_calibration};
