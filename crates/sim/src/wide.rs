@@ -1207,10 +1207,14 @@ struct Single {
 impl Single {
     const NONE: Self = Self { all: true, cells: 0, largest: 0.0 };
 
-    /// After one more cell, and its `f32`: a number that is an `f32` exactly (an array's `float32`), or in its
-    /// shortest form (what a `float`'s printing gives: `36000.004`), or to the decimals it is
-    /// written with (`%.6f` of a `float`); an array's number as its text would be.
+    /// After one more cell, and its `f32`: a number that is an `f32` exactly (an array's
+    /// `float32`), or in its shortest form (what a `float`'s printing gives: `36000.004`), or to
+    /// the decimals it is written with (`%.6f` of a `float`); an array's number as its text
+    /// would be. Once a cell is not one, the column is not, and nothing more is tested.
     fn more(self, cell: &Cell<'_>) -> (Self, Option<f32>) {
+        if !self.all {
+            return (self, None);
+        }
         let single = |x: f64, decimals: Option<u32>| {
             let y = x as f32;
             let shortest = || y.to_string().parse::<f64>().is_ok_and(|z| z == x);
@@ -1557,9 +1561,8 @@ mod tests {
                     // next decimal once in 42: 1 000 of them all without it, 3e-11)
                     let ulp = binade * f64::from(f32::EPSILON);
                     let first = binade * (1.0 + rng.random::<f64>() * 0.9);
-                    let x: Vec<f32> = (0..1000)
-                        .map(|k| (sign * (first + f64::from(k) * 3.0 * ulp)) as f32)
-                        .collect();
+                    let x: Vec<f32> =
+                        (0..1000).map(|k| (sign * (first + f64::from(k) * ulp)) as f32).collect();
                     let top = x.iter().map(|v| v.abs()).fold(0.0, f32::max);
                     let ulp = 2f64.powi(f64::from(top).log2().floor() as i32 - 23);
                     let counts = ulp * rev_per_unit * cpr as f64;
