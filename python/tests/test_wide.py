@@ -361,6 +361,25 @@ def test_a_dataframes_dates_and_times_with_or_without_a_zone() -> None:
     assert len(rf.recording_from_dataframe(gap, cols, units, **keys).gyro) == 5
 
 
+def _mapped_arrays(rows: list[list[str]]) -> dict[str, np.ndarray]:
+    """The columns the map names, of a log's rows (header first), as float arrays (NaN: empty)."""
+    return {
+        name: np.array([float(r[k]) if r[k] else np.nan for r in rows[1:]])
+        for k, name in enumerate(rows[0])
+        if name in COLUMNS.values()
+    }
+
+
+def _encoder_within_four_se(rec: rf.Recording) -> np.ndarray:
+    """The encoder's rate of each of the example run's five 0.1 s windows within four of its
+    stated standard errors of the run's 10 deg/s; its standard errors."""
+    out = rf.estimate(rec, window=0.1)
+    enc, se = out["encoder_ml_deg_s"], out["encoder_ml_se"]
+    assert len(enc) == 5
+    assert np.all(np.abs(enc - 10.0) < 4.0 * se), (enc, se)
+    return se
+
+
 def test_an_angle_logged_coarser_than_a_count_warns_and_reads(tmp_path: Path) -> None:
     """The example's angle to 3 decimals of a degree (2.913 counts of 2^20 a revolution): read,
     with a `UserWarning` naming the grid and the decimals that would do; the counts are the
@@ -383,11 +402,7 @@ def test_an_angle_logged_coarser_than_a_count_warns_and_reads(tmp_path: Path) ->
     assert worst <= 0.5 * step + 1.0, worst
     # the same numbers as arrays say what their text does (the recording, metadata and all)
     rows = [line.split(",") for line in out if not line.startswith("#")]
-    arrays = {
-        name: np.array([float(r[k]) if r[k] else np.nan for r in rows[1:]])
-        for k, name in enumerate(rows[0])
-        if name in COLUMNS.values()
-    }
+    arrays = _mapped_arrays(rows)
     with pytest.warns(UserWarning, match=r"logged to 3 decimals"):
         from_arrays = rf.recording_from_columns(arrays, COLUMNS, UNITS, **KEYS)
     with pytest.warns(UserWarning, match=r"logged to 3 decimals"):
@@ -395,10 +410,7 @@ def test_an_angle_logged_coarser_than_a_count_warns_and_reads(tmp_path: Path) ->
     assert from_arrays == from_text
     # estimated on the log's own 360 000 steps a revolution: the rate of every window within
     # four of its stated standard errors of the run's 10 deg/s, as the full log's is
-    out = rf.estimate(rec, window=0.1)
-    enc, se = out["encoder_ml_deg_s"], out["encoder_ml_se"]
-    assert len(enc) == 5
-    assert np.all(np.abs(enc - 10.0) < 4.0 * se), (enc, se)
+    se = _encoder_within_four_se(rec)
     assert np.all(se > rf.estimate(full, window=0.1)["encoder_ml_se"])
 
 
@@ -409,11 +421,7 @@ def test_an_angle_logged_in_single_precision_warns_and_reads(tmp_path: Path) -> 
     revolution), the same recording (the counts of the float32s, not of their text), and
     estimated on the float32's 92 160 steps a revolution; in float64 nothing is said."""
     rows = [line.split(",") for line in LOG.read_text().splitlines() if not line.startswith("#")]
-    arrays = {
-        name: np.array([float(r[k]) if r[k] else np.nan for r in rows[1:]])
-        for k, name in enumerate(rows[0])
-        if name in COLUMNS.values()
-    }
+    arrays = _mapped_arrays(rows)
     enc = arrays["enc_deg"]
     turned = enc - enc[np.isfinite(enc)][0] + 36_000.0
     single = dict(arrays, enc_deg=turned.astype(np.float32))
@@ -437,10 +445,7 @@ def test_an_angle_logged_in_single_precision_warns_and_reads(tmp_path: Path) -> 
     assert from_text == rec
     # estimated on those steps: the rate of every window within four of its stated standard
     # errors of the run's 10 deg/s, less precise than the float64 log's
-    out = rf.estimate(rec, window=0.1)
-    enc, se = out["encoder_ml_deg_s"], out["encoder_ml_se"]
-    assert len(enc) == 5
-    assert np.all(np.abs(enc - 10.0) < 4.0 * se), (enc, se)
+    se = _encoder_within_four_se(rec)
     # the same angles in float64: no warning (pytest's filterwarnings = error)
     plain = rf.recording_from_columns(dict(arrays, enc_deg=turned), COLUMNS, UNITS, **KEYS)
     assert "encoder_log_single_precision_grid" not in plain.metadata

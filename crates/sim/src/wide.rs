@@ -1184,74 +1184,57 @@ struct Builder<'m> {
     /// whether every angle so far was one (not `1.2e3`; a number from an array counts as the
     /// decimals it was written with, [`float_decimals`]).
     angle_decimals: (u32, bool),
-    /// Whether every encoder angle so far is a single-precision number, and the largest.
-    angle_single: Single,
-    /// The encoder's counts from the float32 of each angle cell, with their own unwrapping,
-    /// while every cell so far is one (see [`Single`]).
-    single_counts: Option<(Vec<i64>, Unwrap)>,
+    /// The encoder angles read as single-precision numbers, while every cell so far is one.
+    angle_single: Option<Single>,
 }
 
-/// Whether every encoder angle of a column is a single-precision (`f32`) number, and the
-/// largest magnitude among them: a logger's `float` or numpy's `float32`, whose grid is one
-/// unit in the last of its 24 bits, 2^-23 of the number's binade (0.0039 deg at 36 000 deg).
-#[derive(Clone, Copy, Debug)]
+/// An encoder angle column read as single-precision (`f32`) numbers: a logger's `float` or
+/// numpy's `float32`, whose grid is one unit in the last of its 24 bits, 2^-23 of the number's
+/// binade (0.0039 deg at 36 000 deg).
+#[derive(Clone, Debug, Default)]
 struct Single {
-    /// Every cell so far was one.
-    all: bool,
-    /// The cells so far.
-    cells: usize,
+    /// The counts of each cell's float32, with their own unwrapping: a float32's shortest text
+    /// is off its number by up to half its last bit, and the log holds the number.
+    counts: Vec<i64>,
+    unwrap: Unwrap,
     /// The largest magnitude.
     largest: f32,
 }
 
 impl Single {
-    const NONE: Self = Self { all: true, cells: 0, largest: 0.0 };
-
-    /// After one more cell, and its `f32`: a number that is an `f32` exactly (an array's
-    /// `float32`), or in its shortest form (what a `float`'s printing gives: `36000.004`), or to
-    /// the decimals it is written with (`%.6f` of a `float`); an array's number as its text
-    /// would be. Once a cell is not one, the column is not, and nothing more is tested.
-    fn more(self, cell: &Cell<'_>) -> (Self, Option<f32>) {
-        if !self.all {
-            return (self, None);
-        }
-        let single = |x: f64, decimals: Option<u32>| {
-            let y = x as f32;
-            let shortest = || y.to_string().parse::<f64>().is_ok_and(|z| z == x);
-            let to_decimals = || {
-                decimals.is_some_and(|d| {
-                    let half = 0.5 * 10f64.powi(-(d as i32));
-                    // (a tie, `5313.5078125` to `5313.507812`, is half off, to the text's
-                    // rounding to f64)
-                    (x - f64::from(y)).abs() <= half * (1.0 + 1e-9) + 4.0 * f64::EPSILON * x.abs()
-                })
-            };
-            (y.is_finite() && (f64::from(y) == x || shortest() || to_decimals())).then_some(y)
-        };
-        let y = match *cell {
-            Cell::Float(x) => single(x, float_decimals(x)),
-            Cell::Int(i) => single(i as f64, Some(0)).filter(|&y| y as i64 == i),
-            Cell::Text(text) => {
-                parse_finite(text).ok().and_then(|x| single(x, plain_decimals(text)))
-            }
-            Cell::Empty | Cell::DateTime(_) => None,
-        };
-        let next = match y {
-            Some(y) => {
-                Self { all: self.all, cells: self.cells + 1, largest: self.largest.max(y.abs()) }
-            }
-            None => Self { all: false, ..self },
-        };
-        (next, y)
-    }
-
     /// The grid of the largest number, one unit in its last place (in the column's unit).
-    fn grid(self) -> Option<f64> {
+    fn grid(&self) -> Option<f64> {
         let m = self.largest;
-        (self.all && m.is_normal()).then(|| {
+        m.is_normal().then(|| {
             let binade = f64::from(f32::from_bits(m.to_bits() & 0x7f80_0000));
             binade * f64::from(f32::EPSILON)
         })
+    }
+}
+
+/// A cell's number as the `f32` it writes: an `f32` exactly (an array's `float32`), or in its
+/// shortest form (what a `float`'s printing gives: `36000.004`), or to the decimals it is
+/// written with (`%.6f` of a `float`); an array's number as its text would be. `None` for any
+/// other.
+fn single_precision(cell: &Cell<'_>) -> Option<f32> {
+    let single = |x: f64, decimals: Option<u32>| {
+        let y = x as f32;
+        let shortest = || y.to_string().parse::<f64>().is_ok_and(|z| z == x);
+        let to_decimals = || {
+            decimals.is_some_and(|d| {
+                let half = 0.5 * 10f64.powi(-(d as i32));
+                // (a tie, `5313.5078125` to `5313.507812`, is half off, to the text's rounding
+                // to f64)
+                (x - f64::from(y)).abs() <= half * (1.0 + 1e-9) + 4.0 * f64::EPSILON * x.abs()
+            })
+        };
+        (y.is_finite() && (f64::from(y) == x || shortest() || to_decimals())).then_some(y)
+    };
+    match *cell {
+        Cell::Float(x) => single(x, float_decimals(x)),
+        Cell::Int(i) => single(i as f64, Some(0)).filter(|&y| y as i64 == i),
+        Cell::Text(text) => parse_finite(text).ok().and_then(|x| single(x, plain_decimals(text))),
+        Cell::Empty | Cell::DateTime(_) => None,
     }
 }
 
@@ -1332,8 +1315,7 @@ impl<'m> Builder<'m> {
             unwrap,
             origin: None,
             angle_decimals: (0, true),
-            angle_single: Single::NONE,
-            single_counts: Some((Vec::new(), Unwrap::default())),
+            angle_single: Some(Single::default()),
         }
     }
 
@@ -1391,8 +1373,6 @@ impl<'m> Builder<'m> {
                     })
                 } else {
                     self.angle_decimals = more_decimals(self.angle_decimals, &cell);
-                    let single;
-                    (self.angle_single, single) = self.angle_single.more(&cell);
                     let to_count = |u: &mut Unwrap, x: f64| {
                         let x = match wrap {
                             Some(Wrap::Angle(m)) => u.angle(x, m),
@@ -1405,18 +1385,14 @@ impl<'m> Builder<'m> {
                             Err(format!("the angle {x} is {c:e} counts, beyond the range of i64"))
                         }
                     };
-                    // the counts of the float32 each cell writes, kept while every cell is
-                    // one: a float32's shortest text is off its number by up to half its last
-                    // bit, and the log holds the number (`finish`)
-                    self.single_counts = match (self.single_counts.take(), single) {
-                        (Some((mut v, mut su)), Some(y)) => {
-                            to_count(&mut su, f64::from(y)).ok().map(|c| {
-                                v.push(c);
-                                (v, su)
-                            })
-                        }
-                        _ => None,
-                    };
+                    // the counts of the float32 each cell writes, while every cell is one
+                    // (once one is not, the column is not, and nothing more is tested)
+                    self.angle_single = self.angle_single.take().and_then(|mut s| {
+                        let y = single_precision(&cell)?;
+                        s.counts.push(to_count(&mut s.unwrap, f64::from(y)).ok()?);
+                        s.largest = s.largest.max(y.abs());
+                        Some(s)
+                    });
                     cell.number().and_then(|x| to_count(u, x))
                 };
                 r.encoder.push(t, count.map_err(|m| (i + 1, m))?);
@@ -1472,8 +1448,9 @@ impl<'m> Builder<'m> {
         let decimal = plain.then(|| in_counts(10f64.powi(-(decimals as i32))));
         let single = self
             .angle_single
-            .grid()
-            .filter(|_| self.angle_single.cells >= SINGLE_CELLS)
+            .as_ref()
+            .filter(|s| s.counts.len() >= SINGLE_CELLS)
+            .and_then(Single::grid)
             .map(in_counts);
         // the coarser grid is the one the numbers are on (a float written to fewer decimals
         // than it has is on the decimals' grid; written in its shortest form, on its own)
@@ -1487,15 +1464,15 @@ impl<'m> Builder<'m> {
         if grid > 1.0 + 1e-9 {
             // a float32 log: the counts of its numbers (its shortest text's, off by up to half
             // a last bit, are not the log's; an array's are the same)
-            if let Some((counts, _)) = self.single_counts.take().filter(|_| is_single) {
+            if let Some(single) = self.angle_single.take().filter(|_| is_single) {
+                // (one count a pushed angle: a cell that is not a float32 ends the column's)
                 let enc = &self.recording.encoder;
-                if counts.len() == enc.len() {
-                    let mut snapped = crate::recording::Samples::with_capacity(counts.len());
-                    for ((t, _), c) in enc.iter().zip(counts) {
-                        snapped.push(t, c);
-                    }
-                    self.recording.encoder = snapped;
+                debug_assert_eq!(single.counts.len(), enc.len());
+                let mut snapped = crate::recording::Samples::with_capacity(enc.len());
+                for ((t, _), c) in enc.iter().zip(single.counts) {
+                    snapped.push(t, c);
                 }
+                self.recording.encoder = snapped;
             }
             let m = &mut self.recording.metadata;
             m.insert(LOG_GRID_KEY.to_owned(), format!("{grid:.6}"));

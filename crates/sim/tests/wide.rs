@@ -232,7 +232,7 @@ fn coverage_of_single_logs(rate_deg_s: f64, start: f64) -> (u32, u32, u32) {
 /// A float32 angle from 5 000 to 300 000 deg (a grid of 1.4 to 91 counts of the default
 /// encoder) is estimated on the float32's steps. Read as the counts of its shortest text (off
 /// the float32 by up to half its last bit) and as counts, the fused interval covered 0.54-0.97
-/// and the encoder's 0.195-1.0 (`examples/single_precision_logs.rs` before the reader took a
+/// and the encoder's 0.195-1.0 (`examples/log_resolution.rs angle` before the reader took a
 /// float32's numbers and its steps). Asserted at every point of the table (20 runs of ten
 /// 0.1 s windows, random errors only): fused within [0.90, 0.99], the encoder's at least 0.75
 /// (measured: fused 0.94-0.975, encoder 0.80-1.0). A binomial of 200 at 0.95 has a standard
@@ -396,7 +396,7 @@ fn accel_log(rec: &ratefuse_sim::Recording, g0: f64, decimals: usize) -> String 
 /// windows each: fused within [0.90, 0.99]; the accelerometer's as with all its digits at 5
 /// decimals (the same codes), at least 0.80 at 4 (measured 0.945, 0.85, 0.93: the
 /// accelerometer's own coverage at one fixed rate, one phase of its grid, is 0.91-0.945 with
-/// all the digits, docs/coverage.md; `examples/accel_log_decimals.rs` prints the table). A
+/// all the digits, docs/coverage.md; `examples/log_resolution.rs accel` prints the table). A
 /// map's own gravity is used for the step the same way.
 #[test]
 fn an_accelerometer_logged_to_a_few_decimals_is_estimated_on_its_codes() {
